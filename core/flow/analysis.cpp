@@ -1,0 +1,66 @@
+#include "core/flow/analysis.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace wr::analysis {
+
+double conical_shock_angle(const FlowSolver& s) {
+  const Grid& g = s.grid();
+  double sum = 0.0;
+  int n = 0;
+  for (int i = 0; i < g.ni(); ++i) {
+    // Steepest pressure fall with ray angle between neighbouring cells; a parabola
+    // through the three gradients around it places the shock between cell centres.
+    auto angle = [&](int j) {
+      const Vec3& c = g.centroid(i, j, 0);
+      return std::atan2(std::hypot(c.y(), c.z()), c.x());
+    };
+    auto grad = [&](int j) {  // between cells j-1 and j
+      return (s.pressure(i, j - 1, 0) - s.pressure(i, j, 0)) / (angle(j) - angle(j - 1));
+    };
+    int best = -1;
+    double gmax = 0.0;
+    for (int j = 1; j < g.nj(); ++j)
+      if (grad(j) > gmax) {
+        gmax = grad(j);
+        best = j;
+      }
+    if (best < 0) continue;
+    double a = 0.5 * (angle(best) + angle(best - 1));
+    if (best > 1 && best + 1 < g.nj()) {
+      const double gm = grad(best - 1), g0 = grad(best), gp = grad(best + 1);
+      const double den = gm - 2.0 * g0 + gp;
+      if (den < 0.0) {
+        const double off = std::clamp(0.5 * (gm - gp) / den, -0.5, 0.5);
+        const double am = 0.5 * (angle(best - 1) + angle(best - 2));
+        const double ap = 0.5 * (angle(best + 1) + angle(best));
+        a += off > 0 ? off * (ap - a) : -off * (am - a);
+      }
+    }
+    sum += a;
+    ++n;
+  }
+  return n > 0 ? sum / n : std::nan("");
+}
+
+double mean_surface_cp(const FlowSolver& s) {
+  const auto pts = s.surface_cp();
+  double sum = 0.0;
+  for (const auto& p : pts) sum += p.cp;
+  return sum / static_cast<double>(pts.size());
+}
+
+double wall_asymmetry(const FlowSolver& s) {
+  const auto pts = s.surface_cp();
+  const int ni = static_cast<int>(pts.size());
+  double worst = 0.0;
+  // Face i spans points i..i+1 at phi = -2 pi i / ni; its mirror (y -> -y) is face ni/2 - 1 - i.
+  for (int i = 0; i < ni; ++i) {
+    const int m = ((ni / 2 - 1 - i) % ni + ni) % ni;
+    worst = std::max(worst, std::abs(pts[i].cp - pts[m].cp));
+  }
+  return worst;
+}
+
+}  // namespace wr::analysis

@@ -1,0 +1,124 @@
+// The finite-volume Euler solver in the rolling body frame.
+//
+// Cell-centred finite volumes on a Grid; central fluxes with Jameson-type
+// 2nd/4th-difference dissipation (pressure sensor, direction-scaled spectral
+// radii); an implicit approximately factored operator solved in three sweeps
+// (i: periodic block-tridiagonal lines, j: block-tridiagonal lines, k: the
+// conical layer's pointwise block).  Steady mode marches in local pseudo-time;
+// time-accurate mode is BDF2 (BDF1 on the first step) with pseudo-time
+// subiterations.
+//
+// Frame: the conserved velocity is the inertial velocity in body axes; faces move
+// with the frame (grid flux omega . m), and the momentum source is -rho omega x u.
+// Boundaries: slip wall (j = 0), characteristic far field (j = nj), periodic seam,
+// conical similarity in k.
+#pragma once
+
+#include <functional>
+#include <vector>
+
+#include "core/flow/block_tridiagonal.hpp"
+#include "core/flow/freestream.hpp"
+#include "core/grid/grid.hpp"
+
+namespace wr {
+
+struct SolverOptions {
+  bool steady = true;
+  int max_iters = 3000;            // steady iterations
+  double cfl = 20.0;               // local pseudo-time CFL
+  double k2 = 0.5;                 // 2nd-difference dissipation (shock)
+  double k4 = 0.02;                // 4th-difference dissipation (background)
+  double implicit_dissipation = 1.0;  // multiplies lambda/2 in the implicit operator
+  double martinelli_exponent = 0.5;   // spectral-radius scaling by direction
+  int cfl_ramp = 50;               // steady: iterations to ramp the CFL from 1
+  int subiterations = 6;           // pseudo-time iterations per physical step
+  double residual_drop = 10.0;     // steady: stop after this many orders
+  bool far_field_wall = false;     // verification: replace the wall by far field
+  void validate() const;
+};
+
+/// Loads on the body (the wing from the apex to x = 1 in conical mode).
+struct Loads {
+  Vec3 force = Vec3::Zero();   // body axes, dimensionless (rho_inf a_inf^2 L^2)
+  Vec3 moment = Vec3::Zero();  // about the origin (apex), body axes
+  double CN = 0.0;             // normal force coefficient, +z
+  double CY = 0.0;             // side force coefficient, +y
+  double Cr = 0.0;             // rolling moment coefficient about +x
+};
+
+struct WallPoint {
+  double y, z;  // conical coordinates y/x, z/x of the wall face centre
+  double cp;
+};
+
+struct SteadyReport {
+  int iterations = 0;
+  double residual_first = 0.0, residual_last = 0.0;
+  double drop() const;  // orders of magnitude
+  std::vector<double> history;
+};
+
+class FlowSolver {
+ public:
+  FlowSolver(const Grid& grid, const FlowConditions& flow, const SolverOptions& options);
+
+  const Grid& grid() const { return grid_; }
+  const FlowConditions& flow() const { return flow_; }
+  const SolverOptions& options() const { return options_; }
+
+  void set_uniform(const State& q);
+  /// Adds a small antisymmetric (in y) disturbance of the crossflow, relative size eps.
+  void perturb_antisymmetric(double eps);
+
+  State& q(int i, int j, int k) { return q_[idx(i, j, k)]; }
+  const State& q(int i, int j, int k) const { return q_[idx(i, j, k)]; }
+
+  /// Finite-volume residual  R = sum of outward face fluxes - V * source, per cell
+  /// (so dQ/dt = -R / V).  Fills the ghost cells first.
+  void residual(const RollState& s, std::vector<State>& R);
+
+  /// One implicit pseudo-time iteration; returns the RMS density residual R/V.
+  double steady_iteration(const RollState& s);
+  /// Iterates to options.residual_drop orders or max_iters.  The callback gets
+  /// (iteration, residual) and may be empty.
+  SteadyReport solve_steady(const RollState& s, const std::function<void(int, double)>& progress = {});
+
+  /// Advances one physical step of size dt to time level n+1 with the frame at s_new.
+  /// Returns the final subiteration residual relative to the first.
+  double unsteady_step(double dt, const RollState& s_new);
+  void reset_time_history() { have_history_ = false; }
+  long steps_taken() const { return steps_; }
+
+  Loads loads(const RollState& s, const ReferenceValues& ref) const;
+  std::vector<WallPoint> surface_cp() const;
+  double pressure(int i, int j, int k) const { return gas::pressure(q(i, j, k), flow_.gamma); }
+
+  /// Throws DivergenceError if any cell has NaN or non-positive density or pressure.
+  void check_physical(long step, double residual) const;
+
+ private:
+  long idx(int i, int j, int k) const { return (i + 2) + NI_ * ((j + 2) + NJ_ * static_cast<long>(k)); }
+  long cell(int i, int j, int k) const { return i + grid_.ni() * (j + static_cast<long>(grid_.nj()) * k); }
+  void fill_ghosts(const RollState& s);
+  State mirror(const State& q, const Vec3& S, double sg) const;
+  State far_field_state(const State& qi, const Vec3& S, double sg, const State& qinf) const;
+  double wall_pressure(int i, int k) const;
+  void implicit_solve(const RollState& s, const std::vector<double>& a, std::vector<State>& rhs);
+  void local_time_steps(const RollState& s, std::vector<double>& dtau);
+
+  const Grid& grid_;
+  FlowConditions flow_;
+  SolverOptions options_;
+  int NI_, NJ_;
+  std::vector<State> q_;  // padded: 2 ghost layers in i and j
+  std::vector<double> p_, lam_i_, lam_j_;  // padded, per cell
+  std::vector<State> qn_, qnm1_;           // time levels (interior cells)
+  bool have_history_ = false;
+  long steps_ = 0;
+  double cfl_now_ = 1.0;
+  std::vector<State> R_, dq_;
+  std::vector<double> dtau_, diag_;
+};
+
+}  // namespace wr

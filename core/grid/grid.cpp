@@ -1,0 +1,176 @@
+#include "core/grid/grid.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace wr {
+
+void GeometryOptions::validate() const {
+  if (body == Body::delta) {
+    if (!(sweep_deg > 45.0 && sweep_deg < 89.0))
+      throw InputError("geometry.sweep_deg", "must lie in (45, 89) degrees, got " + std::to_string(sweep_deg));
+    if (!(thickness_ratio > 0.0 && thickness_ratio <= 0.5))
+      throw InputError("geometry.thickness_ratio",
+                       "must lie in (0, 0.5], got " + std::to_string(thickness_ratio));
+  } else {
+    if (!(cone_half_angle_deg > 0.5 && cone_half_angle_deg < 40.0))
+      throw InputError("geometry.cone_half_angle_deg",
+                       "must lie in (0.5, 40) degrees, got " + std::to_string(cone_half_angle_deg));
+  }
+}
+
+double GeometryOptions::semi_span() const {
+  return body == Body::delta ? std::tan(deg2rad(90.0 - sweep_deg))
+                             : std::tan(deg2rad(cone_half_angle_deg));
+}
+
+double GeometryOptions::planform_area() const {
+  const double s = semi_span();
+  return body == Body::delta ? s : kPi * s * s;
+}
+
+void GridOptions::validate() const {
+  if (ni < 8 || ni % 2 != 0)
+    throw InputError("grid.ni", "must be an even number >= 8, got " + std::to_string(ni));
+  if (nj < 6) throw InputError("grid.nj", "must be >= 6, got " + std::to_string(nj));
+  if (nk != 2) throw InputError("grid.nk", "conical mode uses nk = 2, got " + std::to_string(nk));
+  if (!(outer_radius > 0.0 && outer_radius < 100.0))
+    throw InputError("grid.outer_radius", "must lie in (0, 100), got " + std::to_string(outer_radius));
+  if (!(stretching >= 0.0 && stretching < 20.0))
+    throw InputError("grid.stretching", "must lie in [0, 20), got " + std::to_string(stretching));
+  if (!(axial_step > 0.0 && axial_step <= 0.1))
+    throw InputError("grid.axial_step", "must lie in (0, 0.1], got " + std::to_string(axial_step));
+}
+
+void quad_metrics(const Vec3& p0, const Vec3& p1, const Vec3& p2, const Vec3& p3, Vec3& area,
+                  Vec3& moment) {
+  area = 0.5 * (p2 - p0).cross(p3 - p1);
+  // r(s,t) bilinear; integrand r x (r_s x r_t) is of degree 2 in s and t:
+  // the 2 x 2 Gauss rule is exact.
+  static const double g[2] = {0.5 - 0.5 / std::sqrt(3.0), 0.5 + 0.5 / std::sqrt(3.0)};
+  moment.setZero();
+  for (double s : g)
+    for (double t : g) {
+      const Vec3 r = (1 - s) * (1 - t) * p0 + s * (1 - t) * p1 + s * t * p2 + (1 - s) * t * p3;
+      const Vec3 rs = (1 - t) * (p1 - p0) + t * (p2 - p3);
+      const Vec3 rt = (1 - s) * (p3 - p0) + s * (p2 - p1);
+      moment += 0.25 * r.cross(rs.cross(rt));
+    }
+}
+
+Grid::Grid(int ni, int nj, int nk, std::vector<Vec3> points, bool conical)
+    : ni_(ni), nj_(nj), nk_(nk), conical_(conical), points_(std::move(points)) {
+  const long nc = cells();
+  vol_.assign(nc, 0.0);
+  centre_.assign(nc, Vec3::Zero());
+  si_.resize(nc);
+  mi_.resize(nc);
+  sj_.resize(static_cast<size_t>(ni_) * (nj_ + 1) * nk_);
+  mj_.resize(sj_.size());
+  sk_.resize(static_cast<size_t>(ni_) * nj_ * (nk_ + 1));
+  mk_.resize(sk_.size());
+  auto P = [&](int i, int j, int k) -> const Vec3& { return point(i, j, k); };
+  for (int k = 0; k < nk_; ++k)
+    for (int j = 0; j < nj_; ++j)
+      for (int i = 0; i < ni_; ++i)
+        quad_metrics(P(i, j, k), P(i, j + 1, k), P(i, j + 1, k + 1), P(i, j, k + 1), si_[cidx(i, j, k)],
+                     mi_[cidx(i, j, k)]);
+  for (int k = 0; k < nk_; ++k)
+    for (int j = 0; j <= nj_; ++j)
+      for (int i = 0; i < ni_; ++i)
+        quad_metrics(P(i, j, k), P(i, j, k + 1), P(i + 1, j, k + 1), P(i + 1, j, k), sj_[fj(i, j, k)],
+                     mj_[fj(i, j, k)]);
+  for (int k = 0; k <= nk_; ++k)
+    for (int j = 0; j < nj_; ++j)
+      for (int i = 0; i < ni_; ++i)
+        quad_metrics(P(i, j, k), P(i + 1, j, k), P(i + 1, j + 1, k), P(i, j + 1, k), sk_[fk(i, j, k)],
+                     mk_[fk(i, j, k)]);
+  // Volume by the divergence theorem, V = (1/3) sum r_f . S_f with outward S.
+  for (int k = 0; k < nk_; ++k)
+    for (int j = 0; j < nj_; ++j)
+      for (int i = 0; i < ni_; ++i) {
+        auto fc = [&](int a, int b, int c, int d, int e, int f, int g, int h, int m, int n, int o,
+                      int pp) { return 0.25 * (P(a, b, c) + P(d, e, f) + P(g, h, m) + P(n, o, pp)); };
+        const Vec3 ci0 = fc(i, j, k, i, j + 1, k, i, j + 1, k + 1, i, j, k + 1);
+        const Vec3 ci1 = fc(i + 1, j, k, i + 1, j + 1, k, i + 1, j + 1, k + 1, i + 1, j, k + 1);
+        const Vec3 cj0 = fc(i, j, k, i, j, k + 1, i + 1, j, k + 1, i + 1, j, k);
+        const Vec3 cj1 = fc(i, j + 1, k, i, j + 1, k + 1, i + 1, j + 1, k + 1, i + 1, j + 1, k);
+        const Vec3 ck0 = fc(i, j, k, i + 1, j, k, i + 1, j + 1, k, i, j + 1, k);
+        const Vec3 ck1 = fc(i, j, k + 1, i + 1, j, k + 1, i + 1, j + 1, k + 1, i, j + 1, k + 1);
+        const double v = (ci1.dot(face_i(i + 1, j, k)) - ci0.dot(face_i(i, j, k)) +
+                          cj1.dot(face_j(i, j + 1, k)) - cj0.dot(face_j(i, j, k)) +
+                          ck1.dot(face_k(i, j, k + 1)) - ck0.dot(face_k(i, j, k))) /
+                         3.0;
+        if (!(v > 0.0)) {
+          std::ostringstream os;
+          os << "grid: cell (" << i << ", " << j << ", " << k << ") has non-positive volume " << v;
+          throw std::runtime_error(os.str());
+        }
+        vol_[cidx(i, j, k)] = v;
+        Vec3 c = Vec3::Zero();
+        for (int a = 0; a < 2; ++a)
+          for (int b = 0; b < 2; ++b)
+            for (int d = 0; d < 2; ++d) c += P(i + a, j + b, k + d);
+        centre_[cidx(i, j, k)] = c / 8.0;
+      }
+}
+
+Vec3 Grid::face_centre_j(int i, int j, int k) const {
+  return 0.25 * (point(i, j, k) + point(i, j, k + 1) + point(i + 1, j, k + 1) + point(i + 1, j, k));
+}
+
+double Grid::min_volume() const {
+  const auto [lo, hi] = std::minmax_element(vol_.begin(), vol_.end());
+  return *lo / *hi;
+}
+
+// Modified Joukowski O-grid.  The map z = zeta + c^2 / zeta takes the circles
+// |zeta| = r to confocal ellipses: orthogonal at the wall, near-circular far
+// away.  For the delta wing the wall ellipse (semi-axes a = semi-span,
+// b = thickness_ratio * a) is sharpened to  z = b sin(phi) |sin(phi)|  (a wedge
+// edge of half-angle atan(2 b / a)); the sharpening displacement fades out with
+// distance from the wall.  The outer boundary is pushed to a circle of radius
+// outer_radius by blending.  Points are uniform in phi, which clusters them at
+// the edges where the map is singular-ish, and exponential in r.
+Grid Grid::conical(const GeometryOptions& geometry, const GridOptions& options) {
+  geometry.validate();
+  options.validate();
+  const int ni = options.ni, nj = options.nj - 1;
+  const double a = geometry.semi_span();
+  const double b = geometry.body == Body::delta ? geometry.thickness_ratio * a : a;
+  const double R0 = 0.5 * (a + b), c2 = 0.25 * (a * a - b * b);
+  const double Rout = options.outer_radius;
+  if (Rout < 2.0 * a)
+    throw InputError("grid.outer_radius", "must exceed twice the semi-span " + std::to_string(2 * a));
+  std::vector<Vec3> pts(static_cast<size_t>(ni) * (nj + 1) * 2);
+  const double beta = options.stretching;
+  for (int k = 0; k < 2; ++k) {
+    const double x = 1.0 + k * options.axial_step;
+    for (int j = 0; j <= nj; ++j) {
+      const double s = static_cast<double>(j) / nj;
+      const double f = beta > 1e-8 ? std::expm1(beta * s) / std::expm1(beta) : s;
+      for (int i = 0; i < ni; ++i) {
+        // Clockwise seen from the apex looking down +x, so (i, j, k) is right-handed.
+        const double phi = -2.0 * kPi * i / ni;
+        const double cs = std::cos(phi), sn = std::sin(phi);
+        // Wall and outer points, then blend radially in the map parameter.
+        const double y_wall = a * cs;
+        double z_wall = b * sn;
+        if (geometry.body == Body::delta) z_wall = b * sn * std::abs(sn);
+        const double y_out = Rout * cs, z_out = Rout * sn;
+        // Joukowski line through the interior for near-orthogonality at the wall.
+        const double r = R0 + (Rout - R0) * f;
+        const double yj = (r + c2 / r) * cs, zj = (r - c2 / r) * sn;
+        const double yj_out = (Rout + c2 / Rout) * cs, zj_out = (Rout - c2 / Rout) * sn;
+        const double wall_w = (1.0 - f) * (1.0 - f);  // sharpening fades out
+        const double y = yj + wall_w * (y_wall - a * cs) + f * (y_out - yj_out);
+        const double z = zj + wall_w * (z_wall - b * sn) + f * (z_out - zj_out);
+        pts[i + static_cast<size_t>(ni) * (j + (nj + 1) * static_cast<size_t>(k))] = Vec3(x, x * y, x * z);
+      }
+    }
+  }
+  return Grid(ni, nj, 1, std::move(pts), true);
+}
+
+}  // namespace wr

@@ -1,0 +1,95 @@
+// Structured hexahedral grids and their finite-volume metrics.
+//
+// Index directions: i wraps around the body (periodic, ni cells = ni points),
+// j runs from the wall (j = 0 face) to the far field (j = nj face), k runs along
+// the body axis x.  Points are stored for i in [0, ni) (the seam closes on
+// itself), j in [0, nj], k in [0, nk].  The triple (i, j, k) is right-handed.
+//
+// Face area vectors point in the increasing-index direction; face moments are
+// the exact integrals  m = int r x n dS  over the bilinear face, so that the
+// grid flux of a rigid rotation omega is  omega . m  and the discrete geometric
+// conservation law holds to round-off (the moments of a closed cell sum to 0).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "core/types.hpp"
+
+namespace wr {
+
+enum class Body { delta, cone };
+
+/// Body section at the conical station x = 1.
+struct GeometryOptions {
+  Body body = Body::delta;
+  double sweep_deg = 80.0;          // leading-edge sweep (delta)
+  double thickness_ratio = 0.05;    // max thickness / span of the section (delta)
+  double cone_half_angle_deg = 10;  // circular cone
+  /// Throws InputError naming the key.
+  void validate() const;
+  double semi_span() const;        // at x = 1
+  double planform_area() const;    // apex to x = 1 (delta); base-circle area (cone)
+};
+
+struct GridOptions {
+  int ni = 64;                // points around (periodic)
+  int nj = 64;                // points from wall to far field
+  int nk = 2;                 // points along x (2 = conical: one cell layer)
+  double outer_radius = 1.5;  // far-field radius at x = 1 (units of x)
+  double stretching = 3.5;    // exponential clustering toward the wall
+  double axial_step = 0.01;   // conical layer: sections at x = 1 and 1 + axial_step
+  void validate() const;
+};
+
+class Grid {
+ public:
+  /// Conical O-grid (modified Joukowski map, see grid.cpp) with a single axial cell.
+  static Grid conical(const GeometryOptions& geometry, const GridOptions& options);
+
+  /// Builds metrics from points; throws std::runtime_error on a non-positive cell.
+  Grid(int ni, int nj, int nk, std::vector<Vec3> points, bool conical);
+
+  int ni() const { return ni_; }  // cells around
+  int nj() const { return nj_; }  // cells normal
+  int nk() const { return nk_; }  // cells axial
+  long cells() const { return static_cast<long>(ni_) * nj_ * nk_; }
+  bool is_conical() const { return conical_; }
+
+  const Vec3& point(int i, int j, int k) const { return points_[pidx(wrap(i), j, k)]; }
+  double volume(int i, int j, int k) const { return vol_[cidx(i, j, k)]; }
+  const Vec3& centroid(int i, int j, int k) const { return centre_[cidx(i, j, k)]; }
+  // Face i (between cells i-1 and i), j face (between j-1 and j), k face.
+  const Vec3& face_i(int i, int j, int k) const { return si_[cidx(wrap(i), j, k)]; }
+  const Vec3& face_j(int i, int j, int k) const { return sj_[fj(i, j, k)]; }
+  const Vec3& face_k(int i, int j, int k) const { return sk_[fk(i, j, k)]; }
+  const Vec3& moment_i(int i, int j, int k) const { return mi_[cidx(wrap(i), j, k)]; }
+  const Vec3& moment_j(int i, int j, int k) const { return mj_[fj(i, j, k)]; }
+  const Vec3& moment_k(int i, int j, int k) const { return mk_[fk(i, j, k)]; }
+  Vec3 face_centre_j(int i, int j, int k) const;
+
+  /// Smallest cell volume over the largest (a grid-quality figure).
+  double min_volume() const;
+  double axial_step() const { return conical_ ? point(0, 0, 1).x() - point(0, 0, 0).x() : 0.0; }
+
+  int wrap(int i) const { return ((i % ni_) + ni_) % ni_; }
+
+ private:
+  long pidx(int i, int j, int k) const { return i + static_cast<long>(ni_) * (j + (nj_ + 1L) * k); }
+  long cidx(int i, int j, int k) const { return i + static_cast<long>(ni_) * (j + static_cast<long>(nj_) * k); }
+  long fj(int i, int j, int k) const { return wrap(i) + static_cast<long>(ni_) * (j + (nj_ + 1L) * k); }
+  long fk(int i, int j, int k) const { return wrap(i) + static_cast<long>(ni_) * (j + static_cast<long>(nj_) * k); }
+
+  int ni_, nj_, nk_;
+  bool conical_;
+  std::vector<Vec3> points_;
+  std::vector<double> vol_;
+  std::vector<Vec3> centre_, si_, sj_, sk_, mi_, mj_, mk_;
+};
+
+/// Area vector and moment  (int n dS, int r x n dS)  of the bilinear quad p0 p1 p2 p3
+/// (cyclic order; normal by the right-hand rule).
+void quad_metrics(const Vec3& p0, const Vec3& p1, const Vec3& p2, const Vec3& p3, Vec3& area,
+                  Vec3& moment);
+
+}  // namespace wr

@@ -1,0 +1,75 @@
+// The `wingrock` command.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <toml++/toml.h>
+
+#include "fitting/roll_moment_model.hpp"
+#include "optim/flap_law.hpp"
+#include "studies/run.hpp"
+
+#ifndef WINGROCK_SOURCE_DIR
+#define WINGROCK_SOURCE_DIR "."
+#endif
+
+namespace fs = std::filesystem;
+
+int main(int argc, char** argv) {
+  CLI::App app{"wingrock: prediction and control of slender-wing rock"};
+  app.require_subcommand(0, 1);
+
+  std::string study_file;
+  std::vector<std::string> sets;
+  std::string out_dir, restart;
+  auto* run = app.add_subcommand("run", "run a study (default: studies/conical_steady.toml)");
+  run->add_option("study", study_file, "study file (TOML)");
+  run->add_option("--set", sets, "override a key: section.key=value")->take_all();
+  run->add_option("--out", out_dir, "output folder (default runs/<study>)");
+
+  int bni = 64, bnj = 64, biters = 50, bthreads = 0;
+  auto* bench = app.add_subcommand("bench", "cell-steps per second of the implicit iteration");
+  bench->add_option("--ni", bni);
+  bench->add_option("--nj", bnj);
+  bench->add_option("--iters", biters);
+  bench->add_option("--threads", bthreads);
+
+  auto* version = app.add_subcommand("version", "versions of the workbench and its libraries");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+
+  try {
+    if (*version || app.get_subcommands().empty()) {
+      std::printf("wingrock 0.1.0 (%s, %s)\n", wr::fitting::dependency_versions().c_str(),
+                  wr::optim::nlopt_version().c_str());
+      if (app.get_subcommands().empty()) std::printf("%s", app.help().c_str());
+      return 0;
+    }
+    if (*bench) {
+      wr::study::bench(bni, bnj, biters, bthreads);
+      return 0;
+    }
+    if (*run) {
+      if (study_file.empty()) study_file = std::string(WINGROCK_SOURCE_DIR) + "/studies/conical_steady.toml";
+      const wr::study::Study st = wr::study::load(study_file, sets);
+      wr::study::RunOptions ro;
+      ro.out_dir = out_dir.empty() ? fs::path("runs") / st.name : fs::path(out_dir);
+      const std::string summary = wr::study::run(st, ro);
+      std::printf("%s", summary.c_str());
+      std::printf("wingrock: results and plots in %s\n", fs::absolute(ro.out_dir).string().c_str());
+      return 0;
+    }
+  } catch (const wr::InputError& e) {
+    std::fprintf(stderr, "wingrock: error: %s\n", e.what());
+    return 2;
+  } catch (const wr::DivergenceError& e) {
+    std::fprintf(stderr, "wingrock: error: %s\n", e.what());
+    return 3;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "wingrock: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

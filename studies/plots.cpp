@@ -1,0 +1,71 @@
+#include "studies/plots.hpp"
+
+#include <cstdio>
+#include <sstream>
+
+namespace wr::study {
+
+bool gnuplot(const std::filesystem::path& dir, const std::string& script) {
+  const std::string cmd = "cd '" + dir.string() + "' && gnuplot 2>gnuplot.log";
+  FILE* p = ::popen(cmd.c_str(), "w");
+  if (!p) {
+    std::fprintf(stderr, "wingrock: warning: cannot start gnuplot; no PNG plots\n");
+    return false;
+  }
+  std::fwrite(script.data(), 1, script.size(), p);
+  const int rc = ::pclose(p);
+  std::error_code ec;
+  if (rc != 0) {
+    std::fprintf(stderr, "wingrock: warning: gnuplot failed (see gnuplot.log); PNG plots may be missing\n");
+    return false;
+  }
+  std::filesystem::remove(dir / "gnuplot.log", ec);
+  return true;
+}
+
+namespace {
+const char* kHead = "set terminal pngcairo size 900,650 enhanced font 'Sans,11'\nset grid\n";
+}
+
+std::string surface_cp_script(const std::string& title) {
+  std::ostringstream os;
+  os << kHead << "set datafile separator ','\nset output 'surface_cp.png'\n"
+     << "set title '" << title << ": surface pressure at x = 1'\n"
+     << "set xlabel 'y / x'\nset ylabel '-C_p'\n"
+     << "plot 'surface_cp.csv' skip 1 using 2:($3>=0?-$4:1/0) with linespoints pt 7 ps 0.6 title 'upper (leeward)', \\\n"
+     << "     '' skip 1 using 2:($3<0?-$4:1/0) with linespoints pt 7 ps 0.6 title 'lower (windward)'\n";
+  return os.str();
+}
+
+std::string crossflow_script(const std::string& title, double w, double vs) {
+  std::ostringstream os;
+  os << kHead << "set output 'crossflow.png'\nset title '" << title
+     << ": C_p contours and crossflow velocity at x = 1'\n"
+     << "set xlabel 'y / x'\nset ylabel 'z / x'\nset size ratio -1\n"
+     << "set xrange [" << -w << ":" << w << "]\nset yrange [" << -0.6 * w << ":" << w << "]\n"
+     << "set view map\nset pm3d map corners2color c1\nset palette rgb 33,13,10\nset cblabel 'C_p'\n"
+     << "splot 'crossflow.dat' using 1:2:3 with pm3d notitle, \\\n"
+     << "      '' every 1:2 using 1:2:(0):($4*" << vs << "):($5*" << vs
+     << "):(0) with vectors head size 0.003,20 lc rgb 'black' notitle\n";
+  return os.str();
+}
+
+std::string residual_script(const std::string& title) {
+  std::ostringstream os;
+  os << kHead << "set datafile separator ','\nset output 'residual.png'\nset title '" << title
+     << ": convergence'\nset xlabel 'iteration'\nset ylabel 'RMS density residual'\nset logscale y\n"
+     << "plot 'history.csv' skip 1 using 1:2 with lines lw 2 title 'residual'\n";
+  return os.str();
+}
+
+std::string time_history_script(const std::string& title) {
+  std::ostringstream os;
+  os << kHead << "set datafile separator ','\nset output 'history.png'\nset multiplot layout 3,1 title '" << title
+     << "'\nset xlabel 't'\n"
+     << "set ylabel 'theta (deg)'\nplot 'history.csv' skip 1 using 1:2 with lines lw 2 notitle\n"
+     << "set ylabel 'C_r'\nplot 'history.csv' skip 1 using 1:5 with lines lw 2 notitle\n"
+     << "set ylabel 'C_n'\nplot 'history.csv' skip 1 using 1:6 with lines lw 2 notitle\nunset multiplot\n";
+  return os.str();
+}
+
+}  // namespace wr::study

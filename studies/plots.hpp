@@ -1,0 +1,19 @@
+// PNG plots through gnuplot (Debian's gnuplot-nox).  Plotting is a convenience:
+// when gnuplot is missing the run still succeeds and says so.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+namespace wr::study {
+
+/// Runs a gnuplot script with `dir` as the working folder.  Returns false
+/// (and prints one warning line) when gnuplot is missing or fails.
+bool gnuplot(const std::filesystem::path& dir, const std::string& script);
+
+std::string surface_cp_script(const std::string& title);
+std::string crossflow_script(const std::string& title, double half_width, double vector_scale);
+std::string residual_script(const std::string& title);
+std::string time_history_script(const std::string& title);
+
+}  // namespace wr::study

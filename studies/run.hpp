@@ -1,0 +1,25 @@
+// Running a study: builds the grid and solver from the typed options, marches,
+// and writes the results (summary.json, history.csv, surface_cp.csv,
+// crossflow.vtk, PNG plots) into the output folder.  Results are assembled in a
+// staging folder and moved in only when the run succeeds, so a failed run
+// leaves an earlier result untouched.
+#pragma once
+
+#include <filesystem>
+
+#include "studies/study.hpp"
+
+namespace wr::study {
+
+struct RunOptions {
+  std::filesystem::path out_dir;
+  bool quiet = false;
+};
+
+/// Returns the summary JSON text.  Throws InputError / DivergenceError.
+std::string run(const Study& study, const RunOptions& options);
+
+/// Cell-steps per second of the implicit factored iteration on a conical grid.
+void bench(int ni, int nj, int iterations, int threads);
+
+}  // namespace wr::study

@@ -1,0 +1,232 @@
+#include "studies/study.hpp"
+
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <toml++/toml.h>
+
+namespace wr::study {
+
+void MotionOptions::validate() const {
+  if (kind == MotionKind::forced_roll) {
+    if (!(std::abs(amplitude_deg) <= 90.0))
+      throw InputError("motion.amplitude_deg", "must lie in [-90, 90], got " + std::to_string(amplitude_deg));
+    if (!(frequency > 0.0 && frequency < 100.0))
+      throw InputError("motion.frequency", "must lie in (0, 100), got " + std::to_string(frequency));
+  }
+  if (!(std::abs(roll_rate) < 10.0))
+    throw InputError("motion.roll_rate", "must lie in (-10, 10), got " + std::to_string(roll_rate));
+  if (!(std::abs(theta_deg) <= 180.0))
+    throw InputError("motion.theta_deg", "must lie in [-180, 180], got " + std::to_string(theta_deg));
+  if (kind == MotionKind::free_roll)
+    throw InputError("motion.kind", "\"free-roll\" needs the roll-dynamics coupling, which this build lacks");
+}
+
+RollState MotionOptions::at(double t, double* acc) const {
+  RollState s;
+  double a = 0.0;
+  switch (kind) {
+    case MotionKind::fixed:
+      s.theta = deg2rad(theta_deg);
+      break;
+    case MotionKind::roll_rate:
+      s.theta = deg2rad(theta_deg) + roll_rate * t;
+      s.rate = roll_rate;
+      break;
+    case MotionKind::forced_roll: {
+      const double A = deg2rad(amplitude_deg), w = frequency;
+      s.theta = deg2rad(theta_deg) + A * std::sin(w * t);
+      s.rate = A * w * std::cos(w * t);
+      a = -A * w * w * std::sin(w * t);
+      break;
+    }
+    case MotionKind::free_roll:
+      break;
+  }
+  if (acc) *acc = a;
+  return s;
+}
+
+void TimeOptions::validate(bool steady) const {
+  if (steady) return;
+  if (!(dt > 0.0 && dt < 1.0)) throw InputError("time.dt", "must lie in (0, 1), got " + std::to_string(dt));
+  if (!(t_end > 0.0 && t_end < 1e5)) throw InputError("time.t_end", "must lie in (0, 1e5), got " + std::to_string(t_end));
+  if (t_end < dt) throw InputError("time.t_end", "is shorter than one step dt");
+}
+
+void Study::validate() const {
+  if (mode != "conical")
+    throw InputError("case.mode", "\"" + mode + "\" is not available; this build solves \"conical\" flows");
+  geometry.validate();
+  flow.validate();
+  grid.validate();
+  solver.validate();
+  motion.validate();
+  time.validate(solver.steady);
+  if (!(reference.area > 0.0)) throw InputError("reference.area", "must be positive");
+  if (!(reference.length > 0.0)) throw InputError("reference.length", "must be positive");
+  if (!(std::abs(perturbation) < 0.1))
+    throw InputError("solver.perturbation", "must lie in (-0.1, 0.1), got " + std::to_string(perturbation));
+}
+
+namespace {
+
+std::string where(const std::string& sec, const std::string& key) { return sec + "." + key; }
+
+struct Reader {
+  toml::table& root;
+  std::set<std::string> used;
+
+  const toml::node* get(const std::string& sec, const std::string& key) {
+    used.insert(where(sec, key));
+    const toml::table* t = root[sec].as_table();
+    return t ? t->get(key) : nullptr;
+  }
+  void number(const std::string& sec, const std::string& key, double& out) {
+    if (const toml::node* n = get(sec, key)) {
+      if (auto v = n->value<double>()) out = *v;
+      else throw InputError(where(sec, key), "expected a number");
+    }
+  }
+  void integer(const std::string& sec, const std::string& key, int& out) {
+    if (const toml::node* n = get(sec, key)) {
+      if (!n->is_integer()) throw InputError(where(sec, key), "expected an integer");
+      const int64_t v = *n->value<int64_t>();
+      if (v < -1000000 || v > 1000000) throw InputError(where(sec, key), "out of range: " + std::to_string(v));
+      out = static_cast<int>(v);
+    }
+  }
+  void boolean(const std::string& sec, const std::string& key, bool& out) {
+    if (const toml::node* n = get(sec, key)) {
+      if (auto v = n->value<bool>()) out = *v;
+      else throw InputError(where(sec, key), "expected true or false");
+    }
+  }
+  bool text(const std::string& sec, const std::string& key, std::string& out) {
+    if (const toml::node* n = get(sec, key)) {
+      if (auto v = n->value<std::string>()) {
+        out = *v;
+        return true;
+      }
+      throw InputError(where(sec, key), "expected a string");
+    }
+    return false;
+  }
+  void reject_unknown() {
+    for (auto&& [sec, node] : root) {
+      const std::string s(sec.str());
+      const toml::table* t = node.as_table();
+      if (!t) throw InputError(s, "expected a [section]");
+      for (auto&& [key, v] : *t) {
+        (void)v;
+        const std::string k = where(s, std::string(key.str()));
+        if (!used.count(k)) throw InputError(k, "unknown key");
+      }
+    }
+  }
+};
+
+void apply_override(toml::table& root, const std::string& ov) {
+  const auto eq = ov.find('=');
+  const auto dot = ov.find('.');
+  if (eq == std::string::npos || dot == std::string::npos || dot > eq)
+    throw InputError("--set " + ov, "expected section.key=value");
+  const std::string sec = ov.substr(0, dot), key = ov.substr(dot + 1, eq - dot - 1), val = ov.substr(eq + 1);
+  toml::table parsed;
+  try {
+    parsed = toml::parse("v = " + val);
+  } catch (const toml::parse_error&) {
+    parsed = toml::table{{"v", val}};  // a bare word is a string
+  }
+  if (!root.contains(sec)) root.insert(sec, toml::table{});
+  toml::table* t = root[sec].as_table();
+  if (!t) throw InputError(sec, "is not a section");
+  t->insert_or_assign(key, *parsed.get("v"));
+}
+
+}  // namespace
+
+Study parse(const std::string& text, const std::string& name, const std::vector<std::string>& overrides) {
+  toml::table root;
+  try {
+    root = toml::parse(text, name);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream os;
+    os << "line " << e.source().begin.line << ": " << e.description();
+    throw InputError(name, os.str());
+  }
+  for (const auto& ov : overrides) apply_override(root, ov);
+  Reader r{root, {}};
+  Study s;
+  s.name = name;
+  r.text("case", "mode", s.mode);
+  std::string body = "delta";
+  if (r.text("geometry", "body", body)) {
+    if (body == "delta") s.geometry.body = Body::delta;
+    else if (body == "cone") s.geometry.body = Body::cone;
+    else throw InputError("geometry.body", "expected \"delta\" or \"cone\", got \"" + body + "\"");
+  }
+  r.number("geometry", "sweep_deg", s.geometry.sweep_deg);
+  r.number("geometry", "thickness_ratio", s.geometry.thickness_ratio);
+  r.number("geometry", "cone_half_angle_deg", s.geometry.cone_half_angle_deg);
+  r.number("flow", "mach", s.flow.mach);
+  r.number("flow", "alpha_deg", s.flow.alpha_deg);
+  r.number("flow", "gamma", s.flow.gamma);
+  r.integer("grid", "ni", s.grid.ni);
+  r.integer("grid", "nj", s.grid.nj);
+  r.integer("grid", "nk", s.grid.nk);
+  r.number("grid", "outer_radius", s.grid.outer_radius);
+  r.number("grid", "stretching", s.grid.stretching);
+  r.number("grid", "axial_step", s.grid.axial_step);
+  r.boolean("solver", "steady", s.solver.steady);
+  r.integer("solver", "max_iters", s.solver.max_iters);
+  r.number("solver", "cfl", s.solver.cfl);
+  r.number("solver", "k2", s.solver.k2);
+  r.number("solver", "k4", s.solver.k4);
+  r.integer("solver", "subiterations", s.solver.subiterations);
+  r.integer("solver", "cfl_ramp", s.solver.cfl_ramp);
+  r.number("solver", "residual_drop", s.solver.residual_drop);
+  r.number("solver", "implicit_dissipation", s.solver.implicit_dissipation);
+  r.number("solver", "perturbation", s.perturbation);
+  std::string kind = "fixed";
+  if (r.text("motion", "kind", kind)) {
+    static const std::map<std::string, MotionKind> kinds = {{"fixed", MotionKind::fixed},
+                                                            {"roll-rate", MotionKind::roll_rate},
+                                                            {"forced-roll", MotionKind::forced_roll},
+                                                            {"free-roll", MotionKind::free_roll}};
+    auto it = kinds.find(kind);
+    if (it == kinds.end())
+      throw InputError("motion.kind", "expected fixed, roll-rate, forced-roll or free-roll, got \"" + kind + "\"");
+    s.motion.kind = it->second;
+  }
+  r.number("motion", "theta_deg", s.motion.theta_deg);
+  r.number("motion", "roll_rate", s.motion.roll_rate);
+  r.number("motion", "amplitude_deg", s.motion.amplitude_deg);
+  r.number("motion", "frequency", s.motion.frequency);
+  r.number("time", "dt", s.time.dt);
+  r.number("time", "t_end", s.time.t_end);
+  s.reference.area = s.geometry.planform_area();
+  if (r.get("reference", "area")) {
+    r.number("reference", "area", s.reference.area);
+    s.reference_area_set = true;
+  }
+  r.number("reference", "length", s.reference.length);
+  r.boolean("output", "plots", s.plots);
+  r.boolean("output", "vtk", s.vtk);
+  r.reject_unknown();
+  if (!s.reference_area_set) s.reference.area = s.geometry.planform_area();
+  s.validate();
+  return s;
+}
+
+Study load(const std::filesystem::path& file, const std::vector<std::string>& overrides) {
+  std::ifstream in(file);
+  if (!in) throw InputError(file.string(), "cannot open the study file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  Study s = parse(ss.str(), file.stem().string(), overrides);
+  return s;
+}
+
+}  // namespace wr::study

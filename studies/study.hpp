@@ -1,0 +1,56 @@
+// A study: the typed options of every module, parsed once from a TOML study file
+// (design.md section 5) plus `--set section.key=value` overrides.  Unknown
+// sections or keys, wrong types and out-of-range values are InputErrors that
+// name the key and the value.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "core/flow/solver.hpp"
+
+namespace wr::study {
+
+enum class MotionKind { fixed, roll_rate, forced_roll, free_roll };
+
+struct MotionOptions {
+  MotionKind kind = MotionKind::fixed;
+  double theta_deg = 0.0;     // fixed roll angle
+  double roll_rate = 0.0;     // rad per unit time (roll-rate)
+  double amplitude_deg = 0.0; // forced-roll: theta = A sin(frequency t)
+  double frequency = 0.0;     // rad per unit time
+  void validate() const;
+  /// Prescribed roll state and acceleration at time t.
+  RollState at(double t, double* acceleration = nullptr) const;
+};
+
+struct TimeOptions {
+  double dt = 0.0025;
+  double t_end = 1.0;
+  void validate(bool steady) const;
+};
+
+struct Study {
+  std::string name;          // file stem
+  std::string mode = "conical";
+  GeometryOptions geometry;
+  FlowConditions flow;
+  GridOptions grid;
+  SolverOptions solver;
+  MotionOptions motion;
+  TimeOptions time;
+  ReferenceValues reference;
+  bool reference_area_set = false;
+  double perturbation = 0.0;  // antisymmetric seed of the initial field
+  bool plots = true;
+  bool vtk = true;
+  void validate() const;
+};
+
+/// Parses a study file; `overrides` are "section.key=value" strings.
+Study load(const std::filesystem::path& file, const std::vector<std::string>& overrides);
+/// Parses study text (tests).
+Study parse(const std::string& text, const std::string& name, const std::vector<std::string>& overrides);
+
+}  // namespace wr::study
