@@ -1,0 +1,39 @@
+#!/usr/bin/env bash
+# Bad input: one clear line naming the problem, a non-zero exit, no summary.json,
+# and an earlier result in the output folder left as it was.
+set -u
+bin="$1"; work="$2"
+rm -rf "$work"; mkdir -p "$work/out"
+echo '{"earlier": true}' > "$work/out/summary.json"
+fail=0
+check() {  # name, expected text, study text, extra args...
+  local name="$1" want="$2" text="$3"; shift 3
+  printf '%s' "$text" > "$work/$name.toml"
+  "$bin" run "$work/$name.toml" --out "$work/out" "$@" > "$work/$name.stdout" 2> "$work/$name.stderr"
+  local rc=$?
+  local lines; lines=$(wc -l < "$work/$name.stderr")
+  if [ $rc -eq 0 ]; then echo "FAIL $name: exit 0"; fail=1; fi
+  if [ "$lines" -ne 1 ]; then echo "FAIL $name: $lines lines on stderr"; cat "$work/$name.stderr"; fail=1; fi
+  if ! grep -q -- "$want" "$work/$name.stderr"; then echo "FAIL $name: no '$want' in: $(cat "$work/$name.stderr")"; fail=1; fi
+  if ! grep -q earlier "$work/out/summary.json"; then echo "FAIL $name: summary.json overwritten"; fail=1; fi
+  ls "$work/out" | grep -q staging && { echo "FAIL $name: staging left behind"; fail=1; }
+  echo "ok $name: $(cat "$work/$name.stderr")"
+}
+good='[flow]
+mach = 1.4
+[grid]
+ni = 16
+nj = 12
+[solver]
+max_iters = 5
+'
+check malformed "line" '[flow
+mach = 1.4'
+check unknown_key "flow.speed: unknown key" "$good" --set flow.speed=3
+check negative_grid "grid.ni" "$good" --set grid.ni=-8
+check mach_zero "flow.mach" "$good" --set flow.mach=0
+check wrong_type "solver.cfl: expected a number" "$good" --set 'solver.cfl="big"'
+check diverging "diverged at step" "$good" --set solver.cfl=5000 --set solver.cfl_ramp=0 --set solver.k4=0 --set solver.implicit_dissipation=0 --set flow.mach=3 --set flow.alpha_deg=50
+"$bin" run "$work/missing.toml" --out "$work/out" 2> "$work/missing.stderr" && { echo "FAIL missing: exit 0"; fail=1; }
+grep -q "cannot open" "$work/missing.stderr" || { echo "FAIL missing file message"; fail=1; }
+exit $fail

@@ -1,0 +1,39 @@
+#pragma once
+
+#include "core/flow/analysis.hpp"
+#include "core/flow/solver.hpp"
+#include "core/grid/grid.hpp"
+
+namespace wr::testing {
+
+inline GeometryOptions delta(double thickness = 0.05) {
+  GeometryOptions g;
+  g.body = Body::delta;
+  g.thickness_ratio = thickness;
+  return g;
+}
+
+inline GeometryOptions cone(double half_angle_deg) {
+  GeometryOptions g;
+  g.body = Body::cone;
+  g.cone_half_angle_deg = half_angle_deg;
+  return g;
+}
+
+inline GridOptions grid(int ni, int nj, double outer, double stretching = 3.5) {
+  GridOptions o;
+  o.ni = ni;
+  o.nj = nj;
+  o.outer_radius = outer;
+  o.stretching = stretching;
+  return o;
+}
+
+inline FlowConditions flow(double mach, double alpha_deg) {
+  FlowConditions f;
+  f.mach = mach;
+  f.alpha_deg = alpha_deg;
+  return f;
+}
+
+}  // namespace wr::testing

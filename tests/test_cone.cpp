@@ -1,0 +1,70 @@
+// Circular cone at zero incidence against the Taylor-Maccoll solution, computed
+// here from the ODE.  Default grid 64 x 64 x 2.
+#include <gtest/gtest.h>
+
+#include "core/theory/theory.hpp"
+#include "tests/helpers.hpp"
+
+namespace wr {
+namespace {
+
+struct ConeResult {
+  double cp, shock_deg, cn, asym;
+};
+
+ConeResult solve_cone(double mach, double half_angle, int n, const RollState& rs = {}) {
+  const Grid g = Grid::conical(testing::cone(half_angle), testing::grid(n, n, 1.0, 1.0));
+  SolverOptions o;
+  o.max_iters = 1500;
+  o.residual_drop = 8.0;
+  FlowSolver s(g, testing::flow(mach, 0.0), o);
+  const auto rep = s.solve_steady(rs);
+  EXPECT_GT(rep.drop(), 7.9);
+  const Loads L = s.loads(rs, ReferenceValues{1.0, 1.0});
+  return {analysis::mean_surface_cp(s), rad2deg(analysis::conical_shock_angle(s)), L.CN, 0.0};
+}
+
+TEST(Cone, MatchesTaylorMaccollAtMach2And10Degrees) {
+  const auto tm = theory::taylor_maccoll(2.0, deg2rad(10.0));
+  ASSERT_TRUE(tm.ok);
+  const ConeResult r = solve_cone(2.0, 10.0, 64);
+  EXPECT_NEAR(r.cp / tm.surface_cp, 1.0, 0.01);
+  EXPECT_NEAR(r.shock_deg, rad2deg(tm.shock_angle), 0.5);
+  EXPECT_NEAR(r.cn, 0.0, 1e-12);  // axisymmetric: no normal force
+}
+
+TEST(Cone, MatchesTaylorMaccollAtMach3And15Degrees) {
+  const auto tm = theory::taylor_maccoll(3.0, deg2rad(15.0));
+  ASSERT_TRUE(tm.ok);
+  const ConeResult r = solve_cone(3.0, 15.0, 64);
+  EXPECT_NEAR(r.cp / tm.surface_cp, 1.0, 0.01);
+  EXPECT_NEAR(r.shock_deg, rad2deg(tm.shock_angle), 0.5);
+}
+
+TEST(Cone, ErrorFallsWithGridRefinement) {
+  const auto tm = theory::taylor_maccoll(2.0, deg2rad(10.0));
+  double prev_cp = 1e9, prev_shock = 1e9;
+  for (int n : {24, 48, 96}) {
+    const ConeResult r = solve_cone(2.0, 10.0, n);
+    const double ecp = std::abs(r.cp - tm.surface_cp), esh = std::abs(r.shock_deg - rad2deg(tm.shock_angle));
+    EXPECT_LT(ecp, prev_cp) << "n = " << n;
+    EXPECT_LT(esh, prev_shock) << "n = " << n;
+    prev_cp = ecp;
+    prev_shock = esh;
+  }
+}
+
+// Invariance: a circular cone spinning about its axis changes nothing in
+// inviscid flow (the slip wall lets the fluid slide).  Discretely the rotating
+// frame's convection and source cancel only to truncation error, so the change
+// must be far below the grid's own error against Taylor-Maccoll (about 1 % here):
+// 1e-4 relative in Cp, 0.02 degrees in the shock.
+TEST(Cone, SpinningAboutItsAxisChangesNothing) {
+  const ConeResult still = solve_cone(2.0, 10.0, 32);
+  const ConeResult spin = solve_cone(2.0, 10.0, 32, RollState{0.0, 0.5});
+  EXPECT_NEAR(spin.cp / still.cp, 1.0, 1e-4);
+  EXPECT_NEAR(spin.shock_deg, still.shock_deg, 0.02);
+}
+
+}  // namespace
+}  // namespace wr
