@@ -22,6 +22,7 @@ Outcome run(int n, double perturbation, int iters, double drop) {
   SolverOptions o;
   o.max_iters = iters;
   o.residual_drop = drop;
+  o.cfl_ramp = n > 64 ? 400 : 50;  // the finest grid needs a gentler impulsive start
   FlowSolver s(g, testing::flow(1.4, 35.0), o);
   if (perturbation != 0.0) s.perturb_antisymmetric(perturbation);
   const auto rep = s.solve_steady({});

@@ -28,6 +28,8 @@ TEST(Cone, MatchesTaylorMaccollAtMach2And10Degrees) {
   const auto tm = theory::taylor_maccoll(2.0, deg2rad(10.0));
   ASSERT_TRUE(tm.ok);
   const ConeResult r = solve_cone(2.0, 10.0, 64);
+  std::printf("M 2, 10 deg: Cp %.6f (TM %.6f), shock %.3f deg (TM %.3f)\n", r.cp, tm.surface_cp, r.shock_deg,
+              rad2deg(tm.shock_angle));
   EXPECT_NEAR(r.cp / tm.surface_cp, 1.0, 0.01);
   EXPECT_NEAR(r.shock_deg, rad2deg(tm.shock_angle), 0.5);
   EXPECT_NEAR(r.cn, 0.0, 1e-12);  // axisymmetric: no normal force
@@ -37,6 +39,8 @@ TEST(Cone, MatchesTaylorMaccollAtMach3And15Degrees) {
   const auto tm = theory::taylor_maccoll(3.0, deg2rad(15.0));
   ASSERT_TRUE(tm.ok);
   const ConeResult r = solve_cone(3.0, 15.0, 64);
+  std::printf("M 3, 15 deg: Cp %.6f (TM %.6f), shock %.3f deg (TM %.3f)\n", r.cp, tm.surface_cp, r.shock_deg,
+              rad2deg(tm.shock_angle));
   EXPECT_NEAR(r.cp / tm.surface_cp, 1.0, 0.01);
   EXPECT_NEAR(r.shock_deg, rad2deg(tm.shock_angle), 0.5);
 }
@@ -47,6 +51,8 @@ TEST(Cone, ErrorFallsWithGridRefinement) {
   for (int n : {24, 48, 96}) {
     const ConeResult r = solve_cone(2.0, 10.0, n);
     const double ecp = std::abs(r.cp - tm.surface_cp), esh = std::abs(r.shock_deg - rad2deg(tm.shock_angle));
+    std::printf("grid %d x %d x 2: Cp %.6f (TM %.6f, error %.3f %%), shock %.3f deg (TM %.3f)\n", n, n, r.cp,
+                tm.surface_cp, 100 * (r.cp / tm.surface_cp - 1), r.shock_deg, rad2deg(tm.shock_angle));
     EXPECT_LT(ecp, prev_cp) << "n = " << n;
     EXPECT_LT(esh, prev_shock) << "n = " << n;
     prev_cp = ecp;
@@ -62,6 +68,8 @@ TEST(Cone, ErrorFallsWithGridRefinement) {
 TEST(Cone, SpinningAboutItsAxisChangesNothing) {
   const ConeResult still = solve_cone(2.0, 10.0, 32);
   const ConeResult spin = solve_cone(2.0, 10.0, 32, RollState{0.0, 0.5});
+  std::printf("spinning: Cp %.8f vs %.8f, shock %.4f vs %.4f\n", spin.cp, still.cp, spin.shock_deg,
+              still.shock_deg);
   EXPECT_NEAR(spin.cp / still.cp, 1.0, 1e-4);
   EXPECT_NEAR(spin.shock_deg, still.shock_deg, 0.02);
 }
