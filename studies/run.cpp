@@ -67,7 +67,10 @@ std::string run(const Study& st, const RunOptions& ro) {
   st.validate();
   const Grid grid = Grid::conical(st.geometry, st.grid);
   FlowSolver solver(grid, st.flow, st.solver);
-  const RollState s0 = st.motion.at(0.0);
+  const bool free_roll = st.motion.kind == MotionKind::free_roll;
+  RollMotion body{deg2rad(st.dynamics.theta0_deg), deg2rad(st.dynamics.theta_dot0_deg), 0.0};
+  // The steady start holds the wing still at theta0 (the release happens at t = 0).
+  const RollState s0 = free_roll ? RollState{body.theta, 0.0} : st.motion.at(0.0);
   solver.set_uniform(st.flow.state(s0.theta));
   if (st.perturbation != 0.0) solver.perturb_antisymmetric(st.perturbation);
 
@@ -107,22 +110,34 @@ std::string run(const Study& st, const RunOptions& ro) {
     hist << "t,theta_deg,theta_dot_deg,theta_ddot_deg,Cr,Cn,subiteration_drop\n";
     const long n = std::lround(st.time.t_end / st.time.dt);
     Progress bar(st.name + " unsteady", n);
-    {
-      double acc = 0.0;
-      const RollState a = st.motion.at(0.0, &acc);
-      const Loads L = solver.loads(a, st.reference);
-      hist << 0.0 << ',' << rad2deg(a.theta) << ',' << rad2deg(a.rate) << ',' << rad2deg(acc) << ',' << L.Cr
-           << ',' << L.CN << ",0\n";
+    double acc0 = 0.0;
+    RollState a = st.motion.at(0.0, &acc0);
+    Loads L0 = solver.loads(a, st.reference);
+    if (free_roll) {
+      a = RollState{body.theta, body.rate};
+      acc0 = body.acceleration = st.dynamics.roll.acceleration(body.theta, body.rate, L0.Cr);
     }
+    hist << 0.0 << ',' << rad2deg(a.theta) << ',' << rad2deg(a.rate) << ',' << rad2deg(acc0) << ',' << L0.Cr << ','
+         << L0.CN << ",0\n";
+    double cr_latest = L0.Cr;
     for (long m = 1; m <= n; ++m) {
       const double t = static_cast<double>(m) * st.time.dt;
       double acc = 0.0;
-      const RollState s = st.motion.at(t, &acc);
+      RollState s;
+      if (free_roll) {
+        // The paper's coupling: RK4 over dt with the latest C_r, then the flow step.
+        body = rk4_step(st.dynamics.roll, body, t - st.time.dt, st.time.dt, [&](double) { return cr_latest; });
+        s = RollState{body.theta, body.rate};
+        acc = body.acceleration;
+      } else {
+        s = st.motion.at(t, &acc);
+      }
       const double drop = solver.unsteady_step(st.time.dt, s);
       const Loads L = solver.loads(s, st.reference);
+      cr_latest = L.Cr;
       hist << t << ',' << rad2deg(s.theta) << ',' << rad2deg(s.rate) << ',' << rad2deg(acc) << ',' << L.Cr << ','
            << L.CN << ',' << drop << '\n';
-      bar.update(m, "t " + fmt(t));
+      bar.update(m, "t " + fmt(t) + " theta " + fmt(rad2deg(s.theta)));
       s_end = s;
     }
     steps = n;

@@ -19,8 +19,16 @@ void MotionOptions::validate() const {
     throw InputError("motion.roll_rate", "must lie in (-10, 10), got " + std::to_string(roll_rate));
   if (!(std::abs(theta_deg) <= 180.0))
     throw InputError("motion.theta_deg", "must lie in [-180, 180], got " + std::to_string(theta_deg));
-  if (kind == MotionKind::free_roll)
-    throw InputError("motion.kind", "\"free-roll\" needs the roll-dynamics coupling, which this build lacks");
+}
+
+void DynamicsOptions::validate() const {
+  roll.validate();
+  if (coupling != "paper")
+    throw InputError("dynamics.coupling", "\"" + coupling + "\" is not available; this build offers \"paper\"");
+  if (!(std::abs(theta0_deg) <= 90.0))
+    throw InputError("dynamics.theta0_deg", "must lie in [-90, 90], got " + std::to_string(theta0_deg));
+  if (!(std::abs(theta_dot0_deg) <= 1000.0))
+    throw InputError("dynamics.theta_dot0_deg", "must lie in [-1000, 1000], got " + std::to_string(theta_dot0_deg));
 }
 
 RollState MotionOptions::at(double t, double* acc) const {
@@ -41,7 +49,7 @@ RollState MotionOptions::at(double t, double* acc) const {
       a = -A * w * w * std::sin(w * t);
       break;
     }
-    case MotionKind::free_roll:
+    case MotionKind::free_roll:  // the dynamics decide; the start is set by the runner
       break;
   }
   if (acc) *acc = a;
@@ -63,6 +71,10 @@ void Study::validate() const {
   grid.validate();
   solver.validate();
   motion.validate();
+  if (motion.kind == MotionKind::free_roll) {
+    dynamics.validate();
+    if (solver.steady) throw InputError("solver.steady", "must be false for motion.kind = \"free-roll\"");
+  }
   time.validate(solver.steady);
   if (!(reference.area > 0.0)) throw InputError("reference.area", "must be positive");
   if (!(reference.length > 0.0)) throw InputError("reference.length", "must be positive");
@@ -204,6 +216,12 @@ Study parse(const std::string& text, const std::string& name, const std::vector<
   r.number("motion", "roll_rate", s.motion.roll_rate);
   r.number("motion", "amplitude_deg", s.motion.amplitude_deg);
   r.number("motion", "frequency", s.motion.frequency);
+  r.number("dynamics", "inertia", s.dynamics.roll.inertia);
+  r.number("dynamics", "damping", s.dynamics.roll.damping);
+  r.number("dynamics", "stiffness", s.dynamics.roll.stiffness);
+  r.number("dynamics", "theta0_deg", s.dynamics.theta0_deg);
+  r.number("dynamics", "theta_dot0_deg", s.dynamics.theta_dot0_deg);
+  r.text("dynamics", "coupling", s.dynamics.coupling);
   r.number("time", "dt", s.time.dt);
   r.number("time", "t_end", s.time.t_end);
   s.reference.area = s.geometry.planform_area();

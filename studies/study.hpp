@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "core/dynamics/roll_dynamics.hpp"
 #include "core/flow/solver.hpp"
 
 namespace wr::study {
@@ -25,6 +26,15 @@ struct MotionOptions {
   RollState at(double t, double* acceleration = nullptr) const;
 };
 
+/// Free-to-roll dynamics (Eq. 16) and its coupling with the flow.
+struct DynamicsOptions {
+  RollDynamics roll;
+  double theta0_deg = 0.0;
+  double theta_dot0_deg = 0.0;  // degrees per unit time
+  std::string coupling = "paper";  // RK4 over dt with the latest C_r, then the flow step
+  void validate() const;
+};
+
 struct TimeOptions {
   double dt = 0.0025;
   double t_end = 1.0;
@@ -39,6 +49,7 @@ struct Study {
   GridOptions grid;
   SolverOptions solver;
   MotionOptions motion;
+  DynamicsOptions dynamics;
   TimeOptions time;
   ReferenceValues reference;
   bool reference_area_set = false;

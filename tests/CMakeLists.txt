@@ -27,3 +27,6 @@ set_tests_properties(cli_bad_input PROPERTIES LABELS unit)
 add_test(NAME cli_cone_run
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_cone_run.sh $<TARGET_FILE:wingrock> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/cli_cone_run)
 set_tests_properties(cli_cone_run PROPERTIES LABELS verification)
+add_test(NAME cli_free_roll_cone
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_free_roll_cone.sh $<TARGET_FILE:wingrock> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/cli_free_roll_cone)
+set_tests_properties(cli_free_roll_cone PROPERTIES LABELS verification)
