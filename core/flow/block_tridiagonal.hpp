@@ -9,11 +9,61 @@
 // the implicit operator guarantees it).
 #pragma once
 
+#include <cmath>
 #include <vector>
 
 #include "core/types.hpp"
 
 namespace wr {
+
+/// In-place LU of a 5 x 5 block without pivoting.  The implicit operator's
+/// diagonal blocks (a I + Jacobian terms + lambda/2 dissipation) are strongly
+/// diagonally dominant in practice; Eigen's generic PartialPivLU takes its
+/// dynamic-size paths at 5 x 5 and dominated the sweep time.  When a pivot is
+/// small against its row, the caller falls back to partial pivoting.
+struct BlockFactor {
+  Block lu;
+  Eigen::PartialPivLU<Block> pivoted;
+  bool use_pivoted = false;
+
+  void factor(const Block& a) {
+    lu = a;
+    use_pivoted = false;
+    for (int k = 0; k < 5; ++k) {
+      const double piv = lu(k, k);
+      if (!(std::abs(piv) > 1e-10 * lu.row(k).cwiseAbs().maxCoeff())) {
+        pivoted.compute(a);
+        use_pivoted = true;
+        return;
+      }
+      const double inv = 1.0 / piv;
+      for (int r = k + 1; r < 5; ++r) {
+        const double l = lu(r, k) * inv;
+        lu(r, k) = l;
+        for (int c = k + 1; c < 5; ++c) lu(r, c) -= l * lu(k, c);
+      }
+    }
+  }
+  template <int C>
+  void solve(Eigen::Matrix<double, 5, C>& x) const {
+    if (use_pivoted) {
+      x = pivoted.solve(x);
+      return;
+    }
+    for (int col = 0; col < C; ++col) {
+      for (int r = 1; r < 5; ++r) {
+        double v = x(r, col);
+        for (int c = 0; c < r; ++c) v -= lu(r, c) * x(c, col);
+        x(r, col) = v;
+      }
+      for (int r = 4; r >= 0; --r) {
+        double v = x(r, col);
+        for (int c = r + 1; c < 5; ++c) v -= lu(r, c) * x(c, col);
+        x(r, col) = v / lu(r, r);
+      }
+    }
+  }
+};
 
 struct BlockLineScratch {
   std::vector<Block> z_upper, z_lower;  // periodic correction columns
@@ -32,9 +82,10 @@ inline void solve_block_tridiagonal(int n, const Block* lower, Block* diag, Bloc
       diag[c].noalias() -= lower[c] * upper[c - 1];
       rhs[c].noalias() -= lower[c] * rhs[c - 1];
     }
-    const Eigen::PartialPivLU<Block> lu(diag[c]);
-    if (c + 1 < n) upper[c] = lu.solve(upper[c]);
-    rhs[c] = lu.solve(rhs[c]);
+    BlockFactor lu;
+    lu.factor(diag[c]);
+    if (c + 1 < n) lu.solve(upper[c]);
+    lu.solve(rhs[c]);
   }
   for (int c = n - 2; c >= 0; --c) rhs[c].noalias() -= upper[c] * rhs[c + 1];
 }
@@ -56,10 +107,11 @@ inline void solve_periodic_block_tridiagonal(int n, const Block* lower, Block* d
       rhs[c].noalias() -= lower[c] * rhs[c - 1];
       Z[c].noalias() -= lower[c] * Z[c - 1];
     }
-    const Eigen::PartialPivLU<Block> lu(diag[c]);
-    if (c + 1 < m) upper[c] = lu.solve(upper[c]);
-    rhs[c] = lu.solve(rhs[c]);
-    Z[c] = lu.solve(Z[c]);
+    BlockFactor lu;
+    lu.factor(diag[c]);
+    if (c + 1 < m) lu.solve(upper[c]);
+    lu.solve(rhs[c]);
+    lu.solve(Z[c]);
   }
   for (int c = m - 2; c >= 0; --c) {
     rhs[c].noalias() -= upper[c] * rhs[c + 1];

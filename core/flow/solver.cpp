@@ -354,8 +354,9 @@ void FlowSolver::implicit_solve(const RollState& s, const std::vector<double>& a
           D(2, 3) -= V * omega.x();
           D(3, 2) += V * omega.x();
           D.diagonal().array() += a[cell(i, j, k)];
-          State& x = rhs[cell(i, j, k)];
-          x = D.partialPivLu().solve(x);
+          BlockFactor lu;
+          lu.factor(D);
+          lu.solve(rhs[cell(i, j, k)]);
         }
   }
 }
