@@ -2,6 +2,9 @@ add_library(wingrock_core
   grid/grid.cpp
   flow/solver.cpp
   flow/analysis.cpp
+  dynamics/limit_cycle.cpp
+  coupling/march.cpp
+  coupling/checkpoint.cpp
   theory/theory.cpp
   io/output.cpp)
 add_library(wingrock::core ALIAS wingrock_core)

@@ -5,6 +5,7 @@
 
 #include "fitting/roll_moment_model.hpp"
 #include "optim/flap_law.hpp"
+#include "core/coupling/checkpoint.hpp"
 #include "studies/run.hpp"
 
 #ifndef WINGROCK_SOURCE_DIR
@@ -24,6 +25,7 @@ int main(int argc, char** argv) {
   run->add_option("study", study_file, "study file (TOML)");
   run->add_option("--set", sets, "override a key: section.key=value")->take_all();
   run->add_option("--out", out_dir, "output folder (default runs/<study>)");
+  run->add_option("--restart", restart, "continue from a checkpoint");
 
   int bni = 64, bnj = 64, biters = 50, bthreads = 0;
   auto* bench = app.add_subcommand("bench", "cell-steps per second of the implicit iteration");
@@ -56,11 +58,18 @@ int main(int argc, char** argv) {
       const wr::study::Study st = wr::study::load(study_file, sets);
       wr::study::RunOptions ro;
       ro.out_dir = out_dir.empty() ? fs::path("runs") / st.name : fs::path(out_dir);
+      ro.restart = restart;
       const std::string summary = wr::study::run(st, ro);
       std::printf("%s", summary.c_str());
       std::printf("wingrock: results and plots in %s\n", fs::absolute(ro.out_dir).string().c_str());
       return 0;
     }
+  } catch (const wr::study::Interrupted& e) {
+    std::fprintf(stderr, "\nwingrock: %s\n", e.what());
+    return 130;
+  } catch (const wr::CheckpointError& e) {
+    std::fprintf(stderr, "wingrock: error: %s\n", e.what());
+    return 2;
   } catch (const wr::InputError& e) {
     std::fprintf(stderr, "wingrock: error: %s\n", e.what());
     return 2;

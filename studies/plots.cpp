@@ -27,24 +27,24 @@ namespace {
 const char* kHead = "set terminal pngcairo size 900,650 enhanced font 'Sans,11'\nset grid\n";
 }
 
-std::string surface_cp_script(const std::string& title) {
+std::string surface_cp_script(const std::string& title, const std::string& prefix) {
   std::ostringstream os;
-  os << kHead << "set datafile separator ','\nset output 'surface_cp.png'\n"
+  os << kHead << "set datafile separator ','\nset output '" << prefix << "surface_cp.png'\n"
      << "set title '" << title << ": surface pressure at x = 1'\n"
      << "set xlabel 'y / x'\nset ylabel '-C_p'\n"
-     << "plot 'surface_cp.csv' skip 1 using 2:($3>=0?-$4:1/0) with linespoints pt 7 ps 0.6 title 'upper (leeward)', \\\n"
+     << "plot '" << prefix << "surface_cp.csv' skip 1 using 2:($3>=0?-$4:1/0) with linespoints pt 7 ps 0.6 title 'upper (leeward)', \\\n"
      << "     '' skip 1 using 2:($3<0?-$4:1/0) with linespoints pt 7 ps 0.6 title 'lower (windward)'\n";
   return os.str();
 }
 
-std::string crossflow_script(const std::string& title, double w, double vs) {
+std::string crossflow_script(const std::string& title, double w, double vs, const std::string& prefix) {
   std::ostringstream os;
-  os << kHead << "set output 'crossflow.png'\nset title '" << title
+  os << kHead << "set output '" << prefix << "crossflow.png'\nset title '" << title
      << ": C_p contours and crossflow velocity at x = 1'\n"
      << "set xlabel 'y / x'\nset ylabel 'z / x'\nset size ratio -1\n"
      << "set xrange [" << -w << ":" << w << "]\nset yrange [" << -0.6 * w << ":" << w << "]\n"
      << "set view map\nset pm3d map corners2color c1\nset palette rgb 33,13,10\nset cblabel 'C_p'\n"
-     << "splot 'crossflow.dat' using 1:2:3 with pm3d notitle, \\\n"
+     << "splot '" << prefix << "crossflow.dat' using 1:2:3 with pm3d notitle, \\\n"
      << "      '' every 1:2 using 1:2:(0):($4*" << vs << "):($5*" << vs
      << "):(0) with vectors head size 0.003,20 lc rgb 'black' notitle\n";
   return os.str();
@@ -65,6 +65,17 @@ std::string time_history_script(const std::string& title) {
      << "set ylabel 'theta (deg)'\nplot 'history.csv' skip 1 using 1:2 with lines lw 2 notitle\n"
      << "set ylabel 'C_r'\nplot 'history.csv' skip 1 using 1:5 with lines lw 2 notitle\n"
      << "set ylabel 'C_n'\nplot 'history.csv' skip 1 using 1:6 with lines lw 2 notitle\nunset multiplot\n";
+  return os.str();
+}
+
+std::string phase_plane_script(const std::string& title) {
+  std::ostringstream os;
+  os << "set terminal pngcairo size 1400,450 enhanced font 'Sans,11'\nset grid\n"
+     << "set datafile separator ','\nset output 'phase.png'\nset multiplot layout 1,3 title '" << title
+     << ": phase planes'\nset xlabel 'theta (deg)'\n"
+     << "set ylabel 'dtheta/dt (deg)'\nplot 'history.csv' skip 1 using 2:3 with lines notitle\n"
+     << "set ylabel 'C_r'\nplot 'history.csv' skip 1 using 2:5 with lines notitle\n"
+     << "set ylabel 'C_n'\nplot 'history.csv' skip 1 using 2:6 with lines notitle\nunset multiplot\n";
   return os.str();
 }
 

@@ -11,8 +11,12 @@ namespace wr::study {
 /// (and prints one warning line) when gnuplot is missing or fails.
 bool gnuplot(const std::filesystem::path& dir, const std::string& script);
 
-std::string surface_cp_script(const std::string& title);
-std::string crossflow_script(const std::string& title, double half_width, double vector_scale);
+/// `prefix` names the input files and the PNG (snapshots: "snapshot_t13.0200_").
+std::string surface_cp_script(const std::string& title, const std::string& prefix = "");
+std::string crossflow_script(const std::string& title, double half_width, double vector_scale,
+                             const std::string& prefix = "");
+/// Fig. 2-style phase planes: theta' vs theta, C_r vs theta, C_n vs theta.
+std::string phase_plane_script(const std::string& title);
 std::string residual_script(const std::string& title);
 std::string time_history_script(const std::string& title);
 

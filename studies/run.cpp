@@ -2,11 +2,17 @@
 
 #include <omp.h>
 
+#include <atomic>
 #include <chrono>
+#include <csignal>
 #include <cstdio>
+#include <iomanip>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "core/coupling/checkpoint.hpp"
+#include "core/coupling/march.hpp"
+#include "core/dynamics/limit_cycle.hpp"
 #include "core/flow/analysis.hpp"
 #include "core/io/output.hpp"
 #include "core/theory/theory.hpp"
@@ -19,6 +25,22 @@ using json = nlohmann::json;
 namespace wr::study {
 
 namespace {
+
+std::atomic<bool> g_interrupt{false};
+extern "C" void on_sigint(int) { g_interrupt.store(true); }
+
+// Installs the SIGINT handler for the lifetime of a time march.
+class InterruptGuard {
+ public:
+  InterruptGuard() {
+    g_interrupt.store(false);
+    previous_ = std::signal(SIGINT, on_sigint);
+  }
+  ~InterruptGuard() { std::signal(SIGINT, previous_); }
+
+ private:
+  void (*previous_)(int);
+};
 
 class Staging {
  public:
@@ -34,7 +56,11 @@ class Staging {
   }
   const fs::path& dir() const { return dir_; }
   void commit() {
-    for (const auto& e : fs::directory_iterator(dir_)) fs::rename(e.path(), out_ / e.path().filename());
+    for (const auto& e : fs::directory_iterator(dir_)) {
+      const fs::path target = out_ / e.path().filename();
+      if (fs::is_directory(target)) fs::remove_all(target);
+      fs::rename(e.path(), target);
+    }
   }
 
  private:
@@ -48,17 +74,44 @@ std::string fmt(double v) {
   return os.str();
 }
 
+// "t13.0200" etc. (built in a stream: GCC 12 warns falsely on short string concatenations).
+std::string time_tag(const char* head, double t, const char* tail) {
+  std::ostringstream os;
+  os << head << std::fixed << std::setprecision(4) << t << tail;
+  return os.str();
+}
+
 void write_field_outputs(const Study& st, const FlowSolver& solver, const RollState& rs, const fs::path& dir,
-                         bool plots) {
-  io::write_atomic(dir / "surface_cp.csv", io::surface_cp_csv(solver.surface_cp()));
-  if (st.vtk) io::write_atomic(dir / "crossflow.vtk", io::vtk_crossflow(solver, rs));
-  io::write_atomic(dir / "crossflow.dat", io::crossflow_table(solver, rs));
-  if (plots) {
+                         const std::string& prefix) {
+  io::write_atomic(dir / (prefix + "surface_cp.csv"), io::surface_cp_csv(solver.surface_cp()));
+  if (st.output.vtk) io::write_atomic(dir / (prefix + "crossflow.vtk"), io::vtk_crossflow(solver, rs));
+  io::write_atomic(dir / (prefix + "crossflow.dat"), io::crossflow_table(solver, rs));
+  if (st.output.plots) {
     const double w = 1.6 * st.geometry.semi_span() + 0.02;
     const double vs = 0.15 * w / st.flow.mach;
-    gnuplot(dir, surface_cp_script(st.name));
-    gnuplot(dir, crossflow_script(st.name, w, vs));
+    std::string title = st.name;
+    if (!prefix.empty()) title.append(" ").append(prefix);
+    gnuplot(dir, surface_cp_script(title, prefix));
+    gnuplot(dir, crossflow_script(title, w, vs, prefix));
   }
+}
+
+// One history row: t, theta_deg, theta_dot_deg, theta_ddot_deg, Cr, Cn, subiteration_drop.
+void history_row(std::ostringstream& os, const MarchState& m) {
+  os << m.t << ',' << rad2deg(m.body.theta) << ',' << rad2deg(m.body.rate) << ',' << rad2deg(m.body.acceleration)
+     << ',' << m.cr << ',' << m.cn << ',' << m.last_drop << '\n';
+}
+
+Checkpoint make_checkpoint(const FlowSolver& solver, const CoupledMarch& march, const std::string& history) {
+  Checkpoint c;
+  c.march = march.state();
+  c.flow = solver.snapshot();
+  c.ni = solver.grid().ni();
+  c.nj = solver.grid().nj();
+  c.nk = solver.grid().nk();
+  c.grid_signature = grid_signature(solver.grid());
+  c.history = history;
+  return c;
 }
 
 }  // namespace
@@ -68,11 +121,17 @@ std::string run(const Study& st, const RunOptions& ro) {
   const Grid grid = Grid::conical(st.geometry, st.grid);
   FlowSolver solver(grid, st.flow, st.solver);
   const bool free_roll = st.motion.kind == MotionKind::free_roll;
-  RollMotion body{deg2rad(st.dynamics.theta0_deg), deg2rad(st.dynamics.theta_dot0_deg), 0.0};
-  // The steady start holds the wing still at theta0 (the release happens at t = 0).
-  const RollState s0 = free_roll ? RollState{body.theta, 0.0} : st.motion.at(0.0);
-  solver.set_uniform(st.flow.state(s0.theta));
-  if (st.perturbation != 0.0) solver.perturb_antisymmetric(st.perturbation);
+  const RollMotion body0{deg2rad(st.dynamics.theta0_deg), deg2rad(st.dynamics.theta_dot0_deg), 0.0};
+  // The steady start holds the wing still at its initial angle (released at t = 0).
+  const RollState s0 = free_roll ? RollState{body0.theta, 0.0} : st.motion.at(0.0);
+
+  // A restart is checked before anything is written.
+  Checkpoint restart;
+  const bool restarting = !ro.restart.empty();
+  if (restarting) {
+    if (st.solver.steady) throw InputError("--restart", "needs a time-accurate study (solver.steady = false)");
+    restart = read_checkpoint(ro.restart, grid);
+  }
 
   Staging stage(ro.out_dir);
   const auto t_start = std::chrono::steady_clock::now();
@@ -83,13 +142,14 @@ std::string run(const Study& st, const RunOptions& ro) {
   sum["reference_area"] = st.reference.area;
   sum["reference_length"] = st.reference.length;
 
-  // Steady solution (the whole run when steady, the start of an unsteady run otherwise).
   std::ostringstream hist;
   hist.precision(12);
   SteadyReport rep;
-  {
-    SolverOptions so = st.solver;
-    Progress bar(st.name + " steady", so.max_iters);
+  long steps = 0;
+  if (!restarting) {
+    solver.set_uniform(st.flow.state(s0.theta));
+    if (st.perturbation != 0.0) solver.perturb_antisymmetric(st.perturbation);
+    Progress bar(st.name + " steady", st.solver.max_iters);
     std::vector<Loads> loads;
     rep = solver.solve_steady(s0, [&](int it, double r) {
       bar.update(it + 1, "res " + fmt(r));
@@ -100,47 +160,105 @@ std::string run(const Study& st, const RunOptions& ro) {
       for (size_t n = 0; n < loads.size(); ++n)
         hist << n + 1 << ',' << rep.history[n] << ',' << loads[n].CN << ',' << loads[n].Cr << '\n';
     }
+    sum["residual_drop"] = rep.drop();
+    sum["iterations"] = rep.iterations;
+    steps = rep.iterations;
+    const double asym0 = analysis::wall_asymmetry(solver);
+    sum["steady_start_symmetric"] = asym0 < 1e-6;
+    if (free_roll && !st.solver.steady) {
+      const Loads L0 = solver.loads(s0, st.reference);
+      sum["steady_start_Cr"] = L0.Cr;
+      if (asym0 < 1e-6 && body0.theta == 0.0 && body0.rate == 0.0)
+        std::fprintf(stderr,
+                     "wingrock: note: the steady flow at theta = 0 is symmetric (C_r = %.2e) and the wing starts at "
+                     "rest: nothing will set it rolling; set dynamics.theta0_deg or theta_dot0_deg\n",
+                     L0.Cr);
+    }
   }
-  sum["residual_drop"] = rep.drop();
-  sum["iterations"] = rep.iterations;
-  long steps = rep.iterations;
 
   RollState s_end = s0;
   if (!st.solver.steady) {
-    hist << "t,theta_deg,theta_dot_deg,theta_ddot_deg,Cr,Cn,subiteration_drop\n";
-    const long n = std::lround(st.time.t_end / st.time.dt);
-    Progress bar(st.name + " unsteady", n);
-    double acc0 = 0.0;
-    RollState a = st.motion.at(0.0, &acc0);
-    Loads L0 = solver.loads(a, st.reference);
-    if (free_roll) {
-      a = RollState{body.theta, body.rate};
-      acc0 = body.acceleration = st.dynamics.roll.acceleration(body.theta, body.rate, L0.Cr);
-    }
-    hist << 0.0 << ',' << rad2deg(a.theta) << ',' << rad2deg(a.rate) << ',' << rad2deg(acc0) << ',' << L0.Cr << ','
-         << L0.CN << ",0\n";
-    double cr_latest = L0.Cr;
-    for (long m = 1; m <= n; ++m) {
-      const double t = static_cast<double>(m) * st.time.dt;
-      double acc = 0.0;
-      RollState s;
-      if (free_roll) {
-        // The paper's coupling: RK4 over dt with the latest C_r, then the flow step.
-        body = rk4_step(st.dynamics.roll, body, t - st.time.dt, st.time.dt, [&](double) { return cr_latest; });
-        s = RollState{body.theta, body.rate};
-        acc = body.acceleration;
-      } else {
-        s = st.motion.at(t, &acc);
+    CoupledMarch march(solver, st.reference, st.time.dt);
+    if (free_roll)
+      march.set_free_roll(st.dynamics.roll,
+                          st.dynamics.coupling == "subiterated" ? Coupling::subiterated : Coupling::paper);
+    else
+      march.set_prescribed([&](double t) {
+        double acc = 0.0;
+        const RollState s = st.motion.at(t, &acc);
+        return RollMotion{s.theta, s.rate, acc};
+      });
+    std::vector<double> ts, ths;
+    if (restarting) {
+      solver.restore(restart.flow);
+      march.restore(restart.march);
+      hist << restart.history;
+      // The history rows before the checkpoint feed the limit-cycle analysis too.
+      std::istringstream in(restart.history);
+      std::string line;
+      std::getline(in, line);
+      while (std::getline(in, line)) {
+        std::istringstream ls(line);
+        double t = 0.0, th = 0.0;
+        char comma;
+        ls >> t >> comma >> th;
+        ts.push_back(t);
+        ths.push_back(th);
       }
-      const double drop = solver.unsteady_step(st.time.dt, s);
-      const Loads L = solver.loads(s, st.reference);
-      cr_latest = L.Cr;
-      hist << t << ',' << rad2deg(s.theta) << ',' << rad2deg(s.rate) << ',' << rad2deg(acc) << ',' << L.Cr << ','
-           << L.CN << ',' << drop << '\n';
-      bar.update(m, "t " + fmt(t) + " theta " + fmt(rad2deg(s.theta)));
-      s_end = s;
+    } else {
+      march.start(body0);
+      hist << "t,theta_deg,theta_dot_deg,theta_ddot_deg,Cr,Cn,subiteration_drop\n";
+      history_row(hist, march.state());
+      ts.push_back(0.0);
+      ths.push_back(rad2deg(march.state().body.theta));
     }
-    steps = n;
+    const long n = std::lround(st.time.t_end / st.time.dt);
+    const fs::path ckdir = ro.out_dir / "checkpoints";
+    auto step_of = [&](double t) { return std::lround(t / st.time.dt); };
+    const long disturb_step = st.disturbance.t >= 0.0 ? step_of(st.disturbance.t) : -1;
+    Progress bar(st.name + " unsteady", n);
+    InterruptGuard guard;
+    const long first = march.state().step;
+    const auto t_march = std::chrono::steady_clock::now();
+    for (long m = first + 1; m <= n; ++m) {
+      if (m - 1 == disturb_step)
+        march.disturb(deg2rad(st.disturbance.theta_deg), deg2rad(st.disturbance.theta_dot_deg));
+      march.advance();
+      const MarchState& ms = march.state();
+      history_row(hist, ms);
+      ts.push_back(ms.t);
+      ths.push_back(rad2deg(ms.body.theta));
+      bar.update(m, "t " + fmt(ms.t) + " theta " + fmt(rad2deg(ms.body.theta)) + " deg");
+      for (double tc : st.output.checkpoints)
+        if (step_of(tc) == m)
+          write_checkpoint(ckdir / time_tag("t", ms.t, ".ckpt"), make_checkpoint(solver, march, hist.str()));
+      for (double tsn : st.output.snapshots)
+        if (step_of(tsn) == m)
+          write_field_outputs(st, solver, march.frame(), stage.dir(), time_tag("snapshot_t", ms.t, "_"));
+      if (g_interrupt.load()) {
+        const fs::path ck = ckdir / "interrupted.ckpt";
+        write_checkpoint(ck, make_checkpoint(solver, march, hist.str()));
+        io::write_atomic(stage.dir() / "history.csv", hist.str());
+        stage.commit();
+        throw Interrupted("interrupted at t = " + std::to_string(ms.t) + " (step " + std::to_string(m) +
+                          "); history and checkpoint written; continue with --restart " + ck.string());
+      }
+    }
+    write_checkpoint(ckdir / "final.ckpt", make_checkpoint(solver, march, hist.str()));
+    steps = n - first;
+    sum["march_wall_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_march).count();
+    s_end = march.frame();
+    const LimitCycle lc = analyse_limit_cycle(ts, ths);
+    sum["limit_cycle"] = lc.limit_cycle;
+    sum["t_limit_cycle"] = lc.t_limit_cycle;
+    sum["theta_max_deg"] = lc.theta_max;
+    sum["theta_min_deg"] = lc.theta_min;
+    sum["theta_mean_deg"] = lc.theta_mean;
+    sum["amplitude_deg"] = lc.amplitude;
+    sum["period"] = lc.period;
+    sum["frequency"] = lc.frequency;
+    sum["cycles"] = lc.cycles;
+    sum["theta_final_deg"] = ths.back();
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   const Loads L = solver.loads(s_end, st.reference);
@@ -162,8 +280,15 @@ std::string run(const Study& st, const RunOptions& ro) {
   }
 
   io::write_atomic(stage.dir() / "history.csv", hist.str());
-  write_field_outputs(st, solver, s_end, stage.dir(), st.plots);
-  if (st.plots) gnuplot(stage.dir(), st.solver.steady ? residual_script(st.name) : time_history_script(st.name));
+  write_field_outputs(st, solver, s_end, stage.dir(), "");
+  if (st.output.plots) {
+    if (st.solver.steady) {
+      gnuplot(stage.dir(), residual_script(st.name));
+    } else {
+      gnuplot(stage.dir(), time_history_script(st.name));
+      gnuplot(stage.dir(), phase_plane_script(st.name));
+    }
+  }
   const std::string text = sum.dump(2) + "\n";
   io::write_atomic(stage.dir() / "summary.json", text);
   stage.commit();

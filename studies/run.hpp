@@ -6,6 +6,7 @@
 #pragma once
 
 #include <filesystem>
+#include <stdexcept>
 
 #include "studies/study.hpp"
 
@@ -13,7 +14,13 @@ namespace wr::study {
 
 struct RunOptions {
   std::filesystem::path out_dir;
-  bool quiet = false;
+  std::filesystem::path restart;  // checkpoint to continue from (empty: start afresh)
+};
+
+/// Raised when SIGINT stopped a run after writing its checkpoint and history.
+class Interrupted : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
 };
 
 /// Returns the summary JSON text.  Throws InputError / DivergenceError.

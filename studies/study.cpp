@@ -23,8 +23,8 @@ void MotionOptions::validate() const {
 
 void DynamicsOptions::validate() const {
   roll.validate();
-  if (coupling != "paper")
-    throw InputError("dynamics.coupling", "\"" + coupling + "\" is not available; this build offers \"paper\"");
+  if (coupling != "paper" && coupling != "subiterated")
+    throw InputError("dynamics.coupling", "expected \"paper\" or \"subiterated\", got \"" + coupling + "\"");
   if (!(std::abs(theta0_deg) <= 90.0))
     throw InputError("dynamics.theta0_deg", "must lie in [-90, 90], got " + std::to_string(theta0_deg));
   if (!(std::abs(theta_dot0_deg) <= 1000.0))
@@ -78,6 +78,18 @@ void Study::validate() const {
   time.validate(solver.steady);
   if (!(reference.area > 0.0)) throw InputError("reference.area", "must be positive");
   if (!(reference.length > 0.0)) throw InputError("reference.length", "must be positive");
+  const double t_end = solver.steady ? 0.0 : time.t_end;
+  for (double tc : output.checkpoints)
+    if (!(tc > 0.0 && tc <= t_end))
+      throw InputError("output.checkpoints", "time " + std::to_string(tc) + " lies outside the run (0, t_end]");
+  for (double ts : output.snapshots)
+    if (!(ts >= 0.0 && ts <= t_end))
+      throw InputError("output.snapshots", "time " + std::to_string(ts) + " lies outside the run [0, t_end]");
+  if (disturbance.t >= 0.0) {
+    if (motion.kind != MotionKind::free_roll)
+      throw InputError("disturbance.t", "a disturbance needs motion.kind = \"free-roll\"");
+    if (disturbance.t > t_end) throw InputError("disturbance.t", "lies past time.t_end");
+  }
   if (!(std::abs(perturbation) < 0.1))
     throw InputError("solver.perturbation", "must lie in (-0.1, 0.1), got " + std::to_string(perturbation));
 }
@@ -124,6 +136,18 @@ struct Reader {
       throw InputError(where(sec, key), "expected a string");
     }
     return false;
+  }
+  void times(const std::string& sec, const std::string& key, std::vector<double>& out) {
+    if (const toml::node* n = get(sec, key)) {
+      const toml::array* a = n->as_array();
+      if (!a) throw InputError(where(sec, key), "expected a list of times, e.g. [13.02, 23.7]");
+      out.clear();
+      for (const auto& e : *a) {
+        auto v = e.value<double>();
+        if (!v) throw InputError(where(sec, key), "expected numbers in the list");
+        out.push_back(*v);
+      }
+    }
   }
   void reject_unknown() {
     for (auto&& [sec, node] : root) {
@@ -230,8 +254,13 @@ Study parse(const std::string& text, const std::string& name, const std::vector<
     s.reference_area_set = true;
   }
   r.number("reference", "length", s.reference.length);
-  r.boolean("output", "plots", s.plots);
-  r.boolean("output", "vtk", s.vtk);
+  r.number("disturbance", "t", s.disturbance.t);
+  r.number("disturbance", "theta_deg", s.disturbance.theta_deg);
+  r.number("disturbance", "theta_dot_deg", s.disturbance.theta_dot_deg);
+  r.times("output", "checkpoints", s.output.checkpoints);
+  r.times("output", "snapshots", s.output.snapshots);
+  r.boolean("output", "plots", s.output.plots);
+  r.boolean("output", "vtk", s.output.vtk);
   r.reject_unknown();
   if (!s.reference_area_set) s.reference.area = s.geometry.planform_area();
   s.validate();

@@ -31,7 +31,7 @@ struct DynamicsOptions {
   RollDynamics roll;
   double theta0_deg = 0.0;
   double theta_dot0_deg = 0.0;  // degrees per unit time
-  std::string coupling = "paper";  // RK4 over dt with the latest C_r, then the flow step
+  std::string coupling = "paper";  // "paper" or "subiterated" (core/coupling/march.hpp)
   void validate() const;
 };
 
@@ -39,6 +39,20 @@ struct TimeOptions {
   double dt = 0.0025;
   double t_end = 1.0;
   void validate(bool steady) const;
+};
+
+/// A kick of the free-rolling body at time t (Fig. 5's check of stability).
+struct DisturbanceOptions {
+  double t = -1.0;  // < 0: none
+  double theta_deg = 0.0;
+  double theta_dot_deg = 0.0;
+};
+
+struct OutputOptions {
+  std::vector<double> checkpoints;  // times; files in DIR/checkpoints/
+  std::vector<double> snapshots;    // times of surface-Cp / crossflow snapshots
+  bool plots = true;
+  bool vtk = true;
 };
 
 struct Study {
@@ -54,8 +68,8 @@ struct Study {
   ReferenceValues reference;
   bool reference_area_set = false;
   double perturbation = 0.0;  // antisymmetric seed of the initial field
-  bool plots = true;
-  bool vtk = true;
+  DisturbanceOptions disturbance;
+  OutputOptions output;
   void validate() const;
 };
 

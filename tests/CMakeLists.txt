@@ -11,7 +11,7 @@ endfunction()
 wingrock_test(test_numerics unit test_gas.cpp test_block_tridiagonal.cpp test_grid.cpp test_theory.cpp
   test_models.cpp)
 wingrock_test(test_study unit test_study.cpp)
-wingrock_test(test_dynamics unit test_dynamics.cpp)
+wingrock_test(test_dynamics unit test_dynamics.cpp test_limit_cycle.cpp)
 wingrock_test(test_freestream verification test_freestream.cpp)
 wingrock_test(test_cone verification test_cone.cpp)
 wingrock_test(test_delta_theory verification test_delta_theory.cpp)
@@ -30,3 +30,6 @@ set_tests_properties(cli_cone_run PROPERTIES LABELS verification)
 add_test(NAME cli_free_roll_cone
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_free_roll_cone.sh $<TARGET_FILE:wingrock> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/cli_free_roll_cone)
 set_tests_properties(cli_free_roll_cone PROPERTIES LABELS verification)
+add_test(NAME cli_restart
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_restart.sh $<TARGET_FILE:wingrock> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/cli_restart)
+set_tests_properties(cli_restart PROPERTIES LABELS verification)

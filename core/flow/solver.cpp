@@ -406,6 +406,21 @@ SteadyReport FlowSolver::solve_steady(const RollState& s, const std::function<vo
 }
 
 double FlowSolver::unsteady_step(double dt, const RollState& s_new) {
+  return unsteady_step(dt, [&](int) { return s_new; });
+}
+
+void FlowSolver::restore(const Snapshot& s) {
+  const size_t n = static_cast<size_t>(grid_.cells());
+  if (s.q.size() != q_.size() || (s.have_history && (s.qn.size() != n || s.qnm1.size() != n)))
+    throw std::invalid_argument("snapshot does not fit the grid");
+  q_ = s.q;
+  qn_ = s.qn;
+  qnm1_ = s.qnm1;
+  have_history_ = s.have_history;
+  steps_ = s.steps;
+}
+
+double FlowSolver::unsteady_step(double dt, const std::function<RollState(int)>& frame) {
   const long n = grid_.cells();
   const int ni = grid_.ni(), nj = grid_.nj(), nk = grid_.nk();
   cfl_now_ = options_.cfl;
@@ -425,6 +440,7 @@ double FlowSolver::unsteady_step(double dt, const RollState& s_new) {
   const double c0 = bdf2 ? 1.5 : 1.0, c1 = bdf2 ? -2.0 : -1.0, c2 = bdf2 ? 0.5 : 0.0;
   double r_first = 0.0, r_last = 0.0;
   for (int m = 0; m < options_.subiterations; ++m) {
+    const RollState s_new = frame(m);
     residual(s_new, R_);
     local_time_steps(s_new, dtau_);
     double sum = 0.0;

@@ -87,6 +87,19 @@ class FlowSolver {
   /// Advances one physical step of size dt to time level n+1 with the frame at s_new.
   /// Returns the final subiteration residual relative to the first.
   double unsteady_step(double dt, const RollState& s_new);
+  /// The same, with the frame state chosen before each subiteration m (a coupled
+  /// body reads the current loads from the solver and returns its new state).
+  double unsteady_step(double dt, const std::function<RollState(int)>& frame);
+
+  /// Everything the time march needs to continue bit for bit.
+  struct Snapshot {
+    std::vector<State> q, qn, qnm1;  // padded field; interior time levels
+    bool have_history = false;
+    long steps = 0;
+  };
+  Snapshot snapshot() const { return {q_, qn_, qnm1_, have_history_, steps_}; }
+  /// Throws std::invalid_argument when the sizes do not fit this grid.
+  void restore(const Snapshot& s);
   void reset_time_history() { have_history_ = false; }
   long steps_taken() const { return steps_; }
 

@@ -1,0 +1,172 @@
+#include "core/coupling/checkpoint.hpp"
+
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+#include "core/io/output.hpp"
+
+namespace wr {
+
+namespace {
+
+constexpr char kMagic[8] = {'W', 'R', 'C', 'K', 'P', 'T', '\0', '\1'};
+
+std::uint64_t fnv1a(const char* data, size_t n, std::uint64_t h = 1469598103934665603ull) {
+  for (size_t i = 0; i < n; ++i) {
+    h ^= static_cast<unsigned char>(data[i]);
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+class Writer {
+ public:
+  template <class T>
+  void put(const T& v) {
+    buf_.append(reinterpret_cast<const char*>(&v), sizeof(T));
+  }
+  void put_states(const std::vector<State>& v) {
+    put<std::uint64_t>(v.size());
+    buf_.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(State));
+  }
+  void put_string(const std::string& s) {
+    put<std::uint64_t>(s.size());
+    buf_.append(s);
+  }
+  std::string& buffer() { return buf_; }
+
+ private:
+  std::string buf_;
+};
+
+class Reader {
+ public:
+  Reader(const std::string& data, const std::string& file) : d_(data), file_(file) {}
+  template <class T>
+  T get() {
+    need(sizeof(T));
+    T v;
+    std::memcpy(&v, d_.data() + pos_, sizeof(T));
+    pos_ += sizeof(T);
+    return v;
+  }
+  std::vector<State> get_states(size_t limit) {
+    const auto n = get<std::uint64_t>();
+    if (n > limit) fail("corrupted (field size " + std::to_string(n) + ")");
+    need(n * sizeof(State));
+    std::vector<State> v(n);
+    std::memcpy(static_cast<void*>(v.data()), d_.data() + pos_, n * sizeof(State));
+    pos_ += n * sizeof(State);
+    return v;
+  }
+  std::string get_string() {
+    const auto n = get<std::uint64_t>();
+    need(n);
+    std::string s = d_.substr(pos_, n);
+    pos_ += n;
+    return s;
+  }
+  size_t pos() const { return pos_; }
+  [[noreturn]] void fail(const std::string& why) const { throw CheckpointError(file_ + ": " + why); }
+
+ private:
+  void need(size_t n) const {
+    if (pos_ + n > d_.size()) fail("truncated checkpoint");
+  }
+  const std::string& d_;
+  std::string file_;
+  size_t pos_ = 0;
+};
+
+}  // namespace
+
+std::uint64_t grid_signature(const Grid& g) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (int k = 0; k <= g.nk(); ++k)
+    for (int j = 0; j <= g.nj(); ++j)
+      for (int i = 0; i < g.ni(); ++i) h = fnv1a(reinterpret_cast<const char*>(g.point(i, j, k).data()), 24, h);
+  return h;
+}
+
+void write_checkpoint(const std::filesystem::path& path, const Checkpoint& c) {
+  Writer w;
+  w.buffer().append(kMagic, 8);
+  w.put<std::uint32_t>(kCheckpointVersion);
+  w.put<std::int32_t>(c.ni);
+  w.put<std::int32_t>(c.nj);
+  w.put<std::int32_t>(c.nk);
+  w.put<std::uint64_t>(c.grid_signature);
+  const MarchState& m = c.march;
+  w.put(m.t);
+  w.put<std::int64_t>(m.step);
+  w.put(m.body.theta);
+  w.put(m.body.rate);
+  w.put(m.body.acceleration);
+  w.put(m.cr);
+  w.put(m.cn);
+  w.put(m.cr_prev);
+  w.put<std::uint8_t>(m.have_prev ? 1 : 0);
+  w.put(m.last_drop);
+  w.put<std::uint8_t>(c.flow.have_history ? 1 : 0);
+  w.put<std::int64_t>(c.flow.steps);
+  w.put_states(c.flow.q);
+  w.put_states(c.flow.qn);
+  w.put_states(c.flow.qnm1);
+  w.put_string(c.history);
+  const std::uint64_t sum = fnv1a(w.buffer().data(), w.buffer().size());
+  w.put(sum);
+  std::filesystem::create_directories(path.parent_path().empty() ? "." : path.parent_path());
+  io::write_atomic(path, w.buffer());
+}
+
+Checkpoint read_checkpoint(const std::filesystem::path& path, const Grid& grid) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw CheckpointError(path.string() + ": cannot open the checkpoint");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string data = ss.str();
+  Reader r(data, path.string());
+  if (data.size() < 8 || std::memcmp(data.data(), kMagic, 8) != 0) r.fail("not a wingrock checkpoint");
+  (void)r.get<std::uint64_t>();  // magic
+  const auto version = r.get<std::uint32_t>();
+  if (version != kCheckpointVersion)
+    r.fail("checkpoint format version " + std::to_string(version) + ", this build reads " +
+           std::to_string(kCheckpointVersion));
+  if (data.size() < 16) r.fail("truncated checkpoint");
+  std::uint64_t stored;
+  std::memcpy(&stored, data.data() + data.size() - 8, 8);
+  if (fnv1a(data.data(), data.size() - 8) != stored) r.fail("truncated or corrupted checkpoint (checksum)");
+  Checkpoint c;
+  c.ni = r.get<std::int32_t>();
+  c.nj = r.get<std::int32_t>();
+  c.nk = r.get<std::int32_t>();
+  c.grid_signature = r.get<std::uint64_t>();
+  if (c.ni != grid.ni() || c.nj != grid.nj() || c.nk != grid.nk())
+    r.fail("checkpoint grid is " + std::to_string(c.ni) + " x " + std::to_string(c.nj) + " x " +
+           std::to_string(c.nk) + " cells, the study's is " + std::to_string(grid.ni()) + " x " +
+           std::to_string(grid.nj()) + " x " + std::to_string(grid.nk()));
+  if (c.grid_signature != grid_signature(grid)) r.fail("checkpoint was written on a different grid (geometry or spacing)");
+  MarchState& m = c.march;
+  m.t = r.get<double>();
+  m.step = r.get<std::int64_t>();
+  m.body.theta = r.get<double>();
+  m.body.rate = r.get<double>();
+  m.body.acceleration = r.get<double>();
+  m.cr = r.get<double>();
+  m.cn = r.get<double>();
+  m.cr_prev = r.get<double>();
+  m.have_prev = r.get<std::uint8_t>() != 0;
+  m.last_drop = r.get<double>();
+  c.flow.have_history = r.get<std::uint8_t>() != 0;
+  c.flow.steps = r.get<std::int64_t>();
+  const size_t limit = 64ull * static_cast<size_t>(grid.cells()) + 1000000;
+  c.flow.q = r.get_states(limit);
+  c.flow.qn = r.get_states(limit);
+  c.flow.qnm1 = r.get_states(limit);
+  c.history = r.get_string();
+  if (r.pos() + 8 != data.size()) r.fail("corrupted checkpoint (trailing bytes)");
+  return c;
+}
+
+}  // namespace wr

@@ -1,0 +1,76 @@
+#include "core/coupling/march.hpp"
+
+namespace wr {
+
+CoupledMarch::CoupledMarch(FlowSolver& solver, const ReferenceValues& ref, double dt)
+    : solver_(solver), ref_(ref), dt_(dt) {
+  motion_ = [](double) { return RollMotion{}; };
+}
+
+void CoupledMarch::set_free_roll(const RollDynamics& dynamics, Coupling coupling) {
+  free_ = true;
+  dyn_ = dynamics;
+  coupling_ = coupling;
+}
+
+void CoupledMarch::set_prescribed(Motion motion) {
+  free_ = false;
+  motion_ = std::move(motion);
+}
+
+void CoupledMarch::start(const RollMotion& body) {
+  state_ = MarchState{};
+  state_.body = free_ ? body : motion_(0.0);
+  const Loads L = solver_.loads(frame(), ref_);
+  state_.cr = L.Cr;
+  state_.cn = L.CN;
+  if (free_) state_.body.acceleration = dyn_.acceleration(state_.body.theta, state_.body.rate, L.Cr);
+}
+
+void CoupledMarch::disturb(double dtheta, double drate) {
+  state_.body.theta += dtheta;
+  state_.body.rate += drate;
+  if (free_) state_.body.acceleration = dyn_.acceleration(state_.body.theta, state_.body.rate, state_.cr);
+}
+
+// RK4 from the state at t_n over dt with C_r(t_n + s) = cr0 + slope * s.
+RollMotion CoupledMarch::integrate(double cr0, double slope) const {
+  const double tn = state_.t;
+  return rk4_step(dyn_, state_.body, tn, dt_, [&](double tau) { return cr0 + slope * (tau - tn); });
+}
+
+void CoupledMarch::advance() {
+  const double t1 = static_cast<double>(state_.step + 1) * dt_;
+  RollMotion next;
+  if (!free_) {
+    next = motion_(t1);
+    const RollState s{next.theta, next.rate};
+    state_.last_drop = solver_.unsteady_step(dt_, s);
+  } else if (coupling_ == Coupling::paper) {
+    next = integrate(state_.cr, 0.0);
+    state_.last_drop = solver_.unsteady_step(dt_, RollState{next.theta, next.rate});
+  } else {
+    const double cr_n = state_.cr;
+    const double pred_slope = state_.have_prev ? (cr_n - state_.cr_prev) / dt_ : 0.0;
+    next = integrate(cr_n, pred_slope);
+    state_.last_drop = solver_.unsteady_step(dt_, [&](int m) {
+      if (m > 0) {
+        // Current iterate's moment at t_{n+1} with the body where it now is.
+        const double cr_it = solver_.loads(RollState{next.theta, next.rate}, ref_).Cr;
+        next = integrate(cr_n, (cr_it - cr_n) / dt_);
+      }
+      return RollState{next.theta, next.rate};
+    });
+  }
+  const Loads L = solver_.loads(RollState{next.theta, next.rate}, ref_);
+  state_.cr_prev = state_.cr;
+  state_.have_prev = true;
+  state_.cr = L.Cr;
+  state_.cn = L.CN;
+  state_.body = next;
+  if (free_) state_.body.acceleration = dyn_.acceleration(next.theta, next.rate, L.Cr);
+  state_.t = t1;
+  ++state_.step;
+}
+
+}  // namespace wr

@@ -1,0 +1,67 @@
+// The coupled time march: the flow solver and the roll of the body, in sequence.
+//
+// Free roll (Eq. 16) has two couplings:
+//  - paper:       RK4 over dt with the latest C_r held constant, then the flow step
+//                 with that motion (first order in the coupling; design.md 3.5);
+//  - subiterated: before every flow subiteration the body is re-integrated by RK4
+//                 with C_r interpolated linearly between C_r(t_n) and the current
+//                 iterate's C_r (the first subiteration extrapolates from the last
+//                 two steps).  Converged subiterations make it second order in dt.
+// Prescribed motions take theta(t) and its derivatives from a function.
+#pragma once
+
+#include <functional>
+
+#include "core/dynamics/roll_dynamics.hpp"
+#include "core/flow/solver.hpp"
+
+namespace wr {
+
+enum class Coupling { paper, subiterated };
+
+/// The state of the coupled system between steps (saved in checkpoints).
+struct MarchState {
+  double t = 0.0;
+  long step = 0;
+  RollMotion body;       // theta (rad), rate, acceleration
+  double cr = 0.0, cn = 0.0;
+  double cr_prev = 0.0;  // C_r one step earlier (subiterated coupling's predictor)
+  bool have_prev = false;
+  double last_drop = 0.0;  // last step's subiteration residual drop
+};
+
+class CoupledMarch {
+ public:
+  using Motion = std::function<RollMotion(double t)>;
+
+  CoupledMarch(FlowSolver& solver, const ReferenceValues& ref, double dt);
+
+  void set_free_roll(const RollDynamics& dynamics, Coupling coupling);
+  void set_prescribed(Motion motion);
+  bool free_roll() const { return free_; }
+
+  /// Starts at t = 0 with the body at `body` (free roll) or the prescribed motion.
+  void start(const RollMotion& body);
+  /// Advances one step of dt.
+  void advance();
+  /// Kick: adds to theta and theta' (a disturbance between steps).
+  void disturb(double dtheta, double drate);
+
+  const MarchState& state() const { return state_; }
+  void restore(const MarchState& s) { state_ = s; }
+  RollState frame() const { return {state_.body.theta, state_.body.rate}; }
+
+ private:
+  RollMotion integrate(double cr0, double slope) const;
+
+  FlowSolver& solver_;
+  ReferenceValues ref_;
+  double dt_;
+  bool free_ = false;
+  RollDynamics dyn_;
+  Coupling coupling_ = Coupling::paper;
+  Motion motion_;
+  MarchState state_;
+};
+
+}  // namespace wr

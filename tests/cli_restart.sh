@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# Restart and interrupt: a run restarted from a checkpoint writes the same
+# history.csv, byte for byte, as the uninterrupted run; SIGINT leaves a loadable
+# checkpoint and a history that ends at it.
+set -u
+bin="$1"; src="$2"; work="$3"
+study="$src/tests/data/free_roll_delta_small.toml"
+rm -rf "$work"; mkdir -p "$work"
+fail() { echo "FAIL: $*"; exit 1; }
+
+"$bin" run "$study" --out "$work/full" > /dev/null || fail "uninterrupted run"
+[ -f "$work/full/checkpoints/t0.3000.ckpt" ] || fail "no checkpoint at t = 0.3"
+"$bin" run "$study" --restart "$work/full/checkpoints/t0.3000.ckpt" --out "$work/restarted" > /dev/null || fail "restart"
+cmp -s "$work/full/history.csv" "$work/restarted/history.csv" || fail "restarted history differs"
+echo "ok: restart from t = 0.3 reproduces history.csv byte for byte ($(wc -l < "$work/full/history.csv") rows)"
+
+# Interrupt a long run, then continue it and compare with an uninterrupted run.
+"$bin" run "$study" --set time.t_end=500 --set 'output.checkpoints=[]' --out "$work/long" > /dev/null 2> "$work/long.err" &
+pid=$!
+for _ in $(seq 1 100); do
+  sleep 0.2
+  [ -d "$work/long" ] && break
+done
+sleep 2
+kill -INT "$pid"
+wait "$pid"; rc=$?
+[ "$rc" -eq 130 ] || fail "interrupted run exited with $rc: $(cat "$work/long.err")"
+ck="$work/long/checkpoints/interrupted.ckpt"
+[ -f "$ck" ] || fail "no checkpoint after SIGINT"
+[ -f "$work/long/summary.json" ] && fail "summary.json written by an interrupted run"
+t_last=$(tail -n 1 "$work/long/history.csv" | cut -d, -f1)
+t_more=$(python3 -c "print(round($t_last + 0.05, 6))")
+echo "interrupted at t = $t_last"
+"$bin" run "$study" --set time.t_end="$t_more" --restart "$ck" --out "$work/cont" > /dev/null || fail "restart after SIGINT"
+"$bin" run "$study" --set time.t_end="$t_more" --set 'output.checkpoints=[]' --out "$work/ref" > /dev/null || fail "reference run"
+cmp -s "$work/cont/history.csv" "$work/ref/history.csv" || fail "history after SIGINT and restart differs"
+echo "ok: SIGINT checkpoint at t = $t_last continues bit for bit to t = $t_more"
