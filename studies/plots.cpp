@@ -24,7 +24,7 @@ bool gnuplot(const std::filesystem::path& dir, const std::string& script) {
 }
 
 namespace {
-const char* kHead = "set terminal pngcairo size 900,650 enhanced font 'Sans,11'\nset grid\n";
+const char* kHead = "set terminal pngcairo size 900,650 enhanced font 'Sans,11'\nset grid\nset termoption noenhanced\n";
 }
 
 std::string surface_cp_script(const std::string& title, const std::string& prefix) {
@@ -70,7 +70,7 @@ std::string time_history_script(const std::string& title) {
 
 std::string phase_plane_script(const std::string& title) {
   std::ostringstream os;
-  os << "set terminal pngcairo size 1400,450 enhanced font 'Sans,11'\nset grid\n"
+  os << "set terminal pngcairo size 1400,450 enhanced font 'Sans,11'\nset grid\nset termoption noenhanced\n"
      << "set datafile separator ','\nset output 'phase.png'\nset multiplot layout 1,3 title '" << title
      << ": phase planes'\nset xlabel 'theta (deg)'\n"
      << "set ylabel 'dtheta/dt (deg)'\nplot 'history.csv' skip 1 using 2:3 with lines notitle\n"

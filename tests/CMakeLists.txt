@@ -33,3 +33,6 @@ set_tests_properties(cli_free_roll_cone PROPERTIES LABELS verification)
 add_test(NAME cli_restart
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_restart.sh $<TARGET_FILE:wingrock> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/cli_restart)
 set_tests_properties(cli_restart PROPERTIES LABELS verification)
+add_test(NAME study_coupling
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/study_coupling.sh $<TARGET_FILE:wingrock> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/study_coupling)
+set_tests_properties(study_coupling PROPERTIES LABELS study TIMEOUT 3600)

@@ -44,6 +44,19 @@ TEST(LimitCycle, DecayingOscillationIsNoLimitCycle) {
   EXPECT_NEAR(lc.period, 2 * kPi / 3.0, 1e-3);
 }
 
+TEST(LimitCycle, RoundOffWigglesAfterADecayAreNotCycles) {
+  std::vector<double> t, th;
+  for (int i = 0; i <= 4000; ++i) {
+    const double tt = i * 0.005;
+    t.push_back(tt);
+    const double decayed = 5.0 * std::exp(-2.0 * tt) * std::cos(6.0 * tt);
+    th.push_back(decayed + 1e-14 * std::sin(90.0 * tt));  // dies into noise at 1e-14
+  }
+  const LimitCycle lc = analyse_limit_cycle(t, th);
+  EXPECT_FALSE(lc.limit_cycle);
+  EXPECT_NEAR(lc.period, 2 * kPi / 6.0, 0.05);
+}
+
 TEST(LimitCycle, TooShortOrMonotoneHistoryGivesNothing) {
   const LimitCycle a = analyse_limit_cycle({0, 1, 2}, {0, 1, 2});
   EXPECT_FALSE(a.limit_cycle);

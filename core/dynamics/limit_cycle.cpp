@@ -59,6 +59,10 @@ LimitCycle analyse_limit_cycle(const std::vector<double>& t, const std::vector<d
     cycles.push_back({a, b, 0.5 * (maxima[c].value + maxima[c + 1].value), minima[jm].value,
                       span > 0 ? area / span : 0.0});
   }
+  // Cycles at round-off level (a motion that has died out) are not cycles.
+  double biggest = 0.0;
+  for (const Cycle& c : cycles) biggest = std::max(biggest, c.max - c.min);
+  std::erase_if(cycles, [&](const Cycle& c) { return c.max - c.min <= 1e-6 * biggest; });
   out.cycles = static_cast<int>(cycles.size());
   for (const Cycle& c : cycles) {
     out.cycle_amplitudes.push_back(0.5 * (c.max - c.min));

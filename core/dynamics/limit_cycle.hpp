@@ -5,7 +5,8 @@
 // cycle is reached at the first cycle from which every later cycle-to-cycle
 // amplitude change stays below `tolerance` (relative); `t_limit_cycle` is the start
 // of that cycle.  Figures of the settled motion (max, min, mean, amplitude, period)
-// are averaged over the last `last_cycles` full cycles.
+// are averaged over the last `last_cycles` full cycles.  Cycles whose range is below
+// 1e-6 of the largest (a motion that has died out to round-off) are dropped.
 #pragma once
 
 #include <vector>
