@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Coupling convergence on the paper's case (64 x 64 x 2, alpha 35, M 1.4, I 0.02,
-# k 0.74, lambda 0.2), released from 20 degrees, t = 0 to 6: the response's period
+# k 0.74) with lambda = 0 (with 0.2 the response is nearly critically damped and has
+# too few peaks to measure), released from 20 degrees, t = 0 to 6: the response's period
 # and decay rate at dt = 0.0025 and 0.00125, for the subiterated and the paper's
 # coupling.  The subiterated coupling must agree within 1 % between the two steps.
 set -eu
@@ -8,7 +9,7 @@ bin="$1"; src="$2"; work="$3"
 rm -rf "$work"; mkdir -p "$work"
 for c in subiterated paper; do
   for dt in 0.0025 0.00125; do
-    "$bin" run "$src/studies/conical_rock_short.toml" --set dynamics.coupling=$c --set time.dt=$dt \
+    "$bin" run "$src/studies/conical_rock_short.toml" --set dynamics.coupling=$c --set time.dt=$dt --set dynamics.damping=0 \
       --set time.t_end=6 --set 'output.snapshots=[]' --set output.plots=false --set output.vtk=false \
       --out "$work/${c}_$dt" > /dev/null
   done
@@ -19,7 +20,7 @@ def response(d):
     t, th = [], []
     for r in csv.DictReader(open(d + "/history.csv")):
         t.append(float(r["t"])); th.append(float(r["theta_deg"]))
-    peaks = [(t[i], th[i]) for i in range(1, len(t) - 1) if th[i] > th[i-1] and th[i] >= th[i+1] and th[i] > 0.05]
+    peaks = [(t[i], th[i]) for i in range(1, len(t) - 1) if th[i] > th[i-1] and th[i] >= th[i+1] and th[i] > 1e-3]
     per = (peaks[-1][0] - peaks[0][0]) / (len(peaks) - 1)
     # decay rate from the first and last peaks (log of the envelope)
     rate = math.log(peaks[0][1] / peaks[-1][1]) / (peaks[-1][0] - peaks[0][0])
