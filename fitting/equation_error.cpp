@@ -1,0 +1,132 @@
+#include "fitting/equation_error.hpp"
+
+#include <ceres/ceres.h>
+
+#include <Eigen/SVD>
+#include <cmath>
+#include <sstream>
+
+#include "core/types.hpp"
+
+namespace wr::fitting {
+
+void FitOptions::validate() const {
+  if (terms.empty()) throw InputError("--terms", "no terms chosen");
+  std::vector<bool> seen(13, false);
+  for (int k : terms) {
+    if (k < 1 || k > 12) throw InputError("--terms", "a" + std::to_string(k) + " is not one of a1..a12");
+    if (seen[k]) throw InputError("--terms", "a" + std::to_string(k) + " appears twice");
+    seen[k] = true;
+  }
+  if (!(loss_scale >= 0.0)) throw InputError("--loss-scale", "must be >= 0");
+}
+
+namespace {
+
+// One sample: r = x . phi - y, linear in the parameters.
+class SampleResidual : public ceres::CostFunction {
+ public:
+  SampleResidual(std::vector<double> phi, double y) : phi_(std::move(phi)), y_(y) {
+    set_num_residuals(1);
+    mutable_parameter_block_sizes()->push_back(static_cast<int>(phi_.size()));
+  }
+  bool Evaluate(double const* const* x, double* r, double** jac) const override {
+    double s = -y_;
+    for (size_t k = 0; k < phi_.size(); ++k) s += x[0][k] * phi_[k];
+    r[0] = s;
+    if (jac && jac[0])
+      for (size_t k = 0; k < phi_.size(); ++k) jac[0][k] = phi_[k];
+    return true;
+  }
+
+ private:
+  std::vector<double> phi_;
+  double y_;
+};
+
+}  // namespace
+
+FitResult fit_equation_error(const RollHistory& h, const FitOptions& opt) {
+  opt.validate();
+  const int p = static_cast<int>(opt.terms.size());
+  const int n = static_cast<int>(h.size());
+  if (n < 2 * p + 5) throw InputError("fit", "too few samples (" + std::to_string(n) + ") for " + std::to_string(p) + " terms");
+  // Regressor matrix and column scales.
+  Eigen::MatrixXd X(n, p);
+  for (int i = 0; i < n; ++i) {
+    const auto r = regressors(h.theta[i], h.rate[i]);
+    for (int c = 0; c < p; ++c) X(i, c) = r[opt.terms[c] - 1];
+  }
+  Eigen::VectorXd scale(p);
+  for (int c = 0; c < p; ++c) {
+    scale[c] = std::sqrt(X.col(c).squaredNorm() / n);
+    if (!(scale[c] > 0.0))
+      throw InputError("fit", "ill-conditioned: regressor a" + std::to_string(opt.terms[c]) + " is zero over the window");
+    X.col(c) /= scale[c];
+  }
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(X);
+  const double cond = svd.singularValues()(0) / svd.singularValues()(p - 1);
+  if (!(cond < opt.max_condition)) {
+    std::ostringstream os;
+    os << "ill-conditioned: the scaled regressors have condition number " << cond
+       << " over the window (theta or theta' too small or too regular to separate the terms); "
+          "choose fewer terms or a window with more motion";
+    throw InputError("fit", os.str());
+  }
+  double ymean = 0.0;
+  for (double y : h.cr) ymean += y;
+  ymean /= n;
+  double yvar = 0.0;
+  for (double y : h.cr) yvar += (y - ymean) * (y - ymean);
+
+  std::vector<double> x(p, 0.0);
+  ceres::Problem problem;
+  const double ls = opt.loss_scale > 0.0 ? opt.loss_scale : 1.345 * std::sqrt(yvar / n) / 10.0;
+  for (int i = 0; i < n; ++i) {
+    std::vector<double> phi(p);
+    for (int c = 0; c < p; ++c) phi[c] = X(i, c);
+    ceres::LossFunction* loss = nullptr;
+    if (opt.loss == Loss::huber) loss = new ceres::HuberLoss(ls);
+    if (opt.loss == Loss::cauchy) loss = new ceres::CauchyLoss(ls);
+    problem.AddResidualBlock(new SampleResidual(std::move(phi), h.cr[i]), loss, x.data());
+  }
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::DENSE_QR;
+  so.max_num_iterations = 100;
+  so.function_tolerance = 1e-16;
+  so.gradient_tolerance = 1e-16;
+  so.parameter_tolerance = 1e-16;
+  so.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &problem, &summary);
+  if (!summary.IsSolutionUsable()) throw InputError("fit", "Ceres failed: " + summary.message);
+
+  FitResult out;
+  out.terms = opt.terms;
+  out.samples = n;
+  out.condition = cond;
+  out.solver_report = summary.BriefReport();
+  double rss = 0.0;
+  for (int i = 0; i < n; ++i) {
+    double f = 0.0;
+    for (int c = 0; c < p; ++c) f += X(i, c) * x[c];
+    rss += (f - h.cr[i]) * (f - h.cr[i]);
+  }
+  out.rms = std::sqrt(rss / n);
+  out.r2 = yvar > 0.0 ? 1.0 - rss / yvar : 0.0;
+  // Covariance of the scaled parameters, (J^T J)^-1, times the residual variance.
+  ceres::Covariance::Options co;
+  ceres::Covariance cov(co);
+  std::vector<std::pair<const double*, const double*>> blocks = {{x.data(), x.data()}};
+  std::vector<double> C(static_cast<size_t>(p) * p, 0.0);
+  const bool have_cov = cov.Compute(blocks, &problem) && cov.GetCovarianceBlock(x.data(), x.data(), C.data());
+  const double sigma2 = n > p ? rss / (n - p) : 0.0;
+  for (int c = 0; c < p; ++c) {
+    const int k = opt.terms[c] - 1;
+    out.a[k] = x[c] / scale[c];
+    out.std_error[k] = have_cov ? std::sqrt(std::max(0.0, C[c * p + c] * sigma2)) / scale[c] : std::nan("");
+  }
+  return out;
+}
+
+}  // namespace wr::fitting

@@ -1,0 +1,41 @@
+// Equation-error identification of the rolling-moment model (Eq. 17) with Ceres:
+// minimise sum rho((sum_k a_k r_k(th_i, th'_i) - C_r,i)^2) over a chosen subset of
+// the twelve terms.  Regressors are scaled to unit RMS before the solve (the
+// quintic terms are orders of magnitude smaller than the linear ones); standard
+// errors come from Ceres' covariance of the scaled problem, scaled back and
+// multiplied by the residual variance.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "fitting/history.hpp"
+#include "fitting/roll_moment_model.hpp"
+
+namespace wr::fitting {
+
+enum class Loss { squared, huber, cauchy };
+
+struct FitOptions {
+  std::vector<int> terms = {1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12};  // 1-based a_k
+  Loss loss = Loss::squared;
+  double loss_scale = 0.0;  // 0: 1.345 x the RMS of C_r about its mean, / 10
+  double max_condition = 1e10;  // of the scaled regressor matrix
+  void validate() const;
+};
+
+struct FitResult {
+  Coefficients a{};        // zero for terms not fitted
+  Coefficients std_error{};
+  std::vector<int> terms;
+  double r2 = 0.0, rms = 0.0;
+  double condition = 0.0;  // of the scaled regressor matrix
+  int samples = 0;
+  std::string solver_report;
+};
+
+/// Throws InputError("fit", ...) when the window is ill-conditioned for the
+/// chosen terms (for example theta nearly constant) or has too few samples.
+FitResult fit_equation_error(const RollHistory& h, const FitOptions& options);
+
+}  // namespace wr::fitting
