@@ -25,6 +25,11 @@ find_package(benchmark REQUIRED)
 add_library(wingrock_settings INTERFACE)
 target_compile_options(wingrock_settings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
   -Wnon-virtual-dtor -Wconversion -Wno-sign-conversion)
+# GCC 12 reports false -Wrestrict errors inside libstdc++ for `"a" + std::string`
+# (GCC bug 105329); the warning stays on for other compilers.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  target_compile_options(wingrock_settings INTERFACE -Wno-restrict)
+endif()
 if(WINGROCK_WERROR)
   target_compile_options(wingrock_settings INTERFACE -Werror)
 endif()

@@ -6,6 +6,7 @@
 #include "fitting/roll_moment_model.hpp"
 #include "optim/flap_law.hpp"
 #include "core/coupling/checkpoint.hpp"
+#include "studies/fit_verb.hpp"
 #include "studies/run.hpp"
 
 #ifndef WINGROCK_SOURCE_DIR
@@ -34,6 +35,19 @@ int main(int argc, char** argv) {
   bench->add_option("--iters", biters);
   bench->add_option("--threads", bthreads);
 
+  wr::study::FitCommand fitc;
+  auto* fit = app.add_subcommand("fit", "fit the 12-term rolling-moment model to a history (Ceres)");
+  fit->add_option("history", fitc.history, "history.csv with t, theta_deg, theta_dot_deg, Cr")->required();
+  fit->add_option("--from", fitc.from, "window start time");
+  fit->add_option("--to", fitc.to, "window end time");
+  fit->add_option("--terms", fitc.terms, "terms to fit, e.g. a1,a2,a3,a4,a5 (default all twelve)");
+  fit->add_option("--loss", fitc.loss, "squared (default), huber or cauchy");
+  fit->add_option("--loss-scale", fitc.loss_scale, "robust loss scale in C_r units (default from the data)");
+  fit->add_option("--out", fitc.out, "output folder (default: fit/ beside the history)");
+  fit->add_option("--inertia", fitc.inertia);
+  fit->add_option("--damping", fitc.damping);
+  fit->add_option("--stiffness", fitc.stiffness);
+
   auto* version = app.add_subcommand("version", "versions of the workbench and its libraries");
 
   try {
@@ -47,6 +61,12 @@ int main(int argc, char** argv) {
       std::printf("wingrock 0.1.0 (%s, %s)\n", wr::fitting::dependency_versions().c_str(),
                   wr::optim::nlopt_version().c_str());
       if (app.get_subcommands().empty()) std::printf("%s", app.help().c_str());
+      return 0;
+    }
+    if (*fit) {
+      if (fitc.out.empty()) fitc.out = fitc.history.parent_path() / "fit";
+      std::printf("%s", wr::study::run_fit(fitc).c_str());
+      std::printf("wingrock: model and plots in %s\n", fs::absolute(fitc.out).string().c_str());
       return 0;
     }
     if (*bench) {

@@ -68,6 +68,20 @@ std::string time_history_script(const std::string& title) {
   return os.str();
 }
 
+std::string fit_script(const std::string& title) {
+  std::ostringstream os;
+  os << "set terminal pngcairo size 900,900 font 'Sans,11'\nset grid\nset termoption noenhanced\n"
+     << "set datafile separator ','\nset output 'fit.png'\nset multiplot layout 3,1 title '" << title
+     << "'\nset xlabel 't'\n"
+     << "set ylabel 'C_r'\nplot 'fit.csv' skip 1 using 1:4 with lines lw 2 title 'simulation', '' skip 1 using 1:5 "
+        "with lines dt 2 lw 2 title 'fitted'\n"
+     << "set ylabel 'M_r'\nset y2label 'theta (deg)'\nset y2tics\nplot 'fit.csv' skip 1 using 1:6 with lines lw 2 "
+        "title 'M_r', '' skip 1 using 1:2 axes x1y2 with lines dt 2 title 'theta'\n"
+     << "set ylabel 'M_d'\nset y2label 'dtheta/dt (deg)'\nplot 'fit.csv' skip 1 using 1:7 with lines lw 2 title "
+        "'M_d', '' skip 1 using 1:3 axes x1y2 with lines dt 2 title 'dtheta/dt'\nunset multiplot\n";
+  return os.str();
+}
+
 std::string phase_plane_script(const std::string& title) {
   std::ostringstream os;
   os << "set terminal pngcairo size 1400,450 enhanced font 'Sans,11'\nset grid\nset termoption noenhanced\n"

@@ -15,6 +15,8 @@ bool gnuplot(const std::filesystem::path& dir, const std::string& script);
 std::string surface_cp_script(const std::string& title, const std::string& prefix = "");
 std::string crossflow_script(const std::string& title, double half_width, double vector_scale,
                              const std::string& prefix = "");
+/// Fig. 15-style: C_r and its fit; M_r with theta; M_d with theta' (from fit.csv).
+std::string fit_script(const std::string& title);
 /// Fig. 2-style phase planes: theta' vs theta, C_r vs theta, C_n vs theta.
 std::string phase_plane_script(const std::string& title);
 std::string residual_script(const std::string& title);

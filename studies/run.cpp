@@ -177,6 +177,9 @@ std::string run(const Study& st, const RunOptions& ro) {
   }
 
   RollState s_end = s0;
+  if (free_roll)
+    sum["dynamics"] = {{"inertia", st.dynamics.roll.inertia}, {"damping", st.dynamics.roll.damping},
+                       {"stiffness", st.dynamics.roll.stiffness}, {"coupling", st.dynamics.coupling}};
   if (!st.solver.steady) {
     CoupledMarch march(solver, st.reference, st.time.dt);
     if (free_roll)

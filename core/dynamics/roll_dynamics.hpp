@@ -31,12 +31,13 @@ struct RollMotion {
   double theta = 0.0, rate = 0.0, acceleration = 0.0;
 };
 
-/// One classical RK4 step from t to t + dt with the moment C_r(t) given.
+/// One classical RK4 step from t to t + dt with the moment C_r(t, theta, theta')
+/// (a reduced aerodynamic model depends on the state).
 inline RollMotion rk4_step(const RollDynamics& d, const RollMotion& m, double t, double dt,
-                           const std::function<double(double)>& moment) {
+                           const std::function<double(double, double, double)>& moment) {
   auto f = [&](double tt, double th, double om, double& dth, double& dom) {
     dth = om;
-    dom = d.acceleration(th, om, moment(tt));
+    dom = d.acceleration(th, om, moment(tt, th, om));
   };
   double k1t, k1o, k2t, k2o, k3t, k3o, k4t, k4o;
   f(t, m.theta, m.rate, k1t, k1o);
@@ -46,8 +47,15 @@ inline RollMotion rk4_step(const RollDynamics& d, const RollMotion& m, double t,
   RollMotion n;
   n.theta = m.theta + dt / 6.0 * (k1t + 2 * k2t + 2 * k3t + k4t);
   n.rate = m.rate + dt / 6.0 * (k1o + 2 * k2o + 2 * k3o + k4o);
-  n.acceleration = d.acceleration(n.theta, n.rate, moment(t + dt));
+  n.acceleration = d.acceleration(n.theta, n.rate, moment(t + dt, n.theta, n.rate));
   return n;
+}
+
+/// One RK4 step with the moment a function of time only (the coupled flow's C_r).
+inline RollMotion rk4_step(const RollDynamics& d, const RollMotion& m, double t, double dt,
+                           const std::function<double(double)>& moment) {
+  return rk4_step(d, m, t, dt, std::function<double(double, double, double)>(
+                                   [&](double tt, double, double) { return moment(tt); }));
 }
 
 }  // namespace wr
