@@ -33,6 +33,11 @@ struct Context {
   ~Context() { SUNContext_Free(&ctx); }
 };
 
+// Solver failures (a trajectory blowing up in finite time) are expected outcomes,
+// reported through return flags; the libraries' own printing is silenced.
+void quiet_cvode(int, const char*, const char*, char*, void*) {}
+void quiet_kinsol(int, const char*, const char*, char*, void*) {}
+
 int rhs(realtype, N_Vector y, N_Vector yd, void* data) {
   const auto* m = static_cast<const ReducedModel*>(data);
   const double th = NV_Ith_S(y, 0), om = NV_Ith_S(y, 1);
@@ -53,6 +58,7 @@ class Cvode {
     NV_Ith_S(y_, 0) = th0;
     NV_Ith_S(y_, 1) = om0;
     mem_ = CVodeCreate(CV_BDF, c_.ctx);
+    CVodeSetErrHandlerFn(mem_, quiet_cvode, nullptr);
     CVodeInit(mem_, rhs, 0.0, y_);
     CVodeSStolerances(mem_, o.rtol, o.atol);
     CVodeSetUserData(mem_, const_cast<ReducedModel*>(&m_));
@@ -192,6 +198,7 @@ std::vector<Equilibrium> find_equilibria(const ReducedModel& m, double range, in
     NV_Ith_S(u, 0) = guess;
     NV_Ith_S(scale, 0) = 1.0;
     void* kmem = KINCreate(c.ctx);
+    KINSetErrHandlerFn(kmem, quiet_kinsol, nullptr);
     KinData data{&m};
     KINInit(kmem, kin_f, u);
     KINSetUserData(kmem, &data);

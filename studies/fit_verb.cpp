@@ -83,7 +83,7 @@ std::string run_fit(const FitCommand& c) {
   if (c.stiffness) model["dynamics"]["stiffness"] = *c.stiffness;
 
   std::ostringstream csv;
-  csv.precision(12);
+  csv.precision(17);
   csv << "t,theta_deg,theta_dot_deg,Cr,Cr_fit,M_r,M_d\n";
   for (size_t i = 0; i < h.size(); ++i) {
     const double f = fitting::evaluate(r.a, h.theta[i], h.rate[i]);
@@ -99,6 +99,91 @@ std::string run_fit(const FitCommand& c) {
   const std::string text = sum.dump(2) + "\n";
   io::write_atomic(c.out / "summary.json", text);
   gnuplot(c.out, fit_script("fit " + c.history.filename().string()));
+  return text;
+}
+
+}  // namespace wr::study
+
+#include "fitting/reduced_ode.hpp"
+
+namespace wr::study {
+
+std::string run_phase(const PhaseCommand& c) {
+  std::ifstream in(c.model);
+  if (!in) throw InputError(c.model.string(), "cannot open the model");
+  json mj;
+  try {
+    mj = json::parse(in);
+  } catch (const std::exception& e) {
+    throw InputError(c.model.string(), std::string("not JSON: ") + e.what());
+  }
+  if (!mj.contains("coefficients")) throw InputError(c.model.string(), "no \"coefficients\"");
+  if (mj.value("units", "rad") != "rad") throw InputError(c.model.string(), "units must be \"rad\"");
+  fitting::ReducedModel m;
+  for (auto& [key, v] : mj["coefficients"].items()) {
+    int k = 0;
+    try {
+      k = std::stoi(key.substr(1));
+    } catch (const std::exception&) {
+    }
+    if (key.empty() || key[0] != 'a' || k < 1 || k > 12) throw InputError(c.model.string(), "unknown coefficient \"" + key + "\"");
+    m.a[k - 1] = v.get<double>();
+  }
+  auto dyn = [&](const char* name, const std::optional<double>& flag) -> double {
+    if (flag) return *flag;
+    if (mj.contains("dynamics") && mj["dynamics"].contains(name)) return mj["dynamics"][name].get<double>();
+    throw InputError(std::string("--") + name, "not in the model file; give it on the command line");
+  };
+  m.inertia = dyn("inertia", c.inertia);
+  m.damping = dyn("damping", c.damping);
+  m.stiffness = dyn("stiffness", c.stiffness);
+  m.validate();
+  const double range = deg2rad(c.range_deg);
+
+  const auto eq = fitting::find_equilibria(m, range);
+  const auto lcs = fitting::find_limit_cycles(m, 1e-3 * range, range);
+  // Portrait: trajectories from a grid of initial states.
+  std::ostringstream csv;
+  csv.precision(8);
+  csv << "start,t,theta_deg,theta_dot_deg\n";
+  int start = 0;
+  double rate_scale = std::sqrt(std::abs(m.stiffness - m.a[0]) / m.inertia) + 1e-3;
+  for (int i = -3; i <= 3; ++i)
+    for (int j = -1; j <= 1; ++j) {
+      const double th0 = range * i / 3.0, om0 = 0.5 * range * rate_scale * j;
+      fitting::OdeOptions o;
+      o.divergence_bound = 3.0 * range;
+      const auto tr = fitting::integrate(m, th0, om0, c.t_end, c.t_end / 2000.0, o);
+      for (size_t n = 0; n < tr.t.size(); ++n)
+        csv << start << ',' << tr.t[n] << ',' << rad2deg(tr.theta[n]) << ',' << rad2deg(tr.rate[n]) << '\n';
+      csv << '\n';
+      ++start;
+    }
+  fs::create_directories(c.out);
+  io::write_atomic(c.out / "portrait.csv", csv.str());
+  json sum;
+  sum["equilibria"] = json::array();
+  for (const auto& e : eq)
+    sum["equilibria"].push_back({{"theta_deg", rad2deg(e.theta)},
+                                 {"type", e.type},
+                                 {"eigenvalues", {{{"re", e.re[0]}, {"im", e.im[0]}}, {{"re", e.re[1]}, {"im", e.im[1]}}}}});
+  sum["limit_cycles"] = json::array();
+  const fitting::LimitCycleOrbit* best = nullptr;
+  for (const auto& l : lcs) {
+    sum["limit_cycles"].push_back({{"amplitude_deg", rad2deg(l.amplitude)}, {"period", l.period},
+                                   {"stable", l.stable}, {"multiplier", l.multiplier}});
+    if (l.stable && (!best || l.amplitude > best->amplitude)) best = &l;
+  }
+  sum["lc_amplitude_deg"] = best ? json(rad2deg(best->amplitude)) : json(nullptr);
+  sum["lc_period"] = best ? json(best->period) : json(nullptr);
+  const std::string text = sum.dump(2) + "\n";
+  io::write_atomic(c.out / "summary.json", text);
+  std::ostringstream gp;
+  gp << "set terminal pngcairo size 900,700 font 'Sans,11'\nset grid\nset termoption noenhanced\n"
+     << "set datafile separator ','\nset output 'phase_portrait.png'\nset title 'reduced roll ODE: phase portrait'\n"
+     << "set xlabel 'theta (deg)'\nset ylabel 'dtheta/dt (deg)'\nset xrange [" << -1.5 * c.range_deg << ":"
+     << 1.5 * c.range_deg << "]\nplot 'portrait.csv' skip 1 using 3:4 with lines lc rgb '#3060a0' notitle\n";
+  gnuplot(c.out, gp.str());
   return text;
 }
 

@@ -21,3 +21,19 @@ struct FitCommand {
 std::string run_fit(const FitCommand& c);
 
 }  // namespace wr::study
+
+namespace wr::study {
+
+struct PhaseCommand {
+  std::filesystem::path model;
+  std::optional<double> inertia, damping, stiffness;
+  std::filesystem::path out;
+  double range_deg = 60.0;  // initial states and searches over |theta| <= range
+  double t_end = 60.0;
+};
+
+/// Writes portrait.csv, phase_portrait.png and summary.json (lc_amplitude_deg,
+/// lc_period, limit_cycles, equilibria) into `out`; returns the summary text.
+std::string run_phase(const PhaseCommand& c);
+
+}  // namespace wr::study

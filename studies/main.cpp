@@ -48,6 +48,16 @@ int main(int argc, char** argv) {
   fit->add_option("--damping", fitc.damping);
   fit->add_option("--stiffness", fitc.stiffness);
 
+  wr::study::PhaseCommand phc;
+  auto* phase = app.add_subcommand("phase", "phase plane of the reduced ODE (CVODE, KINSOL)");
+  phase->add_option("model", phc.model, "model.json from `wingrock fit`")->required();
+  phase->add_option("--inertia", phc.inertia);
+  phase->add_option("--damping", phc.damping);
+  phase->add_option("--stiffness", phc.stiffness);
+  phase->add_option("--range-deg", phc.range_deg, "search range of theta (default 60)");
+  phase->add_option("--t-end", phc.t_end, "portrait trajectory length (default 60)");
+  phase->add_option("--out", phc.out, "output folder (default: phase/ beside the model)");
+
   auto* version = app.add_subcommand("version", "versions of the workbench and its libraries");
 
   try {
@@ -67,6 +77,12 @@ int main(int argc, char** argv) {
       if (fitc.out.empty()) fitc.out = fitc.history.parent_path() / "fit";
       std::printf("%s", wr::study::run_fit(fitc).c_str());
       std::printf("wingrock: model and plots in %s\n", fs::absolute(fitc.out).string().c_str());
+      return 0;
+    }
+    if (*phase) {
+      if (phc.out.empty()) phc.out = phc.model.parent_path() / "phase";
+      std::printf("%s", wr::study::run_phase(phc).c_str());
+      std::printf("wingrock: phase portrait in %s\n", fs::absolute(phc.out).string().c_str());
       return 0;
     }
     if (*bench) {

@@ -1,0 +1,51 @@
+#!/usr/bin/env bash
+# `wingrock fit` and `wingrock phase` end to end on a synthetic history whose
+# model is known, and their bad-input errors.
+set -u
+bin="$1"; work="$2"
+rm -rf "$work"; mkdir -p "$work"
+fail() { echo "FAIL: $*"; exit 1; }
+python3 - "$work/history.csv" <<'PY'
+import math, sys
+# Van der Pol-type wing-rock model: C_r = a1 th + a2 th' + a4 th^2 th', I = 1, K = 1.
+a1, a2, a4 = -0.2, 0.1, -0.1
+th, om, dt = 0.3, 0.0, 0.001
+with open(sys.argv[1], "w") as f:
+    f.write("t,theta_deg,theta_dot_deg,theta_ddot_deg,Cr,Cn\n")
+    def acc(th, om): return a1*th + a2*om + a4*th*th*om - th
+    for n in range(40001):
+        cr = a1*th + a2*om + a4*th*th*om
+        if n % 10 == 0:
+            f.write("%.6f,%.12e,%.12e,0,%.12e,0\n" % (n*dt, math.degrees(th), math.degrees(om), cr))
+        k1 = (om, acc(th, om)); k2 = (om + dt/2*k1[1], acc(th + dt/2*k1[0], om + dt/2*k1[1]))
+        k3 = (om + dt/2*k2[1], acc(th + dt/2*k2[0], om + dt/2*k2[1])); k4 = (om + dt*k3[1], acc(th + dt*k3[0], om + dt*k3[1]))
+        th += dt/6*(k1[0] + 2*k2[0] + 2*k3[0] + k4[0]); om += dt/6*(k1[1] + 2*k2[1] + 2*k3[1] + k4[1])
+PY
+"$bin" fit "$work/history.csv" --terms a1,a2,a3,a4,a5 --inertia 1 --damping 0 --stiffness 1 --out "$work/fit" > /dev/null || fail "fit"
+for f in model.json fit.csv summary.json; do [ -s "$work/fit/$f" ] || fail "missing $f"; done
+"$bin" phase "$work/fit/model.json" --range-deg 60 --out "$work/phase" > /dev/null 2> "$work/phase.err" || fail "phase: $(cat "$work/phase.err")"
+python3 - "$work" <<'PY'
+import json, math, sys
+w = sys.argv[1]
+m = json.load(open(w + "/fit/model.json"))
+c = m["coefficients"]
+for k, v in (("a1", -0.2), ("a2", 0.1), ("a3", 0.0), ("a4", -0.1), ("a5", 0.0)):
+    assert abs(c[k] - v) < 1e-6, (k, c[k])
+assert m["r2"] > 0.999999, m["r2"]
+import csv
+for r in csv.DictReader(open(w + "/fit/fit.csv")):
+    assert abs(float(r["M_r"]) + float(r["M_d"]) - float(r["Cr_fit"])) < 1e-12
+p = json.load(open(w + "/phase/summary.json"))
+# th'' + 1.2 th = 0.1 (1 - th^2) th': an unstable focus at 0; its cycle (about 2 rad)
+# lies outside the 60-degree search, so only the equilibrium is checked here.
+print("fit ok:", c, "phase:", p["lc_amplitude_deg"], p["equilibria"][0]["type"] if p["equilibria"] else None)
+assert p["equilibria"] and p["equilibria"][len(p["equilibria"]) // 2]["type"] == "unstable focus"
+PY
+[ $? -eq 0 ] || fail "checks"
+# Bad input: one clear line, non-zero exit.
+printf 't,theta_deg,Cr\n0,1,2\n' > "$work/bad.csv"
+"$bin" fit "$work/bad.csv" --out "$work/bad" 2> "$work/bad.err" && fail "bad history accepted"
+grep -q 'missing column "theta_dot_deg"' "$work/bad.err" || fail "message: $(cat "$work/bad.err")"
+"$bin" fit "$work/history.csv" --from 100 --to 200 --out "$work/bad" 2> "$work/win.err" && fail "window accepted"
+grep -q "outside the data" "$work/win.err" || fail "message: $(cat "$work/win.err")"
+echo "ok: fit, split, phase and bad input"
