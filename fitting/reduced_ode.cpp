@@ -120,6 +120,21 @@ Trajectory integrate(const ReducedModel& m, double th0, double om0, double t_end
   return tr;
 }
 
+bool integrate_at(const ReducedModel& m, double th0, double om0, const std::vector<double>& times,
+                  std::vector<double>& theta, const OdeOptions& o) {
+  theta.assign(times.size(), std::nan(""));
+  if (times.empty()) return true;
+  Cvode cv(m, th0, om0, o, false);
+  theta[0] = th0;
+  const double t0 = times[0];
+  for (size_t i = 1; i < times.size(); ++i) {
+    double t = 0.0;
+    if (cv.step_to(times[i] - t0, t) < 0 || std::abs(cv.theta()) > o.divergence_bound) return false;
+    theta[i] = cv.theta();
+  }
+  return true;
+}
+
 std::vector<Return> poincare_returns(const ReducedModel& m, double A0, int returns, const OdeOptions& o) {
   std::vector<Return> out;
   Cvode cv(m, A0, 0.0, o, true);

@@ -34,6 +34,11 @@ struct OdeOptions {
 Trajectory integrate(const ReducedModel& m, double th0, double om0, double t_end, double dt_out,
                      const OdeOptions& o = {});
 
+/// theta at the given (increasing) times, from (th0, om0) at times[0].  Returns
+/// false when the integration fails or diverges (the rest is left as NaN).
+bool integrate_at(const ReducedModel& m, double th0, double om0, const std::vector<double>& times,
+                  std::vector<double>& theta, const OdeOptions& o = {});
+
 /// Successive maxima of theta (Poincare section th' = 0, th' decreasing) from
 /// (A0, 0); returns (time, theta) of each return; stops at divergence.
 struct Return {

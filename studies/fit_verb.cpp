@@ -8,6 +8,7 @@
 #include "core/io/output.hpp"
 #include "core/types.hpp"
 #include "fitting/equation_error.hpp"
+#include "fitting/output_error.hpp"
 #include "studies/plots.hpp"
 
 namespace fs = std::filesystem;
@@ -96,6 +97,29 @@ std::string run_fit(const FitCommand& c) {
   io::write_atomic(c.out / "model.json", model.dump(2) + "\n");
   json sum = {{"r2", r.r2}, {"rms", r.rms}, {"samples", r.samples}, {"condition", r.condition},
               {"coefficients", model["coefficients"]}, {"std_errors", model["std_errors"]}};
+  if (c.output_error) {
+    if (!model.contains("dynamics") || !model["dynamics"].contains("inertia") ||
+        !model["dynamics"].contains("damping") || !model["dynamics"].contains("stiffness"))
+      throw InputError("--output-error", "needs --inertia, --damping and --stiffness (or a run summary that has them)");
+    fitting::ReducedModel dyn;
+    dyn.inertia = model["dynamics"]["inertia"].get<double>();
+    dyn.damping = model["dynamics"]["damping"].get<double>();
+    dyn.stiffness = model["dynamics"]["stiffness"].get<double>();
+    const fitting::OutputErrorResult oe = fitting::fit_output_error(h, dyn, opt, r);
+    json om = model;
+    om["method"] = "output-error";
+    for (int k : oe.fit.terms) {
+      om["coefficients"]["a" + std::to_string(k)] = oe.fit.a[k - 1];
+      om["std_errors"]["a" + std::to_string(k)] = oe.fit.std_error[k - 1];
+    }
+    om["rms_theta_rad"] = oe.fit.rms;
+    om["r2_theta"] = oe.fit.r2;
+    om["rms"] = oe.rms_cr;
+    om.erase("r2");
+    io::write_atomic(c.out / "model_output_error.json", om.dump(2) + "\n");
+    sum["output_error"] = {{"coefficients", om["coefficients"]}, {"std_errors", om["std_errors"]},
+                           {"rms_theta_rad", oe.fit.rms}, {"rms_cr", oe.rms_cr}, {"iterations", oe.iterations}};
+  }
   const std::string text = sum.dump(2) + "\n";
   io::write_atomic(c.out / "summary.json", text);
   gnuplot(c.out, fit_script("fit " + c.history.filename().string()));

@@ -15,6 +15,7 @@ struct FitCommand {
   double loss_scale = 0.0;
   std::filesystem::path out;
   std::optional<double> inertia, damping, stiffness;
+  bool output_error = false;  // also fit by output error (needs inertia, damping, stiffness)
 };
 
 /// Writes model.json, fit.csv, summary.json and fit.png into `out`; returns summary text.

@@ -47,6 +47,7 @@ int main(int argc, char** argv) {
   fit->add_option("--inertia", fitc.inertia);
   fit->add_option("--damping", fitc.damping);
   fit->add_option("--stiffness", fitc.stiffness);
+  fit->add_flag("--output-error", fitc.output_error, "also identify by output error (Ceres through CVODE)");
 
   wr::study::PhaseCommand phc;
   auto* phase = app.add_subcommand("phase", "phase plane of the reduced ODE (CVODE, KINSOL)");
