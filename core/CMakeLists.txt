@@ -1,5 +1,6 @@
 add_library(wingrock_core
   grid/grid.cpp
+  grid/deformation.cpp
   flow/solver.cpp
   flow/analysis.cpp
   dynamics/limit_cycle.cpp

@@ -106,9 +106,9 @@ void FlowSolver::fill_ghosts(const RollState& s) {
     }
     for (int i = 0; i < ni; ++i) {
       const Vec3& Sw = grid_.face_j(i, 0, k);
-      const double sgw = omega.dot(grid_.moment_j(i, 0, k));
+      const double sgw = gfj(omega, i, 0, k);
       const Vec3& Sf = grid_.face_j(i, nj, k);
-      const double sgf = omega.dot(grid_.moment_j(i, nj, k));
+      const double sgf = gfj(omega, i, nj, k);
       if (options_.far_field_wall) {
         q(i, -1, k) = far_field_state(q(i, 0, k), -Sw, -sgw, qinf);
         q(i, -2, k) = q(i, -1, k);
@@ -162,8 +162,8 @@ void FlowSolver::residual(const RollState& s, std::vector<State>& R) {
         const int ii = grid_.wrap(i);
         const Vec3 Si = 0.5 * (grid_.face_i(ii, jj, k) + grid_.face_i(ii + 1, jj, k));
         const Vec3 Sj = 0.5 * (grid_.face_j(ii, jj, k) + grid_.face_j(ii, jj + 1, k));
-        const double sgi = 0.5 * omega.dot(grid_.moment_i(ii, jj, k) + grid_.moment_i(ii + 1, jj, k));
-        const double sgj = 0.5 * omega.dot(grid_.moment_j(ii, jj, k) + grid_.moment_j(ii, jj + 1, k));
+        const double sgi = 0.5 * (gfi(omega, ii, jj, k) + gfi(omega, ii + 1, jj, k));
+        const double sgj = 0.5 * (gfj(omega, ii, jj, k) + gfj(omega, ii, jj + 1, k));
         lam_i_[c] = gas::spectral_radius(qc, Si, sgi, g);
         lam_j_[c] = gas::spectral_radius(qc, Sj, sgj, g);
       }
@@ -194,7 +194,7 @@ void FlowSolver::residual(const RollState& s, std::vector<State>& R) {
         const double nuR = sensor(p_[L], p_[Rr], p_[RR]);
         const double lamf = 0.5 * (scaled_i(L) + scaled_i(Rr));
         const Vec3& S = grid_.face_i(f, j, k);
-        const double sg = omega.dot(grid_.moment_i(f, j, k));
+        const double sg = gfi(omega, f, j, k);
         const State F = face_flux(q_[LL], q_[L], q_[Rr], q_[RR], p_[LL], p_[L], p_[Rr], p_[RR], lamf, S, sg,
                                   nuL, nuR);
         R[cell(grid_.wrap(f - 1), j, k)] += F;
@@ -206,7 +206,7 @@ void FlowSolver::residual(const RollState& s, std::vector<State>& R) {
   for (int i = 0; i < ni; ++i)
     for (int k = 0; k < nk; ++k) {
       const Vec3& Sw = grid_.face_j(i, 0, k);
-      const double sgw = omega.dot(grid_.moment_j(i, 0, k));
+      const double sgw = gfj(omega, i, 0, k);
       if (options_.far_field_wall) {
         // Verification mode: the wall face is a far-field face like the outer one.
         const long LL = idx(i, -2, k), L = idx(i, -1, k), Rr = idx(i, 0, k), RR = idx(i, 1, k);
@@ -227,7 +227,7 @@ void FlowSolver::residual(const RollState& s, std::vector<State>& R) {
         const double nuR = f <= nj - 2 ? sensor(p_[L], p_[Rr], p_[RR]) : 0.0;
         const double lamf = f < nj ? 0.5 * (scaled_j(L) + scaled_j(Rr)) : scaled_j(L);
         const Vec3& S = grid_.face_j(i, f, k);
-        const double sg = omega.dot(grid_.moment_j(i, f, k));
+        const double sg = gfj(omega, i, f, k);
         // Near the wall the 4th difference reaches the mirrored ghost; that is intended.
         const State F = face_flux(q_[LL], q_[L], q_[Rr], q_[RR], p_[LL], p_[L], p_[Rr], p_[RR], lamf, S, sg,
                                   nuL, nuR);
@@ -243,7 +243,7 @@ void FlowSolver::residual(const RollState& s, std::vector<State>& R) {
       for (int i = 0; i < ni; ++i) {
         const State& qc = q(i, j, k);
         const Vec3 dS = grid_.face_k(i, j, k + 1) - grid_.face_k(i, j, k);
-        const double dsg = omega.dot(grid_.moment_k(i, j, k + 1) - grid_.moment_k(i, j, k));
+        const double dsg = (gfk(omega, i, j, k + 1) - gfk(omega, i, j, k));
         State& r = R[cell(i, j, k)];
         r += gas::flux(qc, dS, dsg, g);
         r.segment<3>(1) += grid_.volume(i, j, k) * omega.cross(Vec3(qc.segment<3>(1)));
@@ -259,7 +259,7 @@ void FlowSolver::local_time_steps(const RollState& s, std::vector<double>& dtau)
       for (int i = 0; i < ni; ++i) {
         const long c = idx(i, j, k);
         const Vec3 dS = grid_.face_k(i, j, k + 1) - grid_.face_k(i, j, k);
-        const double dsg = omega.dot(grid_.moment_k(i, j, k + 1) - grid_.moment_k(i, j, k));
+        const double dsg = (gfk(omega, i, j, k + 1) - gfk(omega, i, j, k));
         const double lam = lam_i_[c] + lam_j_[c] + gas::spectral_radius(q_[c], dS, dsg, g);
         dtau[cell(i, j, k)] = cfl_now_ * grid_.volume(i, j, k) / lam;
       }
@@ -293,8 +293,8 @@ void FlowSolver::implicit_solve(const RollState& s, const std::vector<double>& a
           const State& qp = q(i + 1, j, k);
           const Vec3& Sm = grid_.face_i(i, j, k);
           const Vec3& Sp = grid_.face_i(i + 1, j, k);
-          const double sgm = omega.dot(grid_.moment_i(i, j, k));
-          const double sgp = omega.dot(grid_.moment_i(i + 1, j, k));
+          const double sgm = gfi(omega, i, j, k);
+          const double sgp = gfi(omega, i + 1, j, k);
           const double lm = eimp * lam_face(qm, qc, Sm, sgm), lp = eimp * lam_face(qc, qp, Sp, sgp);
           di[i] = 0.5 * gas::flux_jacobian(qc, Sp - Sm, sgp - sgm, g);
           di[i].diagonal().array() += a[cell(i, j, k)] + lm + lp;
@@ -315,8 +315,8 @@ void FlowSolver::implicit_solve(const RollState& s, const std::vector<double>& a
           const State& qc = q(i, j, k);
           const Vec3& Sm = grid_.face_j(i, j, k);
           const Vec3& Sp = grid_.face_j(i, j + 1, k);
-          const double sgm = omega.dot(grid_.moment_j(i, j, k));
-          const double sgp = omega.dot(grid_.moment_j(i, j + 1, k));
+          const double sgm = gfj(omega, i, j, k);
+          const double sgp = gfj(omega, i, j + 1, k);
           const State& qp = q(i, j + 1, k);
           const double lp = eimp * lam_face(qc, qp, Sp, sgp);
           di[j] = 0.5 * gas::flux_jacobian(qc, Sp, sgp, g);
@@ -347,7 +347,7 @@ void FlowSolver::implicit_solve(const RollState& s, const std::vector<double>& a
         for (int i = 0; i < ni; ++i) {
           const State& qc = q(i, j, k);
           const Vec3 dS = grid_.face_k(i, j, k + 1) - grid_.face_k(i, j, k);
-          const double dsg = omega.dot(grid_.moment_k(i, j, k + 1) - grid_.moment_k(i, j, k));
+          const double dsg = (gfk(omega, i, j, k + 1) - gfk(omega, i, j, k));
           Block D = gas::flux_jacobian(qc, dS, dsg, g);
           const double V = grid_.volume(i, j, k);
           // Frame source Jacobian: V [omega x] on the momentum rows.
@@ -409,6 +409,25 @@ double FlowSolver::unsteady_step(double dt, const RollState& s_new) {
   return unsteady_step(dt, [&](int) { return s_new; });
 }
 
+void FlowSolver::begin_grid_motion() {
+  if (moving_) return;
+  moving_ = true;
+  const long n = grid_.cells();
+  vol_now_prev_.resize(n);
+  for (int k = 0; k < grid_.nk(); ++k)
+    for (int j = 0; j < grid_.nj(); ++j)
+      for (int i = 0; i < grid_.ni(); ++i) vol_now_prev_[cell(i, j, k)] = grid_.volume(i, j, k);
+  vol_n_ = vol_now_prev_;
+  vol_nm1_ = vol_now_prev_;
+  sweep_prev_ = SweptVolumes{};
+  sweep_now_ = SweptVolumes{};
+}
+
+void FlowSolver::grid_moved(SweptVolumes sweep) {
+  if (!moving_) throw std::logic_error("grid_moved before begin_grid_motion");
+  sweep_now_ = std::move(sweep);
+}
+
 void FlowSolver::restore(const Snapshot& s) {
   const size_t n = static_cast<size_t>(grid_.cells());
   if (s.q.size() != q_.size() || (s.have_history && (s.qn.size() != n || s.qnm1.size() != n)))
@@ -438,6 +457,26 @@ double FlowSolver::unsteady_step(double dt, const std::function<RollState(int)>&
       }
   const bool bdf2 = have_history_;
   const double c0 = bdf2 ? 1.5 : 1.0, c1 = bdf2 ? -2.0 : -1.0, c2 = bdf2 ? 0.5 : 0.0;
+  if (moving_) {
+    // Deforming grid: the volumes of the three levels, and face grid fluxes that
+    // satisfy the BDF geometric conservation law exactly:
+    //   c0 V^{n+1} + c1 V^n + c2 V^{n-1} = dt * sum_faces g_f.
+    if (!have_history_) {
+      vol_n_ = vol_now_prev_;
+      vol_nm1_ = vol_now_prev_;
+    } else {
+      vol_nm1_ = vol_n_;
+      vol_n_ = vol_now_prev_;
+    }
+    auto combine = [&](const std::vector<double>& now, const std::vector<double>& prev, std::vector<double>& g) {
+      g.resize(now.size());
+      for (size_t f = 0; f < now.size(); ++f)
+        g[f] = bdf2 ? (1.5 * now[f] - 0.5 * (prev.empty() ? 0.0 : prev[f])) / dt : now[f] / dt;
+    };
+    combine(sweep_now_.i, sweep_prev_.i, gi_);
+    combine(sweep_now_.j, sweep_prev_.j, gj_);
+    combine(sweep_now_.k, sweep_prev_.k, gk_);
+  }
   double r_first = 0.0, r_last = 0.0;
   for (int m = 0; m < options_.subiterations; ++m) {
     const RollState s_new = frame(m);
@@ -449,7 +488,9 @@ double FlowSolver::unsteady_step(double dt, const std::function<RollState(int)>&
         for (int i = 0; i < ni; ++i) {
           const long c = cell(i, j, k);
           const double V = grid_.volume(i, j, k);
-          const State rs = R_[c] + V * (c0 * q(i, j, k) + c1 * qn_[c] + c2 * qnm1_[c]) / dt;
+          const State rs = moving_ ? State(R_[c] + (c0 * V * q(i, j, k) + c1 * vol_n_[c] * qn_[c] +
+                                                   c2 * vol_nm1_[c] * qnm1_[c]) / dt)
+                                   : State(R_[c] + V * (c0 * q(i, j, k) + c1 * qn_[c] + c2 * qnm1_[c]) / dt);
           diag_[c] = V / dtau_[c] + c0 * V / dt;
           dq_[c] = -rs;
           const double rr = rs[0] / V;
@@ -465,6 +506,17 @@ double FlowSolver::unsteady_step(double dt, const std::function<RollState(int)>&
   }
   have_history_ = true;
   ++steps_;
+  if (moving_) {
+    // The grid has reached level n+1: its volumes become level n at the next step.
+    for (int k = 0; k < nk; ++k)
+      for (int j = 0; j < nj; ++j)
+        for (int i = 0; i < ni; ++i) vol_now_prev_[cell(i, j, k)] = grid_.volume(i, j, k);
+    sweep_prev_ = sweep_now_;
+    sweep_now_ = SweptVolumes{};
+    std::fill(gi_.begin(), gi_.end(), 0.0);
+    std::fill(gj_.begin(), gj_.end(), 0.0);
+    std::fill(gk_.begin(), gk_.end(), 0.0);
+  }
   check_physical(steps_, r_last);
   return r_first > 0.0 ? r_last / r_first : 0.0;
 }

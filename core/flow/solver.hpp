@@ -19,6 +19,7 @@
 
 #include "core/flow/block_tridiagonal.hpp"
 #include "core/flow/freestream.hpp"
+#include "core/grid/deformation.hpp"
 #include "core/grid/grid.hpp"
 
 namespace wr {
@@ -91,6 +92,14 @@ class FlowSolver {
   /// body reads the current loads from the solver and returns its new state).
   double unsteady_step(double dt, const std::function<RollState(int)>& frame);
 
+  /// Deforming grids.  Call begin_grid_motion() once (before the first moved
+  /// step); then, each step, move the Grid's points to level n+1 and pass the
+  /// faces' swept volumes from level n to grid_moved() before unsteady_step().
+  /// The grid fluxes are built so that a uniform flow stays uniform (GCL).
+  void begin_grid_motion();
+  void grid_moved(SweptVolumes sweep);
+  bool grid_moving() const { return moving_; }
+
   /// Everything the time march needs to continue bit for bit.
   struct Snapshot {
     std::vector<State> q, qn, qnm1;  // padded field; interior time levels
@@ -120,6 +129,19 @@ class FlowSolver {
   void implicit_solve(const RollState& s, const std::vector<double>& a, std::vector<State>& rhs);
   void local_time_steps(const RollState& s, std::vector<double>& dtau);
 
+  // Grid flux of a face: rigid rotation of the frame plus deformation.
+  double gfi(const Vec3& w, int i, int j, int k) const {
+    return w.dot(grid_.moment_i(i, j, k)) + (moving_ && !gi_.empty() ? gi_[cell(grid_.wrap(i), j, k)] : 0.0);
+  }
+  double gfj(const Vec3& w, int i, int j, int k) const {
+    return w.dot(grid_.moment_j(i, j, k)) +
+           (moving_ && !gj_.empty() ? gj_[grid_.wrap(i) + grid_.ni() * (j + (grid_.nj() + 1L) * k)] : 0.0);
+  }
+  double gfk(const Vec3& w, int i, int j, int k) const {
+    return w.dot(grid_.moment_k(i, j, k)) +
+           (moving_ && !gk_.empty() ? gk_[grid_.wrap(i) + grid_.ni() * (j + static_cast<long>(grid_.nj()) * k)] : 0.0);
+  }
+
   const Grid& grid_;
   FlowConditions flow_;
   SolverOptions options_;
@@ -132,6 +154,10 @@ class FlowSolver {
   double cfl_now_ = 1.0;
   std::vector<State> R_, dq_;
   std::vector<double> dtau_, diag_;
+  bool moving_ = false;
+  std::vector<double> vol_now_prev_, vol_n_, vol_nm1_;  // volumes of levels n (pending), n, n-1
+  SweptVolumes sweep_now_, sweep_prev_;
+  std::vector<double> gi_, gj_, gk_;
 };
 
 }  // namespace wr

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <stdexcept>
 
 namespace wr {
 
@@ -61,6 +62,41 @@ void quad_metrics(const Vec3& p0, const Vec3& p1, const Vec3& p2, const Vec3& p3
 
 Grid::Grid(int ni, int nj, int nk, std::vector<Vec3> points, bool conical)
     : ni_(ni), nj_(nj), nk_(nk), conical_(conical), points_(std::move(points)) {
+  build_metrics();
+}
+
+void Grid::move_points(std::vector<Vec3> points) {
+  if (points.size() != points_.size()) throw std::invalid_argument("move_points: wrong number of points");
+  std::vector<Vec3> old = std::move(points_);
+  points_ = std::move(points);
+  try {
+    build_metrics();
+  } catch (...) {
+    points_ = std::move(old);
+    build_metrics();
+    throw;
+  }
+}
+
+double hex_volume(const Vec3 c[8]) {
+  auto C = [&](int a, int b, int d) -> const Vec3& { return c[a + 2 * b + 4 * d]; };
+  Vec3 S, m;
+  double v = 0.0;
+  // Outward faces: -i, +i, -j, +j, -k, +k (as in the cell-volume formula).
+  auto face = [&](const Vec3& p0, const Vec3& p1, const Vec3& p2, const Vec3& p3, double sign) {
+    quad_metrics(p0, p1, p2, p3, S, m);
+    v += sign * (0.25 * (p0 + p1 + p2 + p3)).dot(S);
+  };
+  face(C(0, 0, 0), C(0, 1, 0), C(0, 1, 1), C(0, 0, 1), -1.0);
+  face(C(1, 0, 0), C(1, 1, 0), C(1, 1, 1), C(1, 0, 1), 1.0);
+  face(C(0, 0, 0), C(0, 0, 1), C(1, 0, 1), C(1, 0, 0), -1.0);
+  face(C(0, 1, 0), C(0, 1, 1), C(1, 1, 1), C(1, 1, 0), 1.0);
+  face(C(0, 0, 0), C(1, 0, 0), C(1, 1, 0), C(0, 1, 0), -1.0);
+  face(C(0, 0, 1), C(1, 0, 1), C(1, 1, 1), C(0, 1, 1), 1.0);
+  return v / 3.0;
+}
+
+void Grid::build_metrics() {
   const long nc = cells();
   vol_.assign(nc, 0.0);
   centre_.assign(nc, Vec3::Zero());

@@ -50,6 +50,12 @@ class Grid {
   /// Builds metrics from points; throws std::runtime_error on a non-positive cell.
   Grid(int ni, int nj, int nk, std::vector<Vec3> points, bool conical);
 
+  /// Moves the points (same layout) and rebuilds every metric; throws
+  /// std::runtime_error, leaving the grid unchanged, if a cell would fold.
+  void move_points(std::vector<Vec3> points);
+  const std::vector<Vec3>& points() const { return points_; }
+  long point_index(int i, int j, int k) const { return pidx(wrap(i), j, k); }
+
   int ni() const { return ni_; }  // cells around
   int nj() const { return nj_; }  // cells normal
   int nk() const { return nk_; }  // cells axial
@@ -80,12 +86,20 @@ class Grid {
   long fj(int i, int j, int k) const { return wrap(i) + static_cast<long>(ni_) * (j + (nj_ + 1L) * k); }
   long fk(int i, int j, int k) const { return wrap(i) + static_cast<long>(ni_) * (j + static_cast<long>(nj_) * k); }
 
+  void build_metrics();
+
   int ni_, nj_, nk_;
   bool conical_;
   std::vector<Vec3> points_;
   std::vector<double> vol_;
   std::vector<Vec3> centre_, si_, sj_, sk_, mi_, mj_, mk_;
 };
+
+/// Volume of a hexahedron with bilinear faces from its 8 corners, ordered
+/// (i, j, k) lexicographically: c[a + 2 b + 4 d] is the corner at offsets (a, b, d).
+/// The same divergence-theorem formula as the grid's cell volumes, so swept
+/// volumes of faces add up exactly to the cells' volume change.
+double hex_volume(const Vec3 c[8]);
 
 /// Area vector and moment  (int n dS, int r x n dS)  of the bilinear quad p0 p1 p2 p3
 /// (cyclic order; normal by the right-hand rule).

@@ -1,0 +1,281 @@
+#include "core/grid/deformation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace wr {
+
+void DeformationOptions::validate() const {
+  if (!(hinge_fraction > 0.0 && hinge_fraction < 1.0))
+    throw InputError("flaps.hinge_fraction", "must lie in (0, 1), got " + std::to_string(hinge_fraction));
+  if (!(mesh_reynolds > 0.0 && mesh_reynolds < 1e6))
+    throw InputError("flaps.mesh_reynolds", "must lie in (0, 1e6), got " + std::to_string(mesh_reynolds));
+  if (max_iterations < 1 || max_iterations > 10000)
+    throw InputError("flaps.nd_iterations", "must lie in [1, 10000]");
+}
+
+namespace {
+
+}  // namespace
+
+FlapDeformer::FlapDeformer(const Grid& base, double semi_span, double mach, const DeformationOptions& o)
+    : base_(base), ni_(base.ni()), nj_(base.nj() + 1), a_(semi_span), hinge_(o.hinge_fraction * semi_span),
+      kappa_(mach / o.mesh_reynolds), opt_(o) {
+  o.validate();
+  if (!base.is_conical()) throw std::invalid_argument("FlapDeformer: conical grids only");
+  const long np = static_cast<long>(ni_) * nj_;
+  y0_.resize(np);
+  z0_.resize(np);
+  for (int j = 0; j < nj_; ++j)
+    for (int i = 0; i < ni_; ++i) {
+      const Vec3& p = base.point(i, j, 0);
+      y0_[pid(i, j)] = p.y() / p.x();
+      z0_[pid(i, j)] = p.z() / p.x();
+    }
+  auto dist = [&](long a, long b) { return std::hypot(y0_[a] - y0_[b], z0_[a] - z0_[b]); };
+  ci_m_.assign(np, 0.0);
+  ci_p_.assign(np, 0.0);
+  cj_m_.assign(np, 0.0);
+  cj_p_.assign(np, 0.0);
+  for (int j = 1; j + 1 < nj_; ++j)
+    for (int i = 0; i < ni_; ++i) {
+      const long c = pid(i, j);
+      const double hm = dist(c, pid(i - 1, j)), hp = dist(c, pid(i + 1, j));
+      const double km = dist(c, pid(i, j - 1)), kp = dist(c, pid(i, j + 1));
+      ci_m_[c] = 2.0 / (hm * (hm + hp));
+      ci_p_[c] = 2.0 / (hp * (hm + hp));
+      cj_m_[c] = 2.0 / (km * (km + kp));
+      cj_p_[c] = 2.0 / (kp * (km + kp));
+    }
+  uy_.assign(np, 0.0);
+  uz_.assign(np, 0.0);
+}
+
+void FlapDeformer::wall_displacement(double th) {
+  const double cs = std::cos(th), sn = std::sin(th);
+  for (int i = 0; i < ni_; ++i) {
+    const long c = pid(i, 0);
+    const double y = y0_[c], z = z0_[c];
+    double dy = 0.0, dz = 0.0;
+    if (std::abs(y) > hinge_) {
+      const double yh = y > 0 ? hinge_ : -hinge_;
+      const double ry = y - yh, rz = z;
+      dy = yh + cs * ry - sn * rz - y;
+      dz = sn * ry + cs * rz - z;
+    }
+    uy_[c] = dy;
+    uz_[c] = dz;
+  }
+}
+
+// L u = lap u + grad(div u) / 3 at interior points (zero elsewhere).
+void FlapDeformer::operator_apply(const std::vector<double>& y, const std::vector<double>& z,
+                                  std::vector<double>& ly, std::vector<double>& lz) const {
+  const long np = static_cast<long>(ni_) * nj_;
+  ly.assign(np, 0.0);
+  lz.assign(np, 0.0);
+  gdy_.assign(np, 0.0);
+  gdz_.assign(np, 0.0);
+  std::vector<double> div(np, 0.0);
+  // Chain-rule derivatives on the undeformed grid (central in i, one-sided at the j ends).
+  auto deriv = [&](const std::vector<double>& f, int i, int j, double& fy, double& fz) {
+    const int jm = std::max(j - 1, 0), jp = std::min(j + 1, nj_ - 1);
+    const double fxi = 0.5 * (f[pid(i + 1, j)] - f[pid(i - 1, j)]);
+    const double feta = (f[pid(i, jp)] - f[pid(i, jm)]) / (jp - jm);
+    const double yxi = 0.5 * (y0_[pid(i + 1, j)] - y0_[pid(i - 1, j)]);
+    const double zxi = 0.5 * (z0_[pid(i + 1, j)] - z0_[pid(i - 1, j)]);
+    const double yeta = (y0_[pid(i, jp)] - y0_[pid(i, jm)]) / (jp - jm);
+    const double zeta = (z0_[pid(i, jp)] - z0_[pid(i, jm)]) / (jp - jm);
+    const double J = yxi * zeta - yeta * zxi;
+    fy = (fxi * zeta - feta * zxi) / J;
+    fz = (-fxi * yeta + feta * yxi) / J;
+  };
+  for (int j = 0; j < nj_; ++j)
+    for (int i = 0; i < ni_; ++i) {
+      double a, b, c, d;
+      deriv(y, i, j, a, b);
+      deriv(z, i, j, c, d);
+      div[pid(i, j)] = a + d;
+    }
+  for (int j = 1; j + 1 < nj_; ++j)
+    for (int i = 0; i < ni_; ++i) {
+      const long p = pid(i, j);
+      auto lap = [&](const std::vector<double>& f) {
+        return ci_m_[p] * (f[pid(i - 1, j)] - f[p]) + ci_p_[p] * (f[pid(i + 1, j)] - f[p]) +
+               cj_m_[p] * (f[pid(i, j - 1)] - f[p]) + cj_p_[p] * (f[pid(i, j + 1)] - f[p]);
+      };
+      double gy, gz;
+      deriv(div, i, j, gy, gz);
+      gdy_[p] = gy / 3.0;
+      gdz_[p] = gz / 3.0;
+      ly[p] = lap(y) + grad_div_ * gdy_[p];
+      lz[p] = lap(z) + grad_div_ * gdz_[p];
+    }
+}
+
+void FlapDeformer::factor(double a) {
+  // (I - a lap) on the interior points, identity on the wall and far-field rows.
+  const long np = static_cast<long>(ni_) * nj_;
+  std::vector<Eigen::Triplet<double>> t;
+  t.reserve(static_cast<size_t>(np) * 5);
+  for (int j = 0; j < nj_; ++j)
+    for (int i = 0; i < ni_; ++i) {
+      const long p = pid(i, j);
+      if (j == 0 || j == nj_ - 1) {
+        t.emplace_back(p, p, 1.0);
+        continue;
+      }
+      t.emplace_back(p, p, 1.0 + a * (ci_m_[p] + ci_p_[p] + cj_m_[p] + cj_p_[p]));
+      t.emplace_back(p, pid(i - 1, j), -a * ci_m_[p]);
+      t.emplace_back(p, pid(i + 1, j), -a * ci_p_[p]);
+      t.emplace_back(p, pid(i, j - 1), -a * cj_m_[p]);
+      t.emplace_back(p, pid(i, j + 1), -a * cj_p_[p]);
+    }
+  Eigen::SparseMatrix<double> M(np, np);
+  M.setFromTriplets(t.begin(), t.end());
+  lu_.analyzePattern(M);
+  lu_.factorize(M);
+  if (lu_.info() != Eigen::Success) throw std::runtime_error("ND operator factorisation failed");
+  factored_a_ = a;
+}
+
+DeformationReport FlapDeformer::advance(double th, double dt) {
+  DeformationReport rep;
+  theta21_ = th;
+  const std::vector<double> y_old = uy_, z_old = uz_;
+  wall_displacement(th);
+  double wall_scale = 0.0;
+  for (int i = 0; i < ni_; ++i) wall_scale = std::max(wall_scale, std::hypot(uy_[pid(i, 0)], uz_[pid(i, 0)]));
+  const double tol = opt_.tolerance * std::max(wall_scale, 1e-12);
+  const double a = kappa_ * dt;
+  if (a != factored_a_) factor(a);
+  const long np = static_cast<long>(ni_) * nj_;
+  std::vector<double> ly, lz;
+  Eigen::VectorXd by(np), bz(np);
+  for (int m = 0; m <= opt_.max_iterations; ++m) {
+    // Residual of backward Euler, u - u_old - a (lap u + grad div u / 3).
+    operator_apply(uy_, uz_, ly, lz);
+    double res = 0.0;
+    for (int j = 1; j + 1 < nj_; ++j)
+      for (int i = 0; i < ni_; ++i) {
+        const long p = pid(i, j);
+        res = std::max(res, std::max(std::abs(y_old[p] + a * ly[p] - uy_[p]), std::abs(z_old[p] + a * lz[p] - uz_[p])));
+      }
+    if (m == 0) rep.residual_first = res;
+    rep.residual_last = res;
+    rep.iterations = m;
+    if (res <= tol || m == opt_.max_iterations) break;
+    // Laplacian implicit (sparse LU of the constant operator), grad-div lagged.
+    for (int j = 0; j < nj_; ++j)
+      for (int i = 0; i < ni_; ++i) {
+        const long p = pid(i, j);
+        if (j == 0 || j == nj_ - 1) {
+          by[p] = uy_[p];
+          bz[p] = uz_[p];
+        } else {
+          const double lapy = ly[p] - grad_div_ * gdy_[p], lapz = lz[p] - grad_div_ * gdz_[p];
+          by[p] = y_old[p] + a * (ly[p] - lapy);
+          bz[p] = z_old[p] + a * (lz[p] - lapz);
+        }
+      }
+    const Eigen::VectorXd sy = lu_.solve(by), sz = lu_.solve(bz);
+    for (long p = 0; p < np; ++p) {
+      uy_[p] = sy[p];
+      uz_[p] = sz[p];
+    }
+  }
+  return rep;
+}
+
+DeformationReport FlapDeformer::settle(double th, double dt, int steps) {
+  DeformationReport r;
+  for (int s = 0; s < steps; ++s) r = advance(th, dt);
+  return r;
+}
+
+std::vector<Vec3> FlapDeformer::points() const {
+  std::vector<Vec3> pts = base_.points();
+  for (int k = 0; k <= base_.nk(); ++k)
+    for (int j = 0; j < nj_; ++j)
+      for (int i = 0; i < ni_; ++i) {
+        Vec3& p = pts[base_.point_index(i, j, k)];
+        const double x = p.x();
+        p.y() = x * (y0_[pid(i, j)] + uy_[pid(i, j)]);
+        p.z() = x * (z0_[pid(i, j)] + uz_[pid(i, j)]);
+      }
+  return pts;
+}
+
+double FlapDeformer::max_displacement(int j) const {
+  double m = 0.0;
+  for (int i = 0; i < ni_; ++i) m = std::max(m, std::hypot(uy_[pid(i, j)], uz_[pid(i, j)]));
+  return m;
+}
+
+void FlapDeformer::set_state(double th, std::vector<double> uy, std::vector<double> uz) {
+  if (uy.size() != uy_.size() || uz.size() != uz_.size()) throw std::invalid_argument("deformation state size");
+  theta21_ = th;
+  uy_ = std::move(uy);
+  uz_ = std::move(uz);
+}
+
+GridQuality grid_quality(const Grid& g, const Grid& g0) {
+  GridQuality q;
+  q.min_volume_ratio = 1e300;
+  auto skew = [](const Grid& gr, int i, int j) {
+    const Vec3 ei = gr.point(i + 1, j, 0) - gr.point(i, j, 0);
+    const Vec3 ej = gr.point(i, j + 1, 0) - gr.point(i, j, 0);
+    return std::abs(ei.dot(ej)) / (ei.norm() * ej.norm());
+  };
+  for (int j = 0; j < g.nj(); ++j)
+    for (int i = 0; i < g.ni(); ++i) {
+      q.min_volume_ratio = std::min(q.min_volume_ratio, g.volume(i, j, 0) / g0.volume(i, j, 0));
+      q.worst_skew_change = std::max(q.worst_skew_change, skew(g, i, j) - skew(g0, i, j));
+    }
+  return q;
+}
+
+SweptVolumes swept_volumes(const Grid& b, const Grid& a) {
+  const int ni = b.ni(), nj = b.nj(), nk = b.nk();
+  SweptVolumes s;
+  s.i.assign(static_cast<size_t>(ni) * nj * nk, 0.0);
+  s.j.assign(static_cast<size_t>(ni) * (nj + 1) * nk, 0.0);
+  s.k.assign(static_cast<size_t>(ni) * nj * (nk + 1), 0.0);
+  Vec3 c[8];
+  // Corner order c[t + 2 u + 4 v]: t = time (before, after), (u, v) the face's
+  // in-plane offsets in the cyclic order that makes (t, u, v) right-handed.
+  for (int k = 0; k < nk; ++k)
+    for (int j = 0; j < nj; ++j)
+      for (int i = 0; i < ni; ++i) {
+        for (int u = 0; u < 2; ++u)
+          for (int v = 0; v < 2; ++v) {
+            c[0 + 2 * u + 4 * v] = b.point(i, j + u, k + v);
+            c[1 + 2 * u + 4 * v] = a.point(i, j + u, k + v);
+          }
+        s.i[i + static_cast<size_t>(ni) * (j + static_cast<size_t>(nj) * k)] = hex_volume(c);
+      }
+  for (int k = 0; k < nk; ++k)
+    for (int j = 0; j <= nj; ++j)
+      for (int i = 0; i < ni; ++i) {
+        for (int u = 0; u < 2; ++u)
+          for (int v = 0; v < 2; ++v) {
+            c[0 + 2 * u + 4 * v] = b.point(i + v, j, k + u);
+            c[1 + 2 * u + 4 * v] = a.point(i + v, j, k + u);
+          }
+        s.j[i + static_cast<size_t>(ni) * (j + static_cast<size_t>(nj + 1) * k)] = hex_volume(c);
+      }
+  for (int k = 0; k <= nk; ++k)
+    for (int j = 0; j < nj; ++j)
+      for (int i = 0; i < ni; ++i) {
+        for (int u = 0; u < 2; ++u)
+          for (int v = 0; v < 2; ++v) {
+            c[0 + 2 * u + 4 * v] = b.point(i + u, j + v, k);
+            c[1 + 2 * u + 4 * v] = a.point(i + u, j + v, k);
+          }
+        s.k[i + static_cast<size_t>(ni) * (j + static_cast<size_t>(nj) * k)] = hex_volume(c);
+      }
+  return s;
+}
+
+}  // namespace wr

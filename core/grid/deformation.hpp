@@ -1,0 +1,104 @@
+// Leading-edge flaps and the Navier-displacement (ND) grid deformation
+// (design.md 3.6, the paper's Eqs. 12-13).
+//
+// Flap geometry: at every station the hinge lies at `hinge_fraction` of the local
+// half-span on the section's mid-plane (z = 0), so in conical coordinates the hinge
+// is the point (+-h a, 0).  Both flaps rotate about their hinges by the same
+// angle theta21 (rad, right-handed about +x, relative to the wing): the right
+// tip moves up and the left tip down for theta21 > 0, an antisymmetric deflection
+// that rolls the wing like ailerons.  Wall points outboard of a hinge follow the
+// rotation exactly; the rest of the wall stays.
+//
+// Interior: the linearised ND equations for the section displacement u,
+//   du/dt = (M / Re_m) [ lap u + grad(div u) / 3 ],
+// backward Euler over each flow step: the Laplacian implicit, solved exactly by a
+// sparse LU of the constant operator (Eigen), the grad-div coupling lagged and
+// iterated to the tolerance.  (The paper integrates by ADI; ADI subiterations
+// stall on the stiff cells at the sharp edges, where both grid spacings are
+// tiny: the residual fell from 2.8e-2 to 2.6e-2 in 40 iterations.)  u = wall
+// displacement at j = 0, u = 0 at the far field, periodic seam.  The Laplacian
+// uses the physical spacing of the undeformed grid along each grid line (the
+// O-grid is near-orthogonal).  The displacement is conical: the section at x is
+// displaced by x u.  The paper's -int grad p dt term is not implemented.
+#pragma once
+
+#include <Eigen/SparseCore>
+#include <Eigen/SparseLU>
+#include <vector>
+
+#include "core/grid/grid.hpp"
+
+namespace wr {
+
+struct DeformationOptions {
+  double hinge_fraction = 0.76;
+  double mesh_reynolds = 14.0;  // Re_m: the diffusivity is M / Re_m
+  int max_iterations = 60;      // grad-div iterations per step
+  double tolerance = 1e-10;     // on the max-norm residual, relative to the wall displacement
+  void validate() const;
+};
+
+struct DeformationReport {
+  int iterations = 0;
+  double residual_first = 0.0, residual_last = 0.0;  // max norm
+};
+
+class FlapDeformer {
+ public:
+  /// `base` must be a conical O-grid; `semi_span` its section's half-span at x = 1.
+  FlapDeformer(const Grid& base, double semi_span, double mach, const DeformationOptions& options);
+
+  /// Sets the wall to flap angle theta21 and advances the interior over dt.
+  DeformationReport advance(double theta21, double dt);
+  /// Sets the wall and solves the steady (dt -> infinity limit is not used): a
+  /// displacement converged for a quasi-static deflection, by many steps.
+  DeformationReport settle(double theta21, double dt, int steps);
+
+  /// Deformed points in the Grid's layout.
+  std::vector<Vec3> points() const;
+  /// Largest displacement magnitude at the section (conical units).
+  double max_displacement(int j) const;
+  const std::vector<double>& uy() const { return uy_; }
+  const std::vector<double>& uz() const { return uz_; }
+  double theta21() const { return theta21_; }
+  /// Restores the displacement (checkpoints).
+  void set_state(double theta21, std::vector<double> uy, std::vector<double> uz);
+
+ private:
+  long pid(int i, int j) const { return ((i % ni_) + ni_) % ni_ + static_cast<long>(ni_) * j; }
+  void wall_displacement(double theta21);
+  void operator_apply(const std::vector<double>& y, const std::vector<double>& z, std::vector<double>& ly,
+                      std::vector<double>& lz) const;
+
+  const Grid& base_;
+  int ni_, nj_;  // points around, point rows (nj cells + 1)
+  void factor(double a);
+
+  double a_, hinge_, kappa_;
+  double grad_div_ = 1.0;
+  mutable std::vector<double> gdy_, gdz_;  // grad(div u) / 3 of the last operator_apply
+  Eigen::SparseLU<Eigen::SparseMatrix<double>> lu_;
+  double factored_a_ = -1.0;
+  DeformationOptions opt_;
+  std::vector<double> y0_, z0_;            // undeformed section points
+  std::vector<double> ci_m_, ci_p_, cj_m_, cj_p_;  // Laplacian coefficients per point
+  std::vector<double> uy_, uz_;            // displacement
+  double theta21_ = 0.0;
+};
+
+/// Grid quality of a deformed grid against its undeformed version.
+struct GridQuality {
+  double min_volume_ratio = 1.0;  // min over cells of V / V_undeformed
+  double worst_skew_change = 0.0; // max over cells of |cos(angle_ij)| - |cos(angle_ij)_undeformed|
+};
+GridQuality grid_quality(const Grid& deformed, const Grid& undeformed);
+
+/// Swept volumes of every face from `before` to `after` (same layout): i faces
+/// [cells], j faces [ni * (nj+1) * nk], k faces [ni * nj * (nk+1)], signed along
+/// the face's area vector.  They sum over each cell to its volume change exactly.
+struct SweptVolumes {
+  std::vector<double> i, j, k;
+};
+SweptVolumes swept_volumes(const Grid& before, const Grid& after);
+
+}  // namespace wr
