@@ -4,6 +4,7 @@ add_library(wingrock_core
   flow/solver.cpp
   flow/analysis.cpp
   dynamics/limit_cycle.cpp
+  dynamics/flap_law.cpp
   coupling/march.cpp
   coupling/checkpoint.cpp
   theory/theory.cpp

@@ -4,7 +4,7 @@
 #include <toml++/toml.h>
 
 #include "fitting/roll_moment_model.hpp"
-#include "optim/flap_law.hpp"
+#include "optim/nlopt_info.hpp"
 #include "core/coupling/checkpoint.hpp"
 #include "studies/fit_verb.hpp"
 #include "studies/run.hpp"

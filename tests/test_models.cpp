@@ -1,7 +1,7 @@
 #include <gtest/gtest.h>
 
 #include "fitting/roll_moment_model.hpp"
-#include "optim/flap_law.hpp"
+#include "core/dynamics/flap_law.hpp"
 #include "core/types.hpp"
 
 namespace wr {
@@ -18,14 +18,42 @@ TEST(RollMomentModel, SplitSumsToTheModel) {
 }
 
 TEST(FlapLaw, DerivativesMatchFiniteDifferences) {
-  for (auto decay : {optim::FlapDecay::none, optim::FlapDecay::decaying, optim::FlapDecay::exponential}) {
-    optim::FlapLaw law{decay, deg2rad(-0.5), 6.7, 13.02, 2.0};
+  for (auto decay : {FlapDecay::none, FlapDecay::decaying, FlapDecay::exponential}) {
+    FlapLaw law{decay, deg2rad(-0.5), 6.7, 13.02, 2.0};
     const double t = 14.1, h = 1e-5;
-    const auto m = optim::evaluate(law, t);
-    const auto mp = optim::evaluate(law, t + h), mm = optim::evaluate(law, t - h);
+    const auto m = evaluate(law, t);
+    const auto mp = evaluate(law, t + h), mm = evaluate(law, t - h);
     EXPECT_NEAR(m.rate, (mp.angle - mm.angle) / (2 * h), 1e-8);
     EXPECT_NEAR(m.acceleration, (mp.rate - mm.rate) / (2 * h), 1e-7);
   }
+}
+
+// Eq. 14 reduces to Eq. 15 as the angles go to zero: the difference of the two
+// accelerations falls as the square of the angle scale.
+TEST(WingFlap, NonlinearEquationReducesToTheLinearOne) {
+  const auto p = WingFlapProperties::uniform_plate(0.02, std::tan(deg2rad(10.0)), 0.76);
+  double prev = 0.0;
+  for (double e : {1e-1, 1e-2, 1e-3}) {
+    const FlapMotion f{0.5 * e, 6.7 * e, -40.0 * e};
+    const double lin = wing_flap_acceleration(p, FlapModel::linear, 0.2, 0.74, e, 3.0 * e, 0.01 * e, f);
+    const double non = wing_flap_acceleration(p, FlapModel::nonlinear, 0.2, 0.74, e, 3.0 * e, 0.01 * e, f);
+    const double rel = std::abs(non - lin) / std::abs(lin);
+    if (prev > 0.0) {
+      EXPECT_NEAR(std::log10(prev / rel), 2.0, 0.1);
+    }
+    prev = rel;
+  }
+  EXPECT_LT(prev, 1e-5);
+}
+
+TEST(WingFlap, UniformPlateGivesTheCompositeInertiaWithFlapsStill) {
+  const auto p = WingFlapProperties::uniform_plate(0.02, std::tan(deg2rad(10.0)), 0.76);
+  EXPECT_NO_THROW(p.validate());
+  // With theta21 = 0 and no flap motion Eq. 15 is Eq. 16 with I = 0.02.
+  const double acc = wing_flap_acceleration(p, FlapModel::linear, 0.2, 0.74, 0.1, 0.3, 0.05, FlapMotion{0, 0, 0});
+  EXPECT_NEAR(acc, (0.05 - 0.2 * 0.3 - 0.74 * 0.1) / 0.02, 1e-12);
+  EXPECT_GT(p.ixx2, 0.0);
+  EXPECT_GT(p.m2, 0.0);
 }
 
 }  // namespace
