@@ -10,6 +10,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include <memory>
+
 #include "core/coupling/checkpoint.hpp"
 #include "core/coupling/march.hpp"
 #include "core/dynamics/limit_cycle.hpp"
@@ -97,9 +99,28 @@ void write_field_outputs(const Study& st, const FlowSolver& solver, const RollSt
 }
 
 // One history row: t, theta_deg, theta_dot_deg, theta_ddot_deg, Cr, Cn, subiteration_drop.
-void history_row(std::ostringstream& os, const MarchState& m) {
+void history_row(std::ostringstream& os, const MarchState& m, bool flaps) {
   os << m.t << ',' << rad2deg(m.body.theta) << ',' << rad2deg(m.body.rate) << ',' << rad2deg(m.body.acceleration)
-     << ',' << m.cr << ',' << m.cn << ',' << m.last_drop << '\n';
+     << ',' << m.cr << ',' << m.cn << ',' << m.last_drop;
+  if (flaps) os << ',' << rad2deg(m.flap.angle) << ',' << rad2deg(m.flap.rate) << ',' << rad2deg(m.flap.acceleration);
+  os << '\n';
+}
+
+const char* kHistoryHeader = "t,theta_deg,theta_dot_deg,theta_ddot_deg,Cr,Cn,subiteration_drop";
+const char* kFlapColumns = ",theta21_deg,theta21_dot_deg,theta21_ddot_deg";
+
+// An uncontrolled run's history continued by a controlled one gains zero flap columns.
+std::string with_flap_columns(const std::string& history) {
+  std::istringstream in(history);
+  std::ostringstream out;
+  std::string line;
+  bool first = true;
+  while (std::getline(in, line)) {
+    if (first && line.find("theta21_deg") != std::string::npos) return history;
+    out << line << (first ? kFlapColumns : ",0,0,0") << '\n';
+    first = false;
+  }
+  return out.str();
 }
 
 Checkpoint make_checkpoint(const FlowSolver& solver, const CoupledMarch& march, const std::string& history) {
@@ -118,8 +139,30 @@ Checkpoint make_checkpoint(const FlowSolver& solver, const CoupledMarch& march, 
 
 std::string run(const Study& st, const RunOptions& ro) {
   st.validate();
-  const Grid grid = Grid::conical(st.geometry, st.grid);
+  Grid grid = Grid::conical(st.geometry, st.grid);
+  const Grid base = grid;
   FlowSolver solver(grid, st.flow, st.solver);
+  // Flaps: mass properties, and a check before any step that the largest
+  // deflection does not fold the grid (the flap swung out over a quarter period).
+  WingFlapProperties flap_mass;
+  std::unique_ptr<FlapDeformer> deformer;
+  if (st.flaps.enabled) {
+    flap_mass = st.flaps.mass_set ? st.flaps.mass
+                                  : WingFlapProperties::uniform_plate(st.dynamics.roll.inertia, st.geometry.semi_span(),
+                                                                      st.flaps.deformation.hinge_fraction);
+    FlapDeformer probe(base, st.geometry.semi_span(), st.flow.mach, st.flaps.deformation);
+    const int ramp = 200;
+    for (int n = 1; n <= ramp; ++n)
+      probe.advance(st.flaps.law.amplitude * std::sin(0.5 * kPi * n / ramp), st.time.dt);
+    Grid trial = base;
+    try {
+      trial.move_points(probe.points());
+    } catch (const std::runtime_error& e) {
+      throw InputError("flaps.amplitude_deg", "a deflection of " + std::to_string(rad2deg(st.flaps.law.amplitude)) +
+                                                  " degrees folds the grid (" + e.what() + ")");
+    }
+    deformer = std::make_unique<FlapDeformer>(base, st.geometry.semi_span(), st.flow.mach, st.flaps.deformation);
+  }
   const bool free_roll = st.motion.kind == MotionKind::free_roll;
   const RollMotion body0{deg2rad(st.dynamics.theta0_deg), deg2rad(st.dynamics.theta_dot0_deg), 0.0};
   // The steady start holds the wing still at its initial angle (released at t = 0).
@@ -195,7 +238,7 @@ std::string run(const Study& st, const RunOptions& ro) {
     if (restarting) {
       solver.restore(restart.flow);
       march.restore(restart.march);
-      hist << restart.history;
+      hist << (st.flaps.enabled ? with_flap_columns(restart.history) : restart.history);
       // The history rows before the checkpoint feed the limit-cycle analysis too.
       std::istringstream in(restart.history);
       std::string line;
@@ -210,10 +253,23 @@ std::string run(const Study& st, const RunOptions& ro) {
       }
     } else {
       march.start(body0);
-      hist << "t,theta_deg,theta_dot_deg,theta_ddot_deg,Cr,Cn,subiteration_drop\n";
-      history_row(hist, march.state());
+      hist << kHistoryHeader << (st.flaps.enabled ? kFlapColumns : "") << '\n';
+      history_row(hist, march.state(), st.flaps.enabled);
       ts.push_back(0.0);
       ths.push_back(rad2deg(march.state().body.theta));
+    }
+    double flap_effort = 0.0, flap_max = 0.0, nd_worst = 0.0;
+    DeformationReport last_nd;
+    if (st.flaps.enabled) {
+      solver.begin_grid_motion();
+      march.set_flaps(st.flaps.law, flap_mass, st.flaps.model, [&](double, const FlapMotion& f) {
+        last_nd = deformer->advance(f.angle, st.time.dt);
+        const Grid before = grid;
+        grid.move_points(deformer->points());
+        solver.grid_moved(swept_volumes(before, grid));
+      });
+      sum["flap_mass"] = {{"ixx1", flap_mass.ixx1}, {"ixx2", flap_mass.ixx2}, {"m2", flap_mass.m2},
+                          {"l1", flap_mass.l1}, {"l2", flap_mass.l2}};
     }
     const long n = std::lround(st.time.t_end / st.time.dt);
     const fs::path ckdir = ro.out_dir / "checkpoints";
@@ -228,7 +284,12 @@ std::string run(const Study& st, const RunOptions& ro) {
         march.disturb(deg2rad(st.disturbance.theta_deg), deg2rad(st.disturbance.theta_dot_deg));
       march.advance();
       const MarchState& ms = march.state();
-      history_row(hist, ms);
+      history_row(hist, ms, st.flaps.enabled);
+      if (st.flaps.enabled) {
+        flap_effort += ms.flap.angle * ms.flap.angle * st.time.dt;
+        flap_max = std::max(flap_max, std::abs(ms.flap.angle));
+        nd_worst = std::max(nd_worst, last_nd.residual_last);
+      }
       ts.push_back(ms.t);
       ths.push_back(rad2deg(ms.body.theta));
       bar.update(m, "t " + fmt(ms.t) + " theta " + fmt(rad2deg(ms.body.theta)) + " deg");
@@ -262,6 +323,13 @@ std::string run(const Study& st, const RunOptions& ro) {
     sum["frequency"] = lc.frequency;
     sum["cycles"] = lc.cycles;
     sum["theta_final_deg"] = ths.back();
+    if (st.flaps.enabled) {
+      sum["flap_effort"] = flap_effort;
+      sum["flap_max_deg"] = rad2deg(flap_max);
+      sum["nd_residual_max"] = nd_worst;
+      const GridQuality q = grid_quality(grid, base);
+      sum["grid_min_volume_ratio"] = q.min_volume_ratio;
+    }
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   const Loads L = solver.loads(s_end, st.reference);

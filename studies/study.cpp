@@ -56,6 +56,21 @@ RollState MotionOptions::at(double t, double* acc) const {
   return s;
 }
 
+void FlapStudyOptions::validate(double t_end) const {
+  if (!enabled) return;
+  deformation.validate();
+  if (!(std::abs(law.amplitude) <= deg2rad(30.0)))
+    throw InputError("flaps.amplitude_deg", "must lie in [-30, 30], got " + std::to_string(rad2deg(law.amplitude)));
+  if (!(law.frequency >= 0.0 && law.frequency < 200.0))
+    throw InputError("flaps.frequency", "must lie in [0, 200), got " + std::to_string(law.frequency));
+  if (!(law.t0 >= 0.0)) throw InputError("flaps.t0", "must be >= 0, got " + std::to_string(law.t0));
+  if (law.t0 >= t_end)
+    throw InputError("flaps.t0", "t0 = " + std::to_string(law.t0) + " lies past time.t_end = " + std::to_string(t_end));
+  if (law.decay == FlapDecay::exponential && !(law.tau > 0.0))
+    throw InputError("flaps.tau", "must be positive for the exponential law");
+  if (mass_set) mass.validate();
+}
+
 void TimeOptions::validate(bool steady) const {
   if (steady) return;
   if (!(dt > 0.0 && dt < 1.0)) throw InputError("time.dt", "must lie in (0, 1), got " + std::to_string(dt));
@@ -89,6 +104,15 @@ void Study::validate() const {
     if (motion.kind != MotionKind::free_roll)
       throw InputError("disturbance.t", "a disturbance needs motion.kind = \"free-roll\"");
     if (disturbance.t > t_end) throw InputError("disturbance.t", "lies past time.t_end");
+  }
+  if (flaps.enabled) {
+    if (solver.steady) throw InputError("flaps.enabled", "flaps need a time-accurate study (solver.steady = false)");
+    if (motion.kind != MotionKind::free_roll && motion.kind != MotionKind::fixed)
+      throw InputError("flaps.enabled", "flaps go with motion.kind = \"free-roll\" or \"fixed\"");
+    if (geometry.body != Body::delta) throw InputError("flaps.enabled", "flaps need geometry.body = \"delta\"");
+    if (!output.checkpoints.empty())
+      throw InputError("output.checkpoints", "checkpoints of runs with moving flaps are not available yet");
+    flaps.validate(time.t_end);
   }
   if (!(std::abs(perturbation) < 0.1))
     throw InputError("solver.perturbation", "must lie in (-0.1, 0.1), got " + std::to_string(perturbation));
@@ -254,6 +278,35 @@ Study parse(const std::string& text, const std::string& name, const std::vector<
     s.reference_area_set = true;
   }
   r.number("reference", "length", s.reference.length);
+  r.boolean("flaps", "enabled", s.flaps.enabled);
+  r.number("flaps", "hinge_fraction", s.flaps.deformation.hinge_fraction);
+  r.number("flaps", "mesh_reynolds", s.flaps.deformation.mesh_reynolds);
+  std::string law = "sine";
+  if (r.text("flaps", "law", law)) {
+    if (law == "sine") s.flaps.law.decay = FlapDecay::none;
+    else if (law == "decaying") s.flaps.law.decay = FlapDecay::decaying;
+    else if (law == "exponential") s.flaps.law.decay = FlapDecay::exponential;
+    else throw InputError("flaps.law", "expected sine, decaying or exponential, got \"" + law + "\"");
+  }
+  double amp_deg = 0.0;
+  r.number("flaps", "amplitude_deg", amp_deg);
+  s.flaps.law.amplitude = deg2rad(amp_deg);
+  r.number("flaps", "frequency", s.flaps.law.frequency);
+  r.number("flaps", "t0", s.flaps.law.t0);
+  r.number("flaps", "tau", s.flaps.law.tau);
+  std::string model = "linear";
+  if (r.text("flaps", "model", model)) {
+    if (model == "linear") s.flaps.model = FlapModel::linear;
+    else if (model == "nonlinear") s.flaps.model = FlapModel::nonlinear;
+    else throw InputError("flaps.model", "expected linear or nonlinear, got \"" + model + "\"");
+  }
+  for (const char* k : {"ixx1", "ixx2", "m2", "l1", "l2"})
+    if (r.get("flaps", k)) s.flaps.mass_set = true;
+  r.number("flaps", "ixx1", s.flaps.mass.ixx1);
+  r.number("flaps", "ixx2", s.flaps.mass.ixx2);
+  r.number("flaps", "m2", s.flaps.mass.m2);
+  r.number("flaps", "l1", s.flaps.mass.l1);
+  r.number("flaps", "l2", s.flaps.mass.l2);
   r.number("disturbance", "t", s.disturbance.t);
   r.number("disturbance", "theta_deg", s.disturbance.theta_deg);
   r.number("disturbance", "theta_dot_deg", s.disturbance.theta_dot_deg);

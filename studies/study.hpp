@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "core/dynamics/flap_law.hpp"
 #include "core/dynamics/roll_dynamics.hpp"
 #include "core/flow/solver.hpp"
 
@@ -41,6 +42,17 @@ struct TimeOptions {
   void validate(bool steady) const;
 };
 
+/// Leading-edge flaps (design.md 3.5-3.6).
+struct FlapStudyOptions {
+  bool enabled = false;
+  DeformationOptions deformation;  // hinge_fraction, mesh_reynolds
+  FlapLaw law;                     // amplitude (rad), frequency, t0, tau, decay
+  FlapModel model = FlapModel::linear;
+  bool mass_set = false;
+  WingFlapProperties mass;         // settable; else the uniform plate
+  void validate(double t_end) const;
+};
+
 /// A kick of the free-rolling body at time t (Fig. 5's check of stability).
 struct DisturbanceOptions {
   double t = -1.0;  // < 0: none
@@ -69,6 +81,7 @@ struct Study {
   bool reference_area_set = false;
   double perturbation = 0.0;  // antisymmetric seed of the initial field
   DisturbanceOptions disturbance;
+  FlapStudyOptions flaps;
   OutputOptions output;
   void validate() const;
 };

@@ -108,6 +108,9 @@ void write_checkpoint(const std::filesystem::path& path, const Checkpoint& c) {
   w.put(m.cr_prev);
   w.put<std::uint8_t>(m.have_prev ? 1 : 0);
   w.put(m.last_drop);
+  w.put(m.flap.angle);
+  w.put(m.flap.rate);
+  w.put(m.flap.acceleration);
   w.put<std::uint8_t>(c.flow.have_history ? 1 : 0);
   w.put<std::int64_t>(c.flow.steps);
   w.put_states(c.flow.q);
@@ -158,6 +161,9 @@ Checkpoint read_checkpoint(const std::filesystem::path& path, const Grid& grid) 
   m.cr_prev = r.get<double>();
   m.have_prev = r.get<std::uint8_t>() != 0;
   m.last_drop = r.get<double>();
+  m.flap.angle = r.get<double>();
+  m.flap.rate = r.get<double>();
+  m.flap.acceleration = r.get<double>();
   c.flow.have_history = r.get<std::uint8_t>() != 0;
   c.flow.steps = r.get<std::int64_t>();
   const size_t limit = 64ull * static_cast<size_t>(grid.cells()) + 1000000;

@@ -14,7 +14,7 @@
 
 namespace wr {
 
-inline constexpr std::uint32_t kCheckpointVersion = 1;
+inline constexpr std::uint32_t kCheckpointVersion = 2;
 
 class CheckpointError : public std::runtime_error {
  public:

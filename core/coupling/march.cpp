@@ -18,30 +18,50 @@ void CoupledMarch::set_prescribed(Motion motion) {
   motion_ = std::move(motion);
 }
 
+void CoupledMarch::set_flaps(const FlapLaw& law, const WingFlapProperties& props, FlapModel model,
+                             GridMover move_grid) {
+  flaps_ = true;
+  law_ = law;
+  props_ = props;
+  model_ = model;
+  move_grid_ = std::move(move_grid);
+}
+
+double CoupledMarch::body_acceleration(double t, double th, double om, double cr) const {
+  if (flaps_) return wing_flap_acceleration(props_, model_, dyn_.damping, dyn_.stiffness, th, om, cr, evaluate(law_, t));
+  return dyn_.acceleration(th, om, cr);
+}
+
 void CoupledMarch::start(const RollMotion& body) {
   state_ = MarchState{};
   state_.body = free_ ? body : motion_(0.0);
   const Loads L = solver_.loads(frame(), ref_);
   state_.cr = L.Cr;
   state_.cn = L.CN;
-  if (free_) state_.body.acceleration = dyn_.acceleration(state_.body.theta, state_.body.rate, L.Cr);
+  if (flaps_) state_.flap = evaluate(law_, 0.0);
+  if (free_) state_.body.acceleration = body_acceleration(0.0, state_.body.theta, state_.body.rate, L.Cr);
 }
 
 void CoupledMarch::disturb(double dtheta, double drate) {
   state_.body.theta += dtheta;
   state_.body.rate += drate;
-  if (free_) state_.body.acceleration = dyn_.acceleration(state_.body.theta, state_.body.rate, state_.cr);
+  if (free_) state_.body.acceleration = body_acceleration(state_.t, state_.body.theta, state_.body.rate, state_.cr);
 }
 
 // RK4 from the state at t_n over dt with C_r(t_n + s) = cr0 + slope * s.
 RollMotion CoupledMarch::integrate(double cr0, double slope) const {
   const double tn = state_.t;
-  return rk4_step(dyn_, state_.body, tn, dt_, [&](double tau) { return cr0 + slope * (tau - tn); });
+  return rk4_step(state_.body, tn, dt_,
+                  [&](double tau, double th, double om) { return body_acceleration(tau, th, om, cr0 + slope * (tau - tn)); });
 }
 
 void CoupledMarch::advance() {
   const double t1 = static_cast<double>(state_.step + 1) * dt_;
   RollMotion next;
+  if (flaps_) {
+    state_.flap = evaluate(law_, t1);
+    move_grid_(t1, state_.flap);
+  }
   if (!free_) {
     next = motion_(t1);
     const RollState s{next.theta, next.rate};
@@ -68,7 +88,7 @@ void CoupledMarch::advance() {
   state_.cr = L.Cr;
   state_.cn = L.CN;
   state_.body = next;
-  if (free_) state_.body.acceleration = dyn_.acceleration(next.theta, next.rate, L.Cr);
+  if (free_) state_.body.acceleration = body_acceleration(t1, next.theta, next.rate, L.Cr);
   state_.t = t1;
   ++state_.step;
 }

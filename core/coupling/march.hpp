@@ -12,6 +12,7 @@
 
 #include <functional>
 
+#include "core/dynamics/flap_law.hpp"
 #include "core/dynamics/roll_dynamics.hpp"
 #include "core/flow/solver.hpp"
 
@@ -28,6 +29,7 @@ struct MarchState {
   double cr_prev = 0.0;  // C_r one step earlier (subiterated coupling's predictor)
   bool have_prev = false;
   double last_drop = 0.0;  // last step's subiteration residual drop
+  FlapMotion flap{0.0, 0.0, 0.0};  // theta21 and its derivatives (rad)
 };
 
 class CoupledMarch {
@@ -39,6 +41,13 @@ class CoupledMarch {
   void set_free_roll(const RollDynamics& dynamics, Coupling coupling);
   void set_prescribed(Motion motion);
   bool free_roll() const { return free_; }
+
+  /// Leading-edge flaps: theta21(t) from `law`; with free roll the wing obeys
+  /// Eq. 15 or 14 with `props`.  `move_grid(t, flap)` is called before every flow
+  /// step to deform the grid to the flaps at t (it must tell the solver).
+  using GridMover = std::function<void(double, const FlapMotion&)>;
+  void set_flaps(const FlapLaw& law, const WingFlapProperties& props, FlapModel model, GridMover move_grid);
+  bool flaps() const { return flaps_; }
 
   /// Starts at t = 0 with the body at `body` (free roll) or the prescribed motion.
   void start(const RollMotion& body);
@@ -53,6 +62,7 @@ class CoupledMarch {
 
  private:
   RollMotion integrate(double cr0, double slope) const;
+  double body_acceleration(double t, double th, double om, double cr) const;
 
   FlowSolver& solver_;
   ReferenceValues ref_;
@@ -62,6 +72,11 @@ class CoupledMarch {
   Coupling coupling_ = Coupling::paper;
   Motion motion_;
   MarchState state_;
+  bool flaps_ = false;
+  FlapLaw law_;
+  WingFlapProperties props_;
+  FlapModel model_ = FlapModel::linear;
+  GridMover move_grid_;
 };
 
 }  // namespace wr

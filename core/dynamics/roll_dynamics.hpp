@@ -31,13 +31,12 @@ struct RollMotion {
   double theta = 0.0, rate = 0.0, acceleration = 0.0;
 };
 
-/// One classical RK4 step from t to t + dt with the moment C_r(t, theta, theta')
-/// (a reduced aerodynamic model depends on the state).
-inline RollMotion rk4_step(const RollDynamics& d, const RollMotion& m, double t, double dt,
-                           const std::function<double(double, double, double)>& moment) {
+/// One classical RK4 step of theta'' = accel(t, theta, theta') from t to t + dt.
+inline RollMotion rk4_step(const RollMotion& m, double t, double dt,
+                           const std::function<double(double, double, double)>& accel) {
   auto f = [&](double tt, double th, double om, double& dth, double& dom) {
     dth = om;
-    dom = d.acceleration(th, om, moment(tt, th, om));
+    dom = accel(tt, th, om);
   };
   double k1t, k1o, k2t, k2o, k3t, k3o, k4t, k4o;
   f(t, m.theta, m.rate, k1t, k1o);
@@ -47,8 +46,15 @@ inline RollMotion rk4_step(const RollDynamics& d, const RollMotion& m, double t,
   RollMotion n;
   n.theta = m.theta + dt / 6.0 * (k1t + 2 * k2t + 2 * k3t + k4t);
   n.rate = m.rate + dt / 6.0 * (k1o + 2 * k2o + 2 * k3o + k4o);
-  n.acceleration = d.acceleration(n.theta, n.rate, moment(t + dt, n.theta, n.rate));
+  n.acceleration = accel(t + dt, n.theta, n.rate);
   return n;
+}
+
+/// One RK4 step of Eq. 16 with the moment C_r(t, theta, theta') (a reduced
+/// aerodynamic model depends on the state).
+inline RollMotion rk4_step(const RollDynamics& d, const RollMotion& m, double t, double dt,
+                           const std::function<double(double, double, double)>& moment) {
+  return rk4_step(m, t, dt, [&](double tt, double th, double om) { return d.acceleration(th, om, moment(tt, th, om)); });
 }
 
 /// One RK4 step with the moment a function of time only (the coupled flow's C_r).
