@@ -6,6 +6,7 @@
 #include "fitting/roll_moment_model.hpp"
 #include "optim/nlopt_info.hpp"
 #include "core/coupling/checkpoint.hpp"
+#include "studies/compare_verb.hpp"
 #include "studies/fit_verb.hpp"
 #include "studies/run.hpp"
 
@@ -59,6 +60,13 @@ int main(int argc, char** argv) {
   phase->add_option("--t-end", phc.t_end, "portrait trajectory length (default 60)");
   phase->add_option("--out", phc.out, "output folder (default: phase/ beside the model)");
 
+  wr::study::CompareCommand cmpc;
+  auto* compare = app.add_subcommand("compare", "overlay and tabulate runs (controlled and uncontrolled)");
+  compare->add_option("runs", cmpc.runs, "run folders")->required();
+  compare->add_option("--out", cmpc.out, "output folder (default compare/)");
+  compare->add_option("--band", cmpc.band_deg, "settling band in degrees (default 1)");
+  compare->add_option("--window", cmpc.window, "final fraction of each history for amplitude and mean (default 0.2)");
+
   auto* version = app.add_subcommand("version", "versions of the workbench and its libraries");
 
   try {
@@ -84,6 +92,11 @@ int main(int argc, char** argv) {
       if (phc.out.empty()) phc.out = phc.model.parent_path() / "phase";
       std::printf("%s", wr::study::run_phase(phc).c_str());
       std::printf("wingrock: phase portrait in %s\n", fs::absolute(phc.out).string().c_str());
+      return 0;
+    }
+    if (*compare) {
+      std::printf("%s", wr::study::run_compare(cmpc).c_str());
+      std::printf("wingrock: comparison in %s\n", fs::absolute(cmpc.out).string().c_str());
       return 0;
     }
     if (*bench) {

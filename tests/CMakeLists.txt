@@ -41,3 +41,6 @@ set_tests_properties(study_coupling PROPERTIES LABELS study TIMEOUT 3600)
 add_test(NAME cli_fit_phase
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_fit_phase.sh $<TARGET_FILE:wingrock> ${CMAKE_CURRENT_BINARY_DIR}/cli_fit_phase)
 set_tests_properties(cli_fit_phase PROPERTIES LABELS verification)
+add_test(NAME cli_flaps
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_flaps.sh $<TARGET_FILE:wingrock> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/cli_flaps)
+set_tests_properties(cli_flaps PROPERTIES LABELS verification)

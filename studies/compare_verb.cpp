@@ -1,0 +1,127 @@
+#include "studies/compare_verb.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "core/io/output.hpp"
+#include "core/types.hpp"
+#include "studies/plots.hpp"
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+namespace wr::study {
+
+namespace {
+
+struct Series {
+  std::vector<double> t, theta, cr, flap;
+};
+
+Series read_run(const fs::path& dir) {
+  const fs::path file = dir / "history.csv";
+  std::ifstream in(file);
+  if (!in) throw InputError(dir.string(), "no history.csv in this run folder");
+  std::string header;
+  std::getline(in, header);
+  std::vector<std::string> cols;
+  {
+    std::istringstream hs(header);
+    std::string c;
+    while (std::getline(hs, c, ',')) cols.push_back(c);
+  }
+  auto find = [&](const std::string& name) {
+    const auto it = std::find(cols.begin(), cols.end(), name);
+    return it == cols.end() ? -1 : static_cast<int>(it - cols.begin());
+  };
+  const int it = find("t"), ith = find("theta_deg"), icr = find("Cr"), ifl = find("theta21_deg");
+  if (it < 0 || ith < 0 || icr < 0) throw InputError(file.string(), "not a time-accurate history (t, theta_deg, Cr)");
+  Series s;
+  std::string line;
+  while (std::getline(in, line)) {
+    std::vector<double> v;
+    std::istringstream ls(line);
+    std::string cell;
+    while (std::getline(ls, cell, ',')) v.push_back(std::strtod(cell.c_str(), nullptr));
+    if (static_cast<int>(v.size()) < static_cast<int>(cols.size())) continue;
+    s.t.push_back(v[it]);
+    s.theta.push_back(v[ith]);
+    s.cr.push_back(v[icr]);
+    s.flap.push_back(ifl >= 0 ? v[ifl] : 0.0);
+  }
+  if (s.t.size() < 3) throw InputError(file.string(), "too few rows");
+  return s;
+}
+
+}  // namespace
+
+std::string run_compare(const CompareCommand& c) {
+  if (c.runs.empty()) throw InputError("compare", "name at least one run folder");
+  if (!(c.band_deg > 0.0)) throw InputError("--band", "must be positive");
+  if (!(c.window > 0.0 && c.window <= 1.0)) throw InputError("--window", "must lie in (0, 1]");
+  json sum = json::array();
+  std::ostringstream table, csv;
+  table << "run                          amplitude   mean    settling   flap effort   final\n"
+        << "                               (deg)     (deg)     time     (rad^2 t)    (deg)\n";
+  csv << "run,amplitude_deg,mean_deg,settling_time,flap_effort,theta_final_deg\n";
+  std::ostringstream plot;
+  for (const fs::path& run : c.runs) {
+    const Series s = read_run(run);
+    const double t_end = s.t.back(), t_win = t_end - c.window * (t_end - s.t.front());
+    double mx = -1e300, mn = 1e300, mean = 0.0;
+    int n = 0;
+    for (size_t i = 0; i < s.t.size(); ++i)
+      if (s.t[i] >= t_win) {
+        mx = std::max(mx, s.theta[i]);
+        mn = std::min(mn, s.theta[i]);
+        mean += s.theta[i];
+        ++n;
+      }
+    mean /= n;
+    double settle = s.t.front();
+    for (size_t i = 0; i < s.t.size(); ++i)
+      if (std::abs(s.theta[i] - mean) > c.band_deg) settle = s.t[i];
+    double effort = 0.0;
+    for (size_t i = 1; i < s.t.size(); ++i) {
+      const double a = deg2rad(s.flap[i]), b = deg2rad(s.flap[i - 1]);
+      effort += 0.5 * (a * a + b * b) * (s.t[i] - s.t[i - 1]);
+    }
+    const std::string name = run.filename().empty() ? run.parent_path().filename().string() : run.filename().string();
+    char row[256];
+    std::snprintf(row, sizeof row, "%-28s %9.4f %8.4f %9.3f %13.4e %9.4f\n", name.c_str(), 0.5 * (mx - mn), mean, settle,
+                  effort, s.theta.back());
+    table << row;
+    csv << name << ',' << 0.5 * (mx - mn) << ',' << mean << ',' << settle << ',' << effort << ',' << s.theta.back()
+        << '\n';
+    sum.push_back({{"run", name},
+                   {"amplitude_deg", 0.5 * (mx - mn)},
+                   {"mean_deg", mean},
+                   {"settling_time", settle},
+                   {"flap_effort", effort},
+                   {"theta_final_deg", s.theta.back()}});
+  }
+  fs::create_directories(c.out);
+  io::write_atomic(c.out / "compare.csv", csv.str());
+  io::write_atomic(c.out / "summary.json", json{{"runs", sum}, {"band_deg", c.band_deg}}.dump(2) + "\n");
+  plot << "set terminal pngcairo size 1200,900 font 'Sans,11'\nset grid\nset termoption noenhanced\n"
+       << "set datafile separator ','\nset output 'compare.png'\nset multiplot layout 3,1\nset xlabel 't'\n";
+  auto series = [&](const char* using_cols) {
+    std::ostringstream os;
+    for (size_t r = 0; r < c.runs.size(); ++r) {
+      os << (r ? ", " : "plot ") << "'" << fs::absolute(c.runs[r] / "history.csv").string() << "' skip 1 using "
+         << using_cols << " with lines lw 2 title '" << c.runs[r].filename().string() << "'";
+    }
+    return os.str();
+  };
+  plot << "set ylabel 'theta (deg)'\n" << series("1:2") << "\n";
+  plot << "set ylabel 'C_r'\n" << series("1:5") << "\n";
+  plot << "set xlabel 'theta (deg)'\nset ylabel 'dtheta/dt (deg)'\n" << series("2:3") << "\nunset multiplot\n";
+  gnuplot(c.out, plot.str());
+  return table.str();
+}
+
+}  // namespace wr::study
