@@ -268,6 +268,7 @@ std::string run(const Study& st, const RunOptions& ro) {
         grid.move_points(deformer->points());
         solver.grid_moved(swept_volumes(before, grid));
       });
+      if (st.flaps.trigger_after >= 0.0) march.set_flap_trigger(st.flaps.trigger_after);
       sum["flap_mass"] = {{"ixx1", flap_mass.ixx1}, {"ixx2", flap_mass.ixx2}, {"m2", flap_mass.m2},
                           {"l1", flap_mass.l1}, {"l2", flap_mass.l2}};
     }
@@ -325,6 +326,7 @@ std::string run(const Study& st, const RunOptions& ro) {
     sum["theta_final_deg"] = ths.back();
     if (st.flaps.enabled) {
       sum["flap_effort"] = flap_effort;
+      sum["flap_t0"] = march.flap_start();
       sum["flap_max_deg"] = rad2deg(flap_max);
       sum["nd_residual_max"] = nd_worst;
       const GridQuality q = grid_quality(grid, base);

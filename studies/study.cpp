@@ -64,7 +64,9 @@ void FlapStudyOptions::validate(double t_end) const {
   if (!(law.frequency >= 0.0 && law.frequency < 200.0))
     throw InputError("flaps.frequency", "must lie in [0, 200), got " + std::to_string(law.frequency));
   if (!(law.t0 >= 0.0)) throw InputError("flaps.t0", "must be >= 0, got " + std::to_string(law.t0));
-  if (law.t0 >= t_end)
+  if (trigger_after >= t_end)
+    throw InputError("flaps.trigger_after", "lies past time.t_end = " + std::to_string(t_end));
+  if (trigger_after < 0.0 && law.t0 >= t_end)
     throw InputError("flaps.t0", "t0 = " + std::to_string(law.t0) + " lies past time.t_end = " + std::to_string(t_end));
   if (law.decay == FlapDecay::exponential && !(law.tau > 0.0))
     throw InputError("flaps.tau", "must be positive for the exponential law");
@@ -294,6 +296,7 @@ Study parse(const std::string& text, const std::string& name, const std::vector<
   r.number("flaps", "frequency", s.flaps.law.frequency);
   r.number("flaps", "t0", s.flaps.law.t0);
   r.number("flaps", "tau", s.flaps.law.tau);
+  r.number("flaps", "trigger_after", s.flaps.trigger_after);
   std::string model = "linear";
   if (r.text("flaps", "model", model)) {
     if (model == "linear") s.flaps.model = FlapModel::linear;

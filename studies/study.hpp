@@ -48,6 +48,7 @@ struct FlapStudyOptions {
   DeformationOptions deformation;  // hinge_fraction, mesh_reynolds
   FlapLaw law;                     // amplitude (rad), frequency, t0, tau, decay
   FlapModel model = FlapModel::linear;
+  double trigger_after = -1.0;     // >= 0: start at the first C_r sign change after this time
   bool mass_set = false;
   WingFlapProperties mass;         // settable; else the uniform plate
   void validate(double t_end) const;

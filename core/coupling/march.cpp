@@ -27,6 +27,12 @@ void CoupledMarch::set_flaps(const FlapLaw& law, const WingFlapProperties& props
   move_grid_ = std::move(move_grid);
 }
 
+void CoupledMarch::set_flap_trigger(double after) {
+  trigger_armed_ = true;
+  trigger_after_ = after;
+  law_.t0 = 1e300;  // not before the trigger
+}
+
 double CoupledMarch::body_acceleration(double t, double th, double om, double cr) const {
   if (flaps_) return wing_flap_acceleration(props_, model_, dyn_.damping, dyn_.stiffness, th, om, cr, evaluate(law_, t));
   return dyn_.acceleration(th, om, cr);
@@ -58,6 +64,10 @@ RollMotion CoupledMarch::integrate(double cr0, double slope) const {
 void CoupledMarch::advance() {
   const double t1 = static_cast<double>(state_.step + 1) * dt_;
   RollMotion next;
+  if (flaps_ && trigger_armed_ && state_.t >= trigger_after_ && state_.have_prev && state_.cr * state_.cr_prev <= 0.0) {
+    law_.t0 = state_.t;
+    trigger_armed_ = false;
+  }
   if (flaps_) {
     state_.flap = evaluate(law_, t1);
     move_grid_(t1, state_.flap);

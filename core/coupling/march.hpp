@@ -48,6 +48,12 @@ class CoupledMarch {
   using GridMover = std::function<void(double, const FlapMotion&)>;
   void set_flaps(const FlapLaw& law, const WingFlapProperties& props, FlapModel model, GridMover move_grid);
   bool flaps() const { return flaps_; }
+  /// Starts the flap law (sets its t0) at the first step end after `after` where
+  /// C_r changes sign, instead of at a fixed t0 (the paper's t0 = 13.02 is such an
+  /// instant: theta1 = -4 deg, C_r = 0).
+  void set_flap_trigger(double after);
+  /// The flap law's start time (after a trigger fired: when it fired; < 0: not yet).
+  double flap_start() const { return trigger_armed_ ? -1.0 : law_.t0; }
 
   /// Starts at t = 0 with the body at `body` (free roll) or the prescribed motion.
   void start(const RollMotion& body);
@@ -77,6 +83,8 @@ class CoupledMarch {
   WingFlapProperties props_;
   FlapModel model_ = FlapModel::linear;
   GridMover move_grid_;
+  bool trigger_armed_ = false;
+  double trigger_after_ = 0.0;
 };
 
 }  // namespace wr

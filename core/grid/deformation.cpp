@@ -91,6 +91,7 @@ void FlapDeformer::operator_apply(const std::vector<double>& y, const std::vecto
     fy = (fxi * zeta - feta * zxi) / J;
     fz = (-fxi * yeta + feta * yxi) / J;
   };
+#pragma omp parallel for schedule(static)
   for (int j = 0; j < nj_; ++j)
     for (int i = 0; i < ni_; ++i) {
       double a, b, c, d;
@@ -98,7 +99,9 @@ void FlapDeformer::operator_apply(const std::vector<double>& y, const std::vecto
       deriv(z, i, j, c, d);
       div[pid(i, j)] = a + d;
     }
-  for (int j = 1; j + 1 < nj_; ++j)
+  const int jlast = nj_ - 1;
+#pragma omp parallel for schedule(static)
+  for (int j = 1; j < jlast; ++j)
     for (int i = 0; i < ni_; ++i) {
       const long p = pid(i, j);
       auto lap = [&](const std::vector<double>& f) {
@@ -144,6 +147,16 @@ DeformationReport FlapDeformer::advance(double th, double dt) {
   DeformationReport rep;
   theta21_ = th;
   const std::vector<double> y_old = uy_, z_old = uz_;
+  // Start from the linear extrapolation of the last two steps (fewer iterations).
+  if (have_prev_) {
+    for (size_t p = 0; p < uy_.size(); ++p) {
+      uy_[p] = 2.0 * uy_[p] - uy_prev_[p];
+      uz_[p] = 2.0 * uz_[p] - uz_prev_[p];
+    }
+  }
+  uy_prev_ = y_old;
+  uz_prev_ = z_old;
+  have_prev_ = true;
   wall_displacement(th);
   double wall_scale = 0.0;
   for (int i = 0; i < ni_; ++i) wall_scale = std::max(wall_scale, std::hypot(uy_[pid(i, 0)], uz_[pid(i, 0)]));
@@ -174,12 +187,18 @@ DeformationReport FlapDeformer::advance(double th, double dt) {
           by[p] = uy_[p];
           bz[p] = uz_[p];
         } else {
-          const double lapy = ly[p] - grad_div_ * gdy_[p], lapz = lz[p] - grad_div_ * gdz_[p];
-          by[p] = y_old[p] + a * (ly[p] - lapy);
-          bz[p] = z_old[p] + a * (lz[p] - lapz);
+          by[p] = y_old[p] + a * grad_div_ * gdy_[p];
+          bz[p] = z_old[p] + a * grad_div_ * gdz_[p];
         }
       }
-    const Eigen::VectorXd sy = lu_.solve(by), sz = lu_.solve(bz);
+    Eigen::VectorXd sy, sz;
+#pragma omp parallel sections
+    {
+#pragma omp section
+      sy = lu_.solve(by);
+#pragma omp section
+      sz = lu_.solve(bz);
+    }
     for (long p = 0; p < np; ++p) {
       uy_[p] = sy[p];
       uz_[p] = sz[p];
@@ -218,6 +237,7 @@ void FlapDeformer::set_state(double th, std::vector<double> uy, std::vector<doub
   theta21_ = th;
   uy_ = std::move(uy);
   uz_ = std::move(uz);
+  have_prev_ = false;
 }
 
 GridQuality grid_quality(const Grid& g, const Grid& g0) {
@@ -242,12 +262,13 @@ SweptVolumes swept_volumes(const Grid& b, const Grid& a) {
   s.i.assign(static_cast<size_t>(ni) * nj * nk, 0.0);
   s.j.assign(static_cast<size_t>(ni) * (nj + 1) * nk, 0.0);
   s.k.assign(static_cast<size_t>(ni) * nj * (nk + 1), 0.0);
-  Vec3 c[8];
   // Corner order c[t + 2 u + 4 v]: t = time (before, after), (u, v) the face's
   // in-plane offsets in the cyclic order that makes (t, u, v) right-handed.
   for (int k = 0; k < nk; ++k)
+#pragma omp parallel for schedule(static)
     for (int j = 0; j < nj; ++j)
       for (int i = 0; i < ni; ++i) {
+        Vec3 c[8];
         for (int u = 0; u < 2; ++u)
           for (int v = 0; v < 2; ++v) {
             c[0 + 2 * u + 4 * v] = b.point(i, j + u, k + v);
@@ -255,9 +276,12 @@ SweptVolumes swept_volumes(const Grid& b, const Grid& a) {
           }
         s.i[i + static_cast<size_t>(ni) * (j + static_cast<size_t>(nj) * k)] = hex_volume(c);
       }
+  const int njp = nj + 1;
   for (int k = 0; k < nk; ++k)
-    for (int j = 0; j <= nj; ++j)
+#pragma omp parallel for schedule(static)
+    for (int j = 0; j < njp; ++j)
       for (int i = 0; i < ni; ++i) {
+        Vec3 c[8];
         for (int u = 0; u < 2; ++u)
           for (int v = 0; v < 2; ++v) {
             c[0 + 2 * u + 4 * v] = b.point(i + v, j, k + u);
@@ -266,8 +290,10 @@ SweptVolumes swept_volumes(const Grid& b, const Grid& a) {
         s.j[i + static_cast<size_t>(ni) * (j + static_cast<size_t>(nj + 1) * k)] = hex_volume(c);
       }
   for (int k = 0; k <= nk; ++k)
+#pragma omp parallel for schedule(static)
     for (int j = 0; j < nj; ++j)
       for (int i = 0; i < ni; ++i) {
+        Vec3 c[8];
         for (int u = 0; u < 2; ++u)
           for (int v = 0; v < 2; ++v) {
             c[0 + 2 * u + 4 * v] = b.point(i + u, j + v, k);

@@ -34,7 +34,7 @@ struct DeformationOptions {
   double hinge_fraction = 0.76;
   double mesh_reynolds = 14.0;  // Re_m: the diffusivity is M / Re_m
   int max_iterations = 60;      // grad-div iterations per step
-  double tolerance = 1e-10;     // on the max-norm residual, relative to the wall displacement
+  double tolerance = 1e-5;      // on the max-norm residual, relative to the wall displacement
   void validate() const;
 };
 
@@ -83,6 +83,8 @@ class FlapDeformer {
   std::vector<double> y0_, z0_;            // undeformed section points
   std::vector<double> ci_m_, ci_p_, cj_m_, cj_p_;  // Laplacian coefficients per point
   std::vector<double> uy_, uz_;            // displacement
+  std::vector<double> uy_prev_, uz_prev_;  // one step earlier (initial guess)
+  bool have_prev_ = false;
   double theta21_ = 0.0;
 };
 

@@ -80,11 +80,11 @@ void Grid::move_points(std::vector<Vec3> points) {
 
 double hex_volume(const Vec3 c[8]) {
   auto C = [&](int a, int b, int d) -> const Vec3& { return c[a + 2 * b + 4 * d]; };
-  Vec3 S, m;
+  Vec3 S;
   double v = 0.0;
   // Outward faces: -i, +i, -j, +j, -k, +k (as in the cell-volume formula).
   auto face = [&](const Vec3& p0, const Vec3& p1, const Vec3& p2, const Vec3& p3, double sign) {
-    quad_metrics(p0, p1, p2, p3, S, m);
+    S = 0.5 * (p2 - p0).cross(p3 - p1);  // the area vector of quad_metrics
     v += sign * (0.25 * (p0 + p1 + p2 + p3)).dot(S);
   };
   face(C(0, 0, 0), C(0, 1, 0), C(0, 1, 1), C(0, 0, 1), -1.0);
@@ -107,17 +107,21 @@ void Grid::build_metrics() {
   sk_.resize(static_cast<size_t>(ni_) * nj_ * (nk_ + 1));
   mk_.resize(sk_.size());
   auto P = [&](int i, int j, int k) -> const Vec3& { return point(i, j, k); };
+  const int njp = nj_ + 1;
   for (int k = 0; k < nk_; ++k)
+#pragma omp parallel for schedule(static)
     for (int j = 0; j < nj_; ++j)
       for (int i = 0; i < ni_; ++i)
         quad_metrics(P(i, j, k), P(i, j + 1, k), P(i, j + 1, k + 1), P(i, j, k + 1), si_[cidx(i, j, k)],
                      mi_[cidx(i, j, k)]);
   for (int k = 0; k < nk_; ++k)
-    for (int j = 0; j <= nj_; ++j)
+#pragma omp parallel for schedule(static)
+    for (int j = 0; j < njp; ++j)
       for (int i = 0; i < ni_; ++i)
         quad_metrics(P(i, j, k), P(i, j, k + 1), P(i + 1, j, k + 1), P(i + 1, j, k), sj_[fj(i, j, k)],
                      mj_[fj(i, j, k)]);
   for (int k = 0; k <= nk_; ++k)
+#pragma omp parallel for schedule(static)
     for (int j = 0; j < nj_; ++j)
       for (int i = 0; i < ni_; ++i)
         quad_metrics(P(i, j, k), P(i + 1, j, k), P(i + 1, j + 1, k), P(i, j + 1, k), sk_[fk(i, j, k)],
