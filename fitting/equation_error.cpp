@@ -46,6 +46,22 @@ class SampleResidual : public ceres::CostFunction {
 
 }  // namespace
 
+void unscale_with_errors(ceres::Problem& problem, std::vector<double>& x, const std::vector<double>& scale,
+                         double rss, int n, FitResult& out) {
+  const int p = static_cast<int>(x.size());
+  ceres::Covariance::Options co;
+  ceres::Covariance cov(co);
+  std::vector<std::pair<const double*, const double*>> blocks = {{x.data(), x.data()}};
+  std::vector<double> C(static_cast<size_t>(p) * p, 0.0);
+  const bool have = cov.Compute(blocks, &problem) && cov.GetCovarianceBlock(x.data(), x.data(), C.data());
+  const double sigma2 = n > p ? rss / (n - p) : 0.0;
+  for (int c = 0; c < p; ++c) {
+    const int k = out.terms[c] - 1;
+    out.a[k] = x[c] / scale[c];
+    out.std_error[k] = have ? std::sqrt(std::max(0.0, C[c * p + c] * sigma2)) / scale[c] : std::nan("");
+  }
+}
+
 FitResult fit_equation_error(const RollHistory& h, const FitOptions& opt) {
   opt.validate();
   const int p = static_cast<int>(opt.terms.size());
@@ -114,18 +130,7 @@ FitResult fit_equation_error(const RollHistory& h, const FitOptions& opt) {
   }
   out.rms = std::sqrt(rss / n);
   out.r2 = yvar > 0.0 ? 1.0 - rss / yvar : 0.0;
-  // Covariance of the scaled parameters, (J^T J)^-1, times the residual variance.
-  ceres::Covariance::Options co;
-  ceres::Covariance cov(co);
-  std::vector<std::pair<const double*, const double*>> blocks = {{x.data(), x.data()}};
-  std::vector<double> C(static_cast<size_t>(p) * p, 0.0);
-  const bool have_cov = cov.Compute(blocks, &problem) && cov.GetCovarianceBlock(x.data(), x.data(), C.data());
-  const double sigma2 = n > p ? rss / (n - p) : 0.0;
-  for (int c = 0; c < p; ++c) {
-    const int k = opt.terms[c] - 1;
-    out.a[k] = x[c] / scale[c];
-    out.std_error[k] = have_cov ? std::sqrt(std::max(0.0, C[c * p + c] * sigma2)) / scale[c] : std::nan("");
-  }
+  unscale_with_errors(problem, x, std::vector<double>(scale.data(), scale.data() + p), rss, n, out);
   return out;
 }
 

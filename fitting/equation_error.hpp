@@ -12,6 +12,10 @@
 #include "fitting/history.hpp"
 #include "fitting/roll_moment_model.hpp"
 
+namespace ceres {
+class Problem;
+}
+
 namespace wr::fitting {
 
 enum class Loss { squared, huber, cauchy };
@@ -33,6 +37,13 @@ struct FitResult {
   int samples = 0;
   std::string solver_report;
 };
+
+/// Fills result.a and result.std_error from the scaled parameters x (a_k = x_c /
+/// scale_c) of a solved Ceres problem: Ceres' covariance (J^T J)^-1 times the
+/// residual variance rss / (n - p).  Standard errors are NaN when the covariance
+/// is rank deficient.
+void unscale_with_errors(ceres::Problem& problem, std::vector<double>& x, const std::vector<double>& scale,
+                         double rss, int n, FitResult& result);
 
 /// Throws InputError("fit", ...) when the window is ill-conditioned for the
 /// chosen terms (for example theta nearly constant) or has too few samples.

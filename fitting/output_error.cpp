@@ -85,18 +85,8 @@ OutputErrorResult fit_output_error(const RollHistory& h, const ReducedModel& dyn
   for (double v : h.theta) var += (v - mean) * (v - mean);
   f.rms = std::sqrt(rss / n);
   f.r2 = var > 0.0 ? 1.0 - rss / var : 0.0;
-  ceres::Covariance::Options co;
-  ceres::Covariance cov(co);
-  std::vector<std::pair<const double*, const double*>> blocks = {{x.data(), x.data()}};
-  std::vector<double> C(static_cast<size_t>(p) * p, 0.0);
-  const bool have = cov.Compute(blocks, &problem) && cov.GetCovarianceBlock(x.data(), x.data(), C.data());
-  const double sigma2 = n > p ? rss / (n - p) : 0.0;
+  unscale_with_errors(problem, x, scale, rss, n, f);
   double crss = 0.0;
-  for (int c = 0; c < p; ++c) {
-    const int k = opt.terms[c] - 1;
-    f.a[k] = x[c] / scale[c];
-    f.std_error[k] = have ? std::sqrt(std::max(0.0, C[c * p + c] * sigma2)) / scale[c] : std::nan("");
-  }
   for (int i = 0; i < n; ++i) {
     const double d = evaluate(f.a, h.theta[i], h.rate[i]) - h.cr[i];
     crss += d * d;

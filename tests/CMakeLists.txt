@@ -23,24 +23,19 @@ wingrock_test(study_conical_steady study study_conical_steady.cpp)
 set_tests_properties(test_cone test_delta_theory test_far_field test_time_accuracy PROPERTIES LABELS "verification;slow")
 set_tests_properties(study_conical_steady PROPERTIES TIMEOUT 3600)
 
-add_test(NAME cli_bad_input
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_bad_input.sh $<TARGET_FILE:wingrock> ${CMAKE_CURRENT_BINARY_DIR}/cli_bad_input)
-set_tests_properties(cli_bad_input PROPERTIES LABELS unit)
-add_test(NAME cli_cone_run
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_cone_run.sh $<TARGET_FILE:wingrock> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/cli_cone_run)
-set_tests_properties(cli_cone_run PROPERTIES LABELS verification)
-add_test(NAME cli_free_roll_cone
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_free_roll_cone.sh $<TARGET_FILE:wingrock> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/cli_free_roll_cone)
-set_tests_properties(cli_free_roll_cone PROPERTIES LABELS verification)
-add_test(NAME cli_restart
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_restart.sh $<TARGET_FILE:wingrock> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/cli_restart)
-set_tests_properties(cli_restart PROPERTIES LABELS verification)
-add_test(NAME study_coupling
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/study_coupling.sh $<TARGET_FILE:wingrock> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/study_coupling)
-set_tests_properties(study_coupling PROPERTIES LABELS study TIMEOUT 3600)
-add_test(NAME cli_fit_phase
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_fit_phase.sh $<TARGET_FILE:wingrock> ${CMAKE_CURRENT_BINARY_DIR}/cli_fit_phase)
-set_tests_properties(cli_fit_phase PROPERTIES LABELS verification)
-add_test(NAME cli_flaps
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_flaps.sh $<TARGET_FILE:wingrock> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/cli_flaps)
-set_tests_properties(cli_flaps PROPERTIES LABELS verification)
+# A bash test script: name, label, script, then its arguments.
+function(wingrock_script_test name label script)
+  add_test(NAME ${name} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/${script} ${ARGN})
+  set_tests_properties(${name} PROPERTIES LABELS ${label})
+endfunction()
+
+set(WR $<TARGET_FILE:wingrock>)
+set(BIN ${CMAKE_CURRENT_BINARY_DIR})
+wingrock_script_test(cli_bad_input unit cli_bad_input.sh ${WR} ${BIN}/cli_bad_input)
+wingrock_script_test(cli_cone_run verification cli_cone_run.sh ${WR} ${PROJECT_SOURCE_DIR} ${BIN}/cli_cone_run)
+wingrock_script_test(cli_free_roll_cone verification cli_free_roll_cone.sh ${WR} ${PROJECT_SOURCE_DIR} ${BIN}/cli_free_roll_cone)
+wingrock_script_test(cli_restart verification cli_restart.sh ${WR} ${PROJECT_SOURCE_DIR} ${BIN}/cli_restart)
+wingrock_script_test(cli_fit_phase verification cli_fit_phase.sh ${WR} ${BIN}/cli_fit_phase)
+wingrock_script_test(cli_flaps verification cli_flaps.sh ${WR} ${PROJECT_SOURCE_DIR} ${BIN}/cli_flaps)
+wingrock_script_test(study_coupling study study_coupling.sh ${WR} ${PROJECT_SOURCE_DIR} ${BIN}/study_coupling)
+set_tests_properties(study_coupling PROPERTIES TIMEOUT 3600)
