@@ -50,4 +50,23 @@ check() {
 check hinge "flaps.hinge_fraction" --set flaps.hinge_fraction=1.3
 check t0 "flaps.t0" --set flaps.t0=5.0
 check fold "folds the grid" --set flaps.amplitude_deg=30 --set flaps.hinge_fraction=0.3
-echo "ok: forced flap oscillation and bad flap input"
+# Trigger: with the wing free to roll, the law starts at the first C_r sign change
+# after flaps.trigger_after, and the flaps are still before it.
+"$bin" run "$study" --set motion.kind=free-roll --set dynamics.theta_dot0_deg=60 --set flaps.trigger_after=0.3 \
+  --set time.t_end=1.5 --out "$work/trigger" > /dev/null || fail "trigger run"
+python3 - "$work/trigger" <<'PY'
+import csv, json, sys
+d = sys.argv[1]
+t0 = json.load(open(d + "/summary.json"))["flap_t0"]
+rows = list(csv.DictReader(open(d + "/history.csv")))
+assert t0 > 0.3, t0
+before = [r for r in rows if float(r["t"]) <= t0]
+after = [r for r in rows if float(r["t"]) > t0 + 0.05]
+assert all(float(r["theta21_deg"]) == 0.0 for r in before)
+assert any(abs(float(r["theta21_deg"])) > 0.1 for r in after)
+i = next(k for k, r in enumerate(rows) if abs(float(r["t"]) - t0) < 1e-9)
+assert float(rows[i]["Cr"]) * float(rows[i - 1]["Cr"]) <= 0.0
+print("ok trigger: flaps started at t = %.4f, where C_r changed sign" % t0)
+PY
+[ $? -eq 0 ] || fail "trigger"
+echo "ok: forced flap oscillation, trigger and bad flap input"
