@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include <memory>
+#include <optional>
 
 #include "core/coupling/checkpoint.hpp"
 #include "core/coupling/march.hpp"
@@ -177,6 +178,10 @@ std::string run(const Study& st, const RunOptions& ro) {
   }
 
   Staging stage(ro.out_dir);
+  // Ctrl-C in a time-accurate run (steady start included) stops at the next step
+  // with a checkpoint and the history so far.
+  std::optional<InterruptGuard> guard;
+  if (!st.solver.steady) guard.emplace();
   const auto t_start = std::chrono::steady_clock::now();
   json sum;
   sum["study"] = st.name;
@@ -277,7 +282,6 @@ std::string run(const Study& st, const RunOptions& ro) {
     auto step_of = [&](double t) { return std::lround(t / st.time.dt); };
     const long disturb_step = st.disturbance.t >= 0.0 ? step_of(st.disturbance.t) : -1;
     Progress bar(st.name + " unsteady", n);
-    InterruptGuard guard;
     const long first = march.state().step;
     const auto t_march = std::chrono::steady_clock::now();
     for (long m = first + 1; m <= n; ++m) {

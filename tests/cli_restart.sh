@@ -22,7 +22,12 @@ for _ in $(seq 1 100); do
   [ -d "$work/long" ] && break
 done
 sleep 2
-kill -INT "$pid"
+# A background job starts with SIGINT ignored until the run installs its handler,
+# so signal until the run stops (slow builds may still be in the steady start).
+for _ in $(seq 1 120); do
+  kill -INT "$pid" 2> /dev/null || break
+  sleep 1
+done
 wait "$pid"; rc=$?
 [ "$rc" -eq 130 ] || fail "interrupted run exited with $rc: $(cat "$work/long.err")"
 ck="$work/long/checkpoints/interrupted.ckpt"
