@@ -124,14 +124,21 @@ std::string with_flap_columns(const std::string& history) {
   return out.str();
 }
 
-Checkpoint make_checkpoint(const FlowSolver& solver, const CoupledMarch& march, const std::string& history) {
+// The signature is that of the undeformed grid, which a restarted study rebuilds.
+Checkpoint make_checkpoint(const FlowSolver& solver, const CoupledMarch& march, const std::string& history,
+                           const FlapDeformer* deformer, std::uint64_t base_signature) {
   Checkpoint c;
+  if (deformer) {
+    c.flaps = true;
+    c.points = solver.grid().points();
+    c.deformation = deformer->snapshot();
+  }
   c.march = march.state();
   c.flow = solver.snapshot();
   c.ni = solver.grid().ni();
   c.nj = solver.grid().nj();
   c.nk = solver.grid().nk();
-  c.grid_signature = grid_signature(solver.grid());
+  c.grid_signature = base_signature;
   c.history = history;
   return c;
 }
@@ -142,6 +149,7 @@ std::string run(const Study& st, const RunOptions& ro) {
   st.validate();
   Grid grid = Grid::conical(st.geometry, st.grid);
   const Grid base = grid;
+  const std::uint64_t base_signature = grid_signature(base);
   FlowSolver solver(grid, st.flow, st.solver);
   // Flaps: mass properties, and a check before any step that the largest
   // deflection does not fold the grid (the flap swung out over a quarter period).
@@ -175,6 +183,8 @@ std::string run(const Study& st, const RunOptions& ro) {
   if (restarting) {
     if (st.solver.steady) throw InputError("--restart", "needs a time-accurate study (solver.steady = false)");
     restart = read_checkpoint(ro.restart, grid);
+    if (restart.flaps && !st.flaps.enabled)
+      throw InputError("--restart", "the checkpoint has moving flaps; the study has none (flaps.enabled)");
   }
 
   Staging stage(ro.out_dir);
@@ -274,6 +284,12 @@ std::string run(const Study& st, const RunOptions& ro) {
         solver.grid_moved(swept_volumes(before, grid));
       });
       if (st.flaps.trigger_after >= 0.0) march.set_flap_trigger(st.flaps.trigger_after);
+      if (restarting && restart.flaps) {
+        // Continue a controlled run: the deformed grid, the deformation, the law's start.
+        grid.move_points(restart.points);
+        deformer->restore(restart.deformation);
+        march.restore(restart.march);
+      }
       sum["flap_mass"] = {{"ixx1", flap_mass.ixx1}, {"ixx2", flap_mass.ixx2}, {"m2", flap_mass.m2},
                           {"l1", flap_mass.l1}, {"l2", flap_mass.l2}};
     }
@@ -300,20 +316,20 @@ std::string run(const Study& st, const RunOptions& ro) {
       bar.update(m, "t " + fmt(ms.t) + " theta " + fmt(rad2deg(ms.body.theta)) + " deg");
       for (double tc : st.output.checkpoints)
         if (step_of(tc) == m)
-          write_checkpoint(ckdir / time_tag("t", ms.t, ".ckpt"), make_checkpoint(solver, march, hist.str()));
+          write_checkpoint(ckdir / time_tag("t", ms.t, ".ckpt"), make_checkpoint(solver, march, hist.str(), deformer.get(), base_signature));
       for (double tsn : st.output.snapshots)
         if (step_of(tsn) == m)
           write_field_outputs(st, solver, march.frame(), stage.dir(), time_tag("snapshot_t", ms.t, "_"));
       if (g_interrupt.load()) {
         const fs::path ck = ckdir / "interrupted.ckpt";
-        write_checkpoint(ck, make_checkpoint(solver, march, hist.str()));
+        write_checkpoint(ck, make_checkpoint(solver, march, hist.str(), deformer.get(), base_signature));
         io::write_atomic(stage.dir() / "history.csv", hist.str());
         stage.commit();
         throw Interrupted("interrupted at t = " + std::to_string(ms.t) + " (step " + std::to_string(m) +
                           "); history and checkpoint written; continue with --restart " + ck.string());
       }
     }
-    write_checkpoint(ckdir / "final.ckpt", make_checkpoint(solver, march, hist.str()));
+    write_checkpoint(ckdir / "final.ckpt", make_checkpoint(solver, march, hist.str(), deformer.get(), base_signature));
     steps = n - first;
     sum["march_wall_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_march).count();
     s_end = march.frame();

@@ -112,8 +112,6 @@ void Study::validate() const {
     if (motion.kind != MotionKind::free_roll && motion.kind != MotionKind::fixed)
       throw InputError("flaps.enabled", "flaps go with motion.kind = \"free-roll\" or \"fixed\"");
     if (geometry.body != Body::delta) throw InputError("flaps.enabled", "flaps need geometry.body = \"delta\"");
-    if (!output.checkpoints.empty())
-      throw InputError("output.checkpoints", "checkpoints of runs with moving flaps are not available yet");
     flaps.validate(time.t_end);
   }
   if (!(std::abs(perturbation) < 0.1))

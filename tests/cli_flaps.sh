@@ -69,4 +69,15 @@ assert float(rows[i]["Cr"]) * float(rows[i - 1]["Cr"]) <= 0.0
 print("ok trigger: flaps started at t = %.4f, where C_r changed sign" % t0)
 PY
 [ $? -eq 0 ] || fail "trigger"
-echo "ok: forced flap oscillation, trigger and bad flap input"
+# Checkpoints of a controlled run: restarted midway, the free-rolling wing with
+# moving flaps (deformed grid, ND state, law) gives the same history byte for byte.
+ctl=(--set motion.kind=free-roll --set dynamics.theta_dot0_deg=60 --set flaps.t0=0.2 --set time.t_end=0.8)
+"$bin" run "$study" "${ctl[@]}" --set 'output.checkpoints=[0.5]' --out "$work/ctl_full" > /dev/null || fail "controlled run"
+"$bin" run "$study" "${ctl[@]}" --restart "$work/ctl_full/checkpoints/t0.5000.ckpt" --out "$work/ctl_rest" > /dev/null ||
+  fail "controlled restart"
+cmp -s "$work/ctl_full/history.csv" "$work/ctl_rest/history.csv" || fail "controlled restart history differs"
+echo "ok: a controlled run restarted at t = 0.5 reproduces its history byte for byte"
+"$bin" run "$study" --set flaps.enabled=false --restart "$work/ctl_full/checkpoints/t0.5000.ckpt" --out "$work/ctl_bad" \
+  > /dev/null 2> "$work/ctl_bad.err" && fail "flap checkpoint accepted by a study without flaps"
+grep -q "moving flaps" "$work/ctl_bad.err" || fail "message: $(cat "$work/ctl_bad.err")"
+echo "ok: forced flap oscillation, trigger, checkpoints and bad flap input"

@@ -14,7 +14,7 @@
 
 namespace wr {
 
-inline constexpr std::uint32_t kCheckpointVersion = 2;
+inline constexpr std::uint32_t kCheckpointVersion = 3;
 
 class CheckpointError : public std::runtime_error {
  public:
@@ -27,6 +27,10 @@ struct Checkpoint {
   int ni = 0, nj = 0, nk = 0;
   std::uint64_t grid_signature = 0;
   std::string history;  // history.csv text up to and including this step
+  // Moving flaps: the deformed grid and the deformation's state.
+  bool flaps = false;
+  std::vector<Vec3> points;
+  FlapDeformer::Snapshot deformation;
 };
 
 /// FNV-1a hash of the grid points: two grids with the same signature are the same grid.

@@ -70,6 +70,8 @@ void CoupledMarch::advance() {
   }
   if (flaps_) {
     state_.flap = evaluate(law_, t1);
+    state_.flap_law_t0 = law_.t0;
+    state_.flap_trigger_armed = trigger_armed_;
     move_grid_(t1, state_.flap);
   }
   if (!free_) {

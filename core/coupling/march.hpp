@@ -30,6 +30,8 @@ struct MarchState {
   bool have_prev = false;
   double last_drop = 0.0;  // last step's subiteration residual drop
   FlapMotion flap{0.0, 0.0, 0.0};  // theta21 and its derivatives (rad)
+  double flap_law_t0 = 0.0;        // the law's start (a trigger may have set it)
+  bool flap_trigger_armed = false;
 };
 
 class CoupledMarch {
@@ -63,7 +65,14 @@ class CoupledMarch {
   void disturb(double dtheta, double drate);
 
   const MarchState& state() const { return state_; }
-  void restore(const MarchState& s) { state_ = s; }
+  /// Restores the state; with flaps set, also the law's start and the trigger.
+  void restore(const MarchState& s) {
+    state_ = s;
+    if (flaps_) {
+      law_.t0 = s.flap_law_t0;
+      trigger_armed_ = s.flap_trigger_armed;
+    }
+  }
   RollState frame() const { return {state_.body.theta, state_.body.rate}; }
 
  private:

@@ -437,6 +437,14 @@ void FlowSolver::restore(const Snapshot& s) {
   qnm1_ = s.qnm1;
   have_history_ = s.have_history;
   steps_ = s.steps;
+  moving_ = s.moving;
+  if (moving_) {
+    vol_now_prev_ = s.vol_pending;
+    vol_n_ = s.vol_n;
+    vol_nm1_ = s.vol_nm1;
+    sweep_prev_ = SweptVolumes{s.sweep_i, s.sweep_j, s.sweep_k};
+    sweep_now_ = SweptVolumes{};
+  }
 }
 
 double FlowSolver::unsteady_step(double dt, const std::function<RollState(int)>& frame) {

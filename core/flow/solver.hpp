@@ -105,8 +105,15 @@ class FlowSolver {
     std::vector<State> q, qn, qnm1;  // padded field; interior time levels
     bool have_history = false;
     long steps = 0;
+    // Deforming grid: volumes of levels n and n-1 (and the pending one), and the
+    // faces' last swept volumes (for the BDF2 grid fluxes).
+    bool moving = false;
+    std::vector<double> vol_pending, vol_n, vol_nm1, sweep_i, sweep_j, sweep_k;
   };
-  Snapshot snapshot() const { return {q_, qn_, qnm1_, have_history_, steps_}; }
+  Snapshot snapshot() const {
+    return {q_, qn_, qnm1_, have_history_, steps_, moving_, vol_now_prev_, vol_n_, vol_nm1_,
+            sweep_prev_.i, sweep_prev_.j, sweep_prev_.k};
+  }
   /// Throws std::invalid_argument when the sizes do not fit this grid.
   void restore(const Snapshot& s);
   void reset_time_history() { have_history_ = false; }

@@ -232,12 +232,14 @@ double FlapDeformer::max_displacement(int j) const {
   return m;
 }
 
-void FlapDeformer::set_state(double th, std::vector<double> uy, std::vector<double> uz) {
-  if (uy.size() != uy_.size() || uz.size() != uz_.size()) throw std::invalid_argument("deformation state size");
-  theta21_ = th;
-  uy_ = std::move(uy);
-  uz_ = std::move(uz);
-  have_prev_ = false;
+void FlapDeformer::restore(const Snapshot& s) {
+  if (s.uy.size() != uy_.size() || s.uz.size() != uz_.size()) throw std::invalid_argument("deformation state size");
+  theta21_ = s.theta21;
+  uy_ = s.uy;
+  uz_ = s.uz;
+  uy_prev_ = s.uy_prev;
+  uz_prev_ = s.uz_prev;
+  have_prev_ = s.have_prev;
 }
 
 GridQuality grid_quality(const Grid& g, const Grid& g0) {

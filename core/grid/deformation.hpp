@@ -61,8 +61,15 @@ class FlapDeformer {
   const std::vector<double>& uy() const { return uy_; }
   const std::vector<double>& uz() const { return uz_; }
   double theta21() const { return theta21_; }
-  /// Restores the displacement (checkpoints).
-  void set_state(double theta21, std::vector<double> uy, std::vector<double> uz);
+  /// The whole state between steps (checkpoints).
+  struct Snapshot {
+    double theta21 = 0.0;
+    std::vector<double> uy, uz, uy_prev, uz_prev;
+    bool have_prev = false;
+  };
+  Snapshot snapshot() const { return {theta21_, uy_, uz_, uy_prev_, uz_prev_, have_prev_}; }
+  /// Throws std::invalid_argument when the sizes do not fit.
+  void restore(const Snapshot& s);
 
  private:
   long pid(int i, int j) const { return ((i % ni_) + ni_) % ni_ + static_cast<long>(ni_) * j; }
