@@ -28,11 +28,11 @@ class Writer {
   }
   void put_states(const std::vector<State>& v) {
     put<std::uint64_t>(v.size());
-    buf_.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(State));
+    if (!v.empty()) buf_.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(State));
   }
   void put_doubles(const std::vector<double>& v) {
     put<std::uint64_t>(v.size());
-    buf_.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(double));
+    if (!v.empty()) buf_.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(double));
   }
   void put_string(const std::string& s) {
     put<std::uint64_t>(s.size());
@@ -60,7 +60,7 @@ class Reader {
     if (n > limit) fail("corrupted (field size " + std::to_string(n) + ")");
     need(n * sizeof(State));
     std::vector<State> v(n);
-    std::memcpy(static_cast<void*>(v.data()), d_.data() + pos_, n * sizeof(State));
+    if (n > 0) std::memcpy(static_cast<void*>(v.data()), d_.data() + pos_, n * sizeof(State));
     pos_ += n * sizeof(State);
     return v;
   }
@@ -69,7 +69,7 @@ class Reader {
     if (n > limit) fail("corrupted (array size " + std::to_string(n) + ")");
     need(n * sizeof(double));
     std::vector<double> v(n);
-    std::memcpy(static_cast<void*>(v.data()), d_.data() + pos_, n * sizeof(double));
+    if (n > 0) std::memcpy(static_cast<void*>(v.data()), d_.data() + pos_, n * sizeof(double));
     pos_ += n * sizeof(double);
     return v;
   }
