@@ -26,13 +26,10 @@ class Writer {
   void put(const T& v) {
     buf_.append(reinterpret_cast<const char*>(&v), sizeof(T));
   }
-  void put_states(const std::vector<State>& v) {
+  template <class T>
+  void put_array(const std::vector<T>& v) {
     put<std::uint64_t>(v.size());
-    if (!v.empty()) buf_.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(State));
-  }
-  void put_doubles(const std::vector<double>& v) {
-    put<std::uint64_t>(v.size());
-    if (!v.empty()) buf_.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(double));
+    if (!v.empty()) buf_.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
   }
   void put_string(const std::string& s) {
     put<std::uint64_t>(s.size());
@@ -55,22 +52,15 @@ class Reader {
     pos_ += sizeof(T);
     return v;
   }
-  std::vector<State> get_states(size_t limit) {
-    const auto n = get<std::uint64_t>();
-    if (n > limit) fail("corrupted (field size " + std::to_string(n) + ")");
-    need(n * sizeof(State));
-    std::vector<State> v(n);
-    if (n > 0) std::memcpy(static_cast<void*>(v.data()), d_.data() + pos_, n * sizeof(State));
-    pos_ += n * sizeof(State);
-    return v;
-  }
-  std::vector<double> get_doubles(size_t limit) {
+  // A length-prefixed array of trivially copyable values.
+  template <class T>
+  std::vector<T> get_array(size_t limit) {
     const auto n = get<std::uint64_t>();
     if (n > limit) fail("corrupted (array size " + std::to_string(n) + ")");
-    need(n * sizeof(double));
-    std::vector<double> v(n);
-    if (n > 0) std::memcpy(static_cast<void*>(v.data()), d_.data() + pos_, n * sizeof(double));
-    pos_ += n * sizeof(double);
+    need(n * sizeof(T));
+    std::vector<T> v(n);
+    if (n > 0) std::memcpy(static_cast<void*>(v.data()), d_.data() + pos_, n * sizeof(T));
+    pos_ += n * sizeof(T);
     return v;
   }
   std::string get_string() {
@@ -126,24 +116,24 @@ void write_checkpoint(const std::filesystem::path& path, const Checkpoint& c) {
   w.put(m.flap.acceleration);
   w.put<std::uint8_t>(c.flow.have_history ? 1 : 0);
   w.put<std::int64_t>(c.flow.steps);
-  w.put_states(c.flow.q);
-  w.put_states(c.flow.qn);
-  w.put_states(c.flow.qnm1);
+  w.put_array(c.flow.q);
+  w.put_array(c.flow.qn);
+  w.put_array(c.flow.qnm1);
   w.put_string(c.history);
   w.put(m.flap_law_t0);
   w.put<std::uint8_t>(m.flap_trigger_armed ? 1 : 0);
   w.put<std::uint8_t>(c.flow.moving ? 1 : 0);
   for (const auto* v : {&c.flow.vol_pending, &c.flow.vol_n, &c.flow.vol_nm1, &c.flow.sweep_i, &c.flow.sweep_j,
                         &c.flow.sweep_k})
-    w.put_doubles(*v);
+    w.put_array(*v);
   w.put<std::uint8_t>(c.flaps ? 1 : 0);
   if (c.flaps) {
     std::vector<double> pts;
     for (const Vec3& p : c.points) pts.insert(pts.end(), {p.x(), p.y(), p.z()});
-    w.put_doubles(pts);
+    w.put_array(pts);
     const auto& d = c.deformation;
     w.put(d.theta21);
-    for (const auto* v : {&d.uy, &d.uz, &d.uy_prev, &d.uz_prev}) w.put_doubles(*v);
+    for (const auto* v : {&d.uy, &d.uz, &d.uy_prev, &d.uz_prev}) w.put_array(*v);
     w.put<std::uint8_t>(d.have_prev ? 1 : 0);
   }
   const std::uint64_t sum = fnv1a(w.buffer().data(), w.buffer().size());
@@ -196,24 +186,24 @@ Checkpoint read_checkpoint(const std::filesystem::path& path, const Grid& grid) 
   c.flow.have_history = r.get<std::uint8_t>() != 0;
   c.flow.steps = r.get<std::int64_t>();
   const size_t limit = 64ull * static_cast<size_t>(grid.cells()) + 1000000;
-  c.flow.q = r.get_states(limit);
-  c.flow.qn = r.get_states(limit);
-  c.flow.qnm1 = r.get_states(limit);
+  c.flow.q = r.get_array<State>(limit);
+  c.flow.qn = r.get_array<State>(limit);
+  c.flow.qnm1 = r.get_array<State>(limit);
   c.history = r.get_string();
   m.flap_law_t0 = r.get<double>();
   m.flap_trigger_armed = r.get<std::uint8_t>() != 0;
   c.flow.moving = r.get<std::uint8_t>() != 0;
   for (auto* v : {&c.flow.vol_pending, &c.flow.vol_n, &c.flow.vol_nm1, &c.flow.sweep_i, &c.flow.sweep_j,
                   &c.flow.sweep_k})
-    *v = r.get_doubles(limit);
+    *v = r.get_array<double>(limit);
   c.flaps = r.get<std::uint8_t>() != 0;
   if (c.flaps) {
-    const std::vector<double> pts = r.get_doubles(limit);
+    const std::vector<double> pts = r.get_array<double>(limit);
     if (pts.size() != 3 * grid.points().size()) r.fail("corrupted (deformed grid size)");
     for (size_t p = 0; p < pts.size(); p += 3) c.points.emplace_back(pts[p], pts[p + 1], pts[p + 2]);
     auto& d = c.deformation;
     d.theta21 = r.get<double>();
-    for (auto* v : {&d.uy, &d.uz, &d.uy_prev, &d.uz_prev}) *v = r.get_doubles(limit);
+    for (auto* v : {&d.uy, &d.uz, &d.uy_prev, &d.uz_prev}) *v = r.get_array<double>(limit);
     d.have_prev = r.get<std::uint8_t>() != 0;
   }
   if (r.pos() + 8 != data.size()) r.fail("corrupted checkpoint (trailing bytes)");
