@@ -12,6 +12,7 @@ option(WINGROCK_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 # Every dependency comes from Debian packages; nothing is downloaded.
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(Threads REQUIRED)
 find_package(NLopt REQUIRED)
 find_package(Ceres REQUIRED)
 find_package(SUNDIALS REQUIRED COMPONENTS cvode kinsol nvecserial)

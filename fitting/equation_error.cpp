@@ -12,9 +12,10 @@ namespace wr::fitting {
 
 void FitOptions::validate() const {
   if (terms.empty()) throw InputError("--terms", "no terms chosen");
-  std::vector<bool> seen(13, false);
+  std::vector<bool> seen(16, false);
   for (int k : terms) {
-    if (k < 1 || k > 12) throw InputError("--terms", "a" + std::to_string(k) + " is not one of a1..a12");
+    if (k < 1 || k > 15)
+      throw InputError("--terms", "a" + std::to_string(k) + " is not one of a1..a12 or the flap terms 13..15");
     if (seen[k]) throw InputError("--terms", "a" + std::to_string(k) + " appears twice");
     seen[k] = true;
   }
@@ -57,8 +58,14 @@ void unscale_with_errors(ceres::Problem& problem, std::vector<double>& x, const 
   const double sigma2 = n > p ? rss / (n - p) : 0.0;
   for (int c = 0; c < p; ++c) {
     const int k = out.terms[c] - 1;
-    out.a[k] = x[c] / scale[c];
-    out.std_error[k] = have ? std::sqrt(std::max(0.0, C[c * p + c] * sigma2)) / scale[c] : std::nan("");
+    const double se = have ? std::sqrt(std::max(0.0, C[c * p + c] * sigma2)) / scale[c] : std::nan("");
+    if (k < 12) {
+      out.a[static_cast<size_t>(k)] = x[c] / scale[c];
+      out.std_error[static_cast<size_t>(k)] = se;
+    } else {
+      out.flap[static_cast<size_t>(k - 12)] = x[c] / scale[c];
+      out.flap_std_error[static_cast<size_t>(k - 12)] = se;
+    }
   }
 }
 
@@ -68,10 +75,19 @@ FitResult fit_equation_error(const RollHistory& h, const FitOptions& opt) {
   const int n = static_cast<int>(h.size());
   if (n < 2 * p + 5) throw InputError("fit", "too few samples (" + std::to_string(n) + ") for " + std::to_string(p) + " terms");
   // Regressor matrix and column scales.
+  for (int k : opt.terms)
+    if (k > 12 && !h.has_flaps())
+      throw InputError("--terms", "flap term " + std::to_string(k) + " needs the history's theta21 columns");
   Eigen::MatrixXd X(n, p);
   for (int i = 0; i < n; ++i) {
     const auto r = regressors(h.theta[i], h.rate[i]);
-    for (int c = 0; c < p; ++c) X(i, c) = r[opt.terms[c] - 1];
+    for (int c = 0; c < p; ++c) {
+      const int k = opt.terms[c];
+      X(i, c) = k <= 12 ? r[static_cast<size_t>(k - 1)]
+                : k == 13 ? h.flap[static_cast<size_t>(i)]
+                : k == 14 ? h.flap_rate[static_cast<size_t>(i)]
+                          : h.flap_acc[static_cast<size_t>(i)];
+    }
   }
   Eigen::VectorXd scale(p);
   for (int c = 0; c < p; ++c) {

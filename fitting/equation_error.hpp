@@ -20,8 +20,12 @@ namespace wr::fitting {
 
 enum class Loss { squared, huber, cauchy };
 
+/// Flap terms of the rolling moment: f1 theta21 + f2 theta21' + f3 theta21'',
+/// chosen as terms 13, 14 and 15 of a fit (the history needs the flap columns).
+using FlapCoefficients = std::array<double, 3>;
+
 struct FitOptions {
-  std::vector<int> terms = {1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12};  // 1-based a_k
+  std::vector<int> terms = {1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12};  // 1-based a_k; 13-15: f1-f3
   Loss loss = Loss::squared;
   double loss_scale = 0.0;  // 0: 1.345 x the RMS of C_r about its mean, / 10
   double max_condition = 1e10;  // of the scaled regressor matrix
@@ -31,6 +35,7 @@ struct FitOptions {
 struct FitResult {
   Coefficients a{};        // zero for terms not fitted
   Coefficients std_error{};
+  FlapCoefficients flap{}, flap_std_error{};  // terms 13-15
   std::vector<int> terms;
   double r2 = 0.0, rms = 0.0;
   double condition = 0.0;  // of the scaled regressor matrix

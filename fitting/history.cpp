@@ -23,6 +23,11 @@ RollHistory RollHistory::window(double t0, double t1) const {
       w.theta.push_back(theta[i]);
       w.rate.push_back(rate[i]);
       w.cr.push_back(cr[i]);
+      if (has_flaps()) {
+        w.flap.push_back(flap[i]);
+        w.flap_rate.push_back(flap_rate[i]);
+        w.flap_acc.push_back(flap_acc[i]);
+      }
     }
   return w;
 }
@@ -44,6 +49,9 @@ RollHistory parse_history(const std::string& text, const std::string& name) {
   for (const char* need : {"t", "theta_deg", "theta_dot_deg", "Cr"})
     if (!col.count(need)) throw InputError(name, std::string("missing column \"") + need + "\"");
   const int it = col["t"], ith = col["theta_deg"], ird = col["theta_dot_deg"], icr = col["Cr"];
+  const bool flaps = col.count("theta21_deg") && col.count("theta21_dot_deg") && col.count("theta21_ddot_deg");
+  const int if0 = flaps ? col["theta21_deg"] : 0, if1 = flaps ? col["theta21_dot_deg"] : 0,
+            if2 = flaps ? col["theta21_ddot_deg"] : 0;
   RollHistory h;
   std::string line;
   int lineno = 1;
@@ -60,13 +68,18 @@ RollHistory parse_history(const std::string& text, const std::string& name) {
         throw InputError(name, "line " + std::to_string(lineno) + ": \"" + cell + "\" is not a finite number");
       v.push_back(x);
     }
-    const int need = std::max({it, ith, ird, icr});
+    const int need = std::max({it, ith, ird, icr, if0, if1, if2});
     if (static_cast<int>(v.size()) <= need)
       throw InputError(name, "line " + std::to_string(lineno) + ": too few columns");
     h.t.push_back(v[it]);
     h.theta.push_back(deg2rad(v[ith]));
     h.rate.push_back(deg2rad(v[ird]));
     h.cr.push_back(v[icr]);
+    if (flaps) {
+      h.flap.push_back(deg2rad(v[if0]));
+      h.flap_rate.push_back(deg2rad(v[if1]));
+      h.flap_acc.push_back(deg2rad(v[if2]));
+    }
   }
   if (h.size() < 20) throw InputError(name, "too few rows (" + std::to_string(h.size()) + "; at least 20)");
   return h;

@@ -35,6 +35,8 @@ struct ThetaMisfit {
 OutputErrorResult fit_output_error(const RollHistory& h, const ReducedModel& dyn, const FitOptions& opt,
                                    const FitResult& start) {
   opt.validate();
+  for (int k : opt.terms)
+    if (k > 12) throw InputError("--terms", "the output-error fit takes the twelve wing terms only, not flap term " + std::to_string(k));
   const int p = static_cast<int>(opt.terms.size());
   const int n = static_cast<int>(h.size());
   // The same column scales as the equation-error fit.

@@ -1,4 +1,4 @@
-// NLopt's version: proves the optimiser links (the tuning drivers come with issue 6).
+// NLopt's version (printed by `wingrock version`).
 #pragma once
 
 #include <string>

@@ -70,6 +70,8 @@ void FlapStudyOptions::validate(double t_end) const {
     throw InputError("flaps.t0", "t0 = " + std::to_string(law.t0) + " lies past time.t_end = " + std::to_string(t_end));
   if (law.decay == FlapDecay::exponential && !(law.tau > 0.0))
     throw InputError("flaps.tau", "must be positive for the exponential law");
+  if (!(law.rate >= 0.0 && law.rate < 1e3))
+    throw InputError("flaps.decay_rate", "must lie in [0, 1000), got " + std::to_string(law.rate));
   if (mass_set) mass.validate();
 }
 
@@ -294,6 +296,7 @@ Study parse(const std::string& text, const std::string& name, const std::vector<
   r.number("flaps", "frequency", s.flaps.law.frequency);
   r.number("flaps", "t0", s.flaps.law.t0);
   r.number("flaps", "tau", s.flaps.law.tau);
+  r.number("flaps", "decay_rate", s.flaps.law.rate);
   r.number("flaps", "trigger_after", s.flaps.trigger_after);
   std::string model = "linear";
   if (r.text("flaps", "model", model)) {

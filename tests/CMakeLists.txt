@@ -11,6 +11,7 @@ endfunction()
 wingrock_test(test_numerics unit test_gas.cpp test_block_tridiagonal.cpp test_grid.cpp test_theory.cpp
   test_models.cpp)
 wingrock_test(test_study unit test_study.cpp)
+wingrock_test(test_tuner unit test_tuner.cpp)
 wingrock_test(test_fitting unit test_fitting.cpp test_reduced_ode.cpp test_output_error.cpp)
 wingrock_test(test_dynamics unit test_dynamics.cpp test_limit_cycle.cpp)
 wingrock_test(test_freestream verification test_freestream.cpp)

@@ -10,9 +10,10 @@ FlapMotion evaluate(const FlapLaw& law, double t) {
   // envelope e(s) and its derivatives
   double e = 1.0, e1 = 0.0, e2 = 0.0;
   if (law.decay == FlapDecay::decaying) {
-    e = 1.0 / (1.0 + s);
-    e1 = -e * e;
-    e2 = 2.0 * e * e * e;
+    const double r = law.rate;
+    e = 1.0 / (1.0 + r * s);
+    e1 = -r * e * e;
+    e2 = 2.0 * r * r * e * e * e;
   } else if (law.decay == FlapDecay::exponential) {
     e = std::exp(-s / law.tau);
     e1 = -e / law.tau;

@@ -1,6 +1,6 @@
 // Leading-edge flap laws (design.md 3.9): theta21(t) with analytic derivatives.
 //   sine:        A sin(k (t - t0))
-//   decaying:    A / (1 + (t - t0)) sin(k (t - t0))
+//   decaying:    A / (1 + r (t - t0)) sin(k (t - t0))   (the paper's r = 1)
 //   exponential: A exp(-(t - t0) / tau) sin(k (t - t0))
 // Zero before t0.  Angles in radians, time in L / a_inf.
 #pragma once
@@ -19,6 +19,7 @@ struct FlapLaw {
   double frequency = 0.0;  // reduced frequency k_f
   double t0 = 0.0;
   double tau = 1.0;  // exponential decay time
+  double rate = 1.0; // decaying law's r
 };
 
 struct FlapMotion {

@@ -1,0 +1,36 @@
+// The reduced roll model with flap input (multi-fidelity tuning, design.md 3.9):
+//   C_r = sum a_k r_k(th, th') + f1 theta21 + f2 theta21' + f3 theta21''
+// with the wing-flap dynamics of Eq. 15 (or 14) and theta21(t) from the flap law,
+// integrated by the same RK4 step as the coupled simulation's body.
+#pragma once
+
+#include <vector>
+
+#include "core/dynamics/flap_law.hpp"
+#include "core/dynamics/roll_dynamics.hpp"
+#include "fitting/equation_error.hpp"
+#include "fitting/roll_moment_model.hpp"
+
+namespace wr::fitting {
+
+struct FlapReducedModel {
+  Coefficients a{};
+  FlapCoefficients f{};
+  RollDynamics roll;
+  WingFlapProperties props;
+  FlapModel model = FlapModel::linear;
+  double moment(double th, double om, const FlapMotion& m) const {
+    return evaluate(a, th, om) + f[0] * m.angle + f[1] * m.rate + f[2] * m.acceleration;
+  }
+};
+
+struct FlapResponse {
+  std::vector<double> t, theta, rate, flap;  // rad
+  bool diverged = false;                      // |theta| passed the bound
+};
+
+/// From the body state `start` at t_start to t_end in steps of dt.
+FlapResponse simulate(const FlapReducedModel& m, const FlapLaw& law, const RollMotion& start, double t_start,
+                      double t_end, double dt, double divergence_bound = 3.0);
+
+}  // namespace wr::fitting

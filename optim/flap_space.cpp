@@ -1,0 +1,116 @@
+#include "optim/flap_space.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace wr::optim {
+
+namespace {
+
+struct Slot {
+  const char* name;
+  const Range* range;
+};
+
+std::vector<Slot> slots(const LawSpace& s) {
+  std::vector<Slot> all = {{"amplitude_deg", &s.amplitude_deg}, {"frequency", &s.frequency}};
+  if (s.decay != FlapDecay::none) all.push_back({"rate", &s.rate});
+  all.push_back({"delay", &s.delay});
+  std::vector<Slot> free;
+  for (const auto& sl : all)
+    if (!sl.range->fixed()) free.push_back(sl);
+  return free;
+}
+
+}  // namespace
+
+const char* decay_name(FlapDecay d) {
+  switch (d) {
+    case FlapDecay::none: return "none";
+    case FlapDecay::decaying: return "decaying";
+    case FlapDecay::exponential: return "exponential";
+  }
+  return "none";
+}
+
+FlapDecay parse_decay(const std::string& s, const std::string& key) {
+  if (s == "none" || s == "sine") return FlapDecay::none;
+  if (s == "decaying") return FlapDecay::decaying;
+  if (s == "exponential") return FlapDecay::exponential;
+  throw InputError(key, "expected none, decaying or exponential, got \"" + s + "\"");
+}
+
+std::vector<std::string> LawSpace::names() const {
+  std::vector<std::string> n;
+  for (const auto& sl : slots(*this)) n.emplace_back(sl.name);
+  return n;
+}
+std::vector<double> LawSpace::lower() const {
+  std::vector<double> v;
+  for (const auto& sl : slots(*this)) v.push_back(sl.range->lo);
+  return v;
+}
+std::vector<double> LawSpace::upper() const {
+  std::vector<double> v;
+  for (const auto& sl : slots(*this)) v.push_back(sl.range->hi);
+  return v;
+}
+std::vector<double> LawSpace::midpoint() const {
+  std::vector<double> v;
+  for (const auto& sl : slots(*this)) v.push_back(0.5 * (sl.range->lo + sl.range->hi));
+  return v;
+}
+
+FlapLaw LawSpace::law(const std::vector<double>& x) const {
+  double amp = amplitude_deg.lo, k = frequency.lo, r = rate.lo, d = delay.lo;
+  const auto sl = slots(*this);
+  if (x.size() != sl.size()) throw std::invalid_argument("LawSpace::law: wrong number of parameters");
+  for (size_t i = 0; i < sl.size(); ++i) {
+    const Range* p = sl[i].range;
+    if (p == &amplitude_deg) amp = x[i];
+    else if (p == &frequency) k = x[i];
+    else if (p == &rate) r = x[i];
+    else d = x[i];
+  }
+  FlapLaw law;
+  law.decay = decay;
+  law.amplitude = deg2rad(amp);
+  law.frequency = k;
+  law.t0 = t0 + d;
+  if (decay == FlapDecay::decaying) law.rate = r;
+  if (decay == FlapDecay::exponential) law.tau = r > 0.0 ? 1.0 / r : 1e30;
+  return law;
+}
+
+std::vector<double> LawSpace::x_of(const FlapLaw& law) const {
+  std::vector<double> x;
+  for (const auto& sl : slots(*this)) {
+    const Range* p = sl.range;
+    double v = 0.0;
+    if (p == &amplitude_deg) v = rad2deg(law.amplitude);
+    else if (p == &frequency) v = law.frequency;
+    else if (p == &rate) v = decay == FlapDecay::exponential ? 1.0 / law.tau : law.rate;
+    else v = law.t0 - t0;
+    x.push_back(std::clamp(v, p->lo, p->hi));
+  }
+  return x;
+}
+
+void LawSpace::validate(const std::string& where) const {
+  const std::pair<const char*, const Range*> all[] = {
+      {"amplitude_deg", &amplitude_deg}, {"frequency", &frequency}, {"rate", &rate}, {"delay", &delay}};
+  for (const auto& [name, r] : all) {
+    const std::string key = where + "." + name;
+    if (!std::isfinite(r->lo) || !std::isfinite(r->hi)) throw InputError(key, "bounds must be finite");
+    if (r->lo > r->hi)
+      throw InputError(key, "inverted bounds [" + std::to_string(r->lo) + ", " + std::to_string(r->hi) + "]");
+  }
+  if (std::abs(amplitude_deg.lo) > 30.0 || std::abs(amplitude_deg.hi) > 30.0)
+    throw InputError(where + ".amplitude_deg", "bounds must lie in [-30, 30] degrees");
+  if (frequency.lo < 0.0) throw InputError(where + ".frequency", "bounds must be >= 0");
+  if (rate.lo < 0.0) throw InputError(where + ".rate", "bounds must be >= 0");
+  if (delay.lo < 0.0) throw InputError(where + ".delay", "bounds must be >= 0 (the law cannot start before t0)");
+  if (names().empty()) throw InputError(where, "every parameter is fixed: nothing to tune");
+}
+
+}  // namespace wr::optim

@@ -1,0 +1,129 @@
+#include "optim/journal.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "core/types.hpp"
+
+namespace wr::optim {
+
+using json = nlohmann::json;
+
+namespace {
+std::string key_of(const std::string& tag, const std::vector<double>& x) {
+  std::string k = tag;
+  for (double v : x) {
+    k += '|';
+    k.append(reinterpret_cast<const char*>(&v), sizeof v);
+  }
+  return k;
+}
+}  // namespace
+
+std::string to_json_line(const Evaluation& e) {
+  json j;
+  j["tag"] = e.tag;
+  j["index"] = e.index;
+  json p = json::object();
+  for (size_t i = 0; i < e.x.size() && i < e.names.size(); ++i) p[e.names[i]] = e.x[i];
+  j["parameters"] = p;
+  j["x"] = e.x;
+  j["objective"] = e.parts.objective;
+  j["parts"] = {{"amplitude_deg", e.parts.amplitude_deg},
+                {"rms_deg", e.parts.rms_deg},
+                {"settling_time", e.parts.settling_time},
+                {"mean_deg", e.parts.mean_deg},
+                {"effort", e.parts.effort}};
+  j["wall_s"] = e.wall_s;
+  j["status"] = e.status;
+  if (!e.message.empty()) j["message"] = e.message;
+  if (!e.history.empty()) j["history"] = e.history;
+  return j.dump();
+}
+
+Evaluation from_json_line(const std::string& line) {
+  const json j = json::parse(line);
+  Evaluation e;
+  e.tag = j.at("tag").get<std::string>();
+  e.index = j.at("index").get<int>();
+  e.x = j.at("x").get<std::vector<double>>();
+  for (auto it = j.at("parameters").begin(); it != j.at("parameters").end(); ++it) e.names.push_back(it.key());
+  e.parts.objective = j.at("objective").get<double>();
+  const json& p = j.at("parts");
+  e.parts.amplitude_deg = p.at("amplitude_deg").get<double>();
+  e.parts.rms_deg = p.at("rms_deg").get<double>();
+  e.parts.settling_time = p.at("settling_time").get<double>();
+  e.parts.mean_deg = p.at("mean_deg").get<double>();
+  e.parts.effort = p.at("effort").get<double>();
+  e.wall_s = j.at("wall_s").get<double>();
+  e.status = j.at("status").get<std::string>();
+  if (j.contains("message")) e.message = j["message"].get<std::string>();
+  if (j.contains("history")) e.history = j["history"].get<std::string>();
+  return e;
+}
+
+Journal::Journal(std::filesystem::path file, bool resume) : file_(std::move(file)) {
+  if (!resume) {
+    if (std::filesystem::exists(file_))
+      throw InputError(file_.string(), "a journal exists already; continue it with --resume or choose another --out");
+    return;
+  }
+  std::ifstream in(file_);
+  if (!in) return;  // nothing to resume: a fresh start
+  std::string line;
+  int n = 0;
+  std::vector<std::string> lines;
+  while (std::getline(in, line)) lines.push_back(line);
+  for (size_t i = 0; i < lines.size(); ++i) {
+    ++n;
+    if (lines[i].empty()) continue;
+    try {
+      entries_.push_back(from_json_line(lines[i]));
+    } catch (const std::exception& ex) {
+      if (i + 1 == lines.size()) break;  // cut short by a kill: redo that evaluation
+      throw InputError(file_.string(), "line " + std::to_string(n) + " is not a journal entry (" + ex.what() + ")");
+    }
+  }
+  loaded_ = static_cast<int>(entries_.size());
+  for (size_t i = 0; i < entries_.size(); ++i) index_.emplace(key_of(entries_[i].tag, entries_[i].x), i);
+  // Rewrite without a torn last line, so that appends start on a fresh line.
+  std::string text;
+  for (const auto& e : entries_) text += to_json_line(e) + "\n";
+  const auto tmp = file_.string() + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::trunc);
+    out << text;
+    if (!out) throw InputError(file_.string(), "cannot rewrite the journal");
+  }
+  std::filesystem::rename(tmp, file_);
+}
+
+std::optional<Evaluation> Journal::find(const std::string& tag, const std::vector<double>& x) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const auto it = index_.find(key_of(tag, x));
+  if (it == index_.end()) return std::nullopt;
+  return entries_[it->second];
+}
+
+void Journal::append(const Evaluation& e) {
+  const std::string line = to_json_line(e) + "\n";
+  std::lock_guard<std::mutex> lock(mutex_);
+  const int fd = ::open(file_.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+  if (fd < 0) throw std::runtime_error("cannot open the journal " + file_.string());
+  const ssize_t w = ::write(fd, line.data(), line.size());
+  ::fsync(fd);
+  ::close(fd);
+  if (w != static_cast<ssize_t>(line.size())) throw std::runtime_error("cannot write the journal " + file_.string());
+  index_.emplace(key_of(e.tag, e.x), entries_.size());
+  entries_.push_back(e);
+}
+
+std::vector<Evaluation> Journal::entries() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return entries_;
+}
+
+}  // namespace wr::optim
