@@ -108,13 +108,13 @@ std::optional<Evaluation> Journal::find(const std::string& tag, const std::vecto
   return entries_[it->second];
 }
 
-void Journal::append(const Evaluation& e) {
+void Journal::append(const Evaluation& e, bool sync) {
   const std::string line = to_json_line(e) + "\n";
   std::lock_guard<std::mutex> lock(mutex_);
   const int fd = ::open(file_.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
   if (fd < 0) throw std::runtime_error("cannot open the journal " + file_.string());
   const ssize_t w = ::write(fd, line.data(), line.size());
-  ::fsync(fd);
+  if (sync) ::fsync(fd);
   ::close(fd);
   if (w != static_cast<ssize_t>(line.size())) throw std::runtime_error("cannot write the journal " + file_.string());
   index_.emplace(key_of(e.tag, e.x), entries_.size());

@@ -36,7 +36,8 @@ class Journal {
   /// loaded (an incomplete last line, from a kill mid-write, is dropped).
   Journal(std::filesystem::path file, bool resume);
   std::optional<Evaluation> find(const std::string& tag, const std::vector<double>& x) const;
-  void append(const Evaluation& e);
+  /// Appends one line; `sync` also flushes it to the disk (fsync) before returning.
+  void append(const Evaluation& e, bool sync = true);
   std::vector<Evaluation> entries() const;
   int loaded() const { return loaded_; }
   const std::filesystem::path& file() const { return file_; }

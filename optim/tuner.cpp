@@ -103,6 +103,11 @@ double objective_fn(unsigned n, const double* xp, double*, void* data) {
       try {
         o = (*c.evaluate)(law, id.str());
       } catch (const std::exception& ex) {
+        if (c.stop && c.stop->load()) {  // abandoned by an interrupt: not a result
+          --r.evaluations;
+          c.opt->force_stop();
+          return HUGE_VAL;
+        }
         o.status = "failed";
         o.message = ex.what();
       }
@@ -116,7 +121,7 @@ double objective_fn(unsigned n, const double* xp, double*, void* data) {
       }
     }
     e.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    c.journal->append(e);
+    c.journal->append(e, e.wall_s > 0.05);  // cheap (reduced-model) evaluations are not fsynced one by one
   }
   if (e.status == "failed") ++r.failed;
   r.objectives.push_back(e.parts.objective);

@@ -1,4 +1,4 @@
-add_library(wingrock_studies study.cpp run.cpp plots.cpp fit_verb.cpp compare_verb.cpp)
+add_library(wingrock_studies study.cpp run.cpp plots.cpp fit_verb.cpp compare_verb.cpp tune_verb.cpp)
 add_library(wingrock::studies ALIAS wingrock_studies)
 target_link_libraries(wingrock_studies PUBLIC wingrock::optim tomlplusplus::tomlplusplus
   PRIVATE nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX wingrock_settings)

@@ -27,10 +27,13 @@ std::vector<int> parse_terms(const std::string& s) {
   std::istringstream in(s);
   std::string item;
   while (std::getline(in, item, ',')) {
-    if (item.size() < 2 || (item[0] != 'a' && item[0] != 'A'))
-      throw InputError("--terms", "expected a list like a1,a2,a5; got \"" + item + "\"");
+    const bool flap = !item.empty() && (item[0] == 'f' || item[0] == 'F');  // f1..f3: flap terms 13..15
+    if (item.size() < 2 || (item[0] != 'a' && item[0] != 'A' && !flap))
+      throw InputError("--terms", "expected a list like a1,a2,a5 (f1,f2,f3 for the flap terms); got \"" + item + "\"");
     try {
-      out.push_back(std::stoi(item.substr(1)));
+      const int k = std::stoi(item.substr(1));
+      if (flap && (k < 1 || k > 3)) throw InputError("--terms", "the flap terms are f1, f2 and f3");
+      out.push_back(flap ? 12 + k : k);
     } catch (const std::exception&) {
       throw InputError("--terms", "expected a list like a1,a2,a5; got \"" + item + "\"");
     }
@@ -72,8 +75,10 @@ std::string run_fit(const FitCommand& c) {
   model["window"] = {h.t.front(), h.t.back()};
   model["samples"] = r.samples;
   for (int k : r.terms) {
-    model["coefficients"]["a" + std::to_string(k)] = r.a[k - 1];
-    model["std_errors"]["a" + std::to_string(k)] = r.std_error[k - 1];
+    const bool flap = k > 12;  // f1..f3: theta21, theta21', theta21''
+    const std::string name = flap ? "f" + std::to_string(k - 12) : "a" + std::to_string(k);
+    model["coefficients"][name] = flap ? r.flap[static_cast<size_t>(k - 13)] : r.a[static_cast<size_t>(k - 1)];
+    model["std_errors"][name] = flap ? r.flap_std_error[static_cast<size_t>(k - 13)] : r.std_error[static_cast<size_t>(k - 1)];
   }
   model["r2"] = r.r2;
   model["rms"] = r.rms;
@@ -87,7 +92,8 @@ std::string run_fit(const FitCommand& c) {
   csv.precision(17);
   csv << "t,theta_deg,theta_dot_deg,Cr,Cr_fit,M_r,M_d\n";
   for (size_t i = 0; i < h.size(); ++i) {
-    const double f = fitting::evaluate(r.a, h.theta[i], h.rate[i]);
+    double f = fitting::evaluate(r.a, h.theta[i], h.rate[i]);
+    if (h.has_flaps()) f += r.flap[0] * h.flap[i] + r.flap[1] * h.flap_rate[i] + r.flap[2] * h.flap_acc[i];
     const auto sp = fitting::split(r.a, h.theta[i], h.rate[i]);
     csv << h.t[i] << ',' << rad2deg(h.theta[i]) << ',' << rad2deg(h.rate[i]) << ',' << h.cr[i] << ',' << f << ','
         << sp.restoring << ',' << sp.damping << '\n';

@@ -7,6 +7,7 @@
 #include "optim/nlopt_info.hpp"
 #include "core/coupling/checkpoint.hpp"
 #include "studies/compare_verb.hpp"
+#include "studies/tune_verb.hpp"
 #include "studies/fit_verb.hpp"
 #include "studies/run.hpp"
 
@@ -67,6 +68,12 @@ int main(int argc, char** argv) {
   compare->add_option("--band", cmpc.band_deg, "settling band in degrees (default 1)");
   compare->add_option("--window", cmpc.window, "final fraction of each history for amplitude and mean (default 0.2)");
 
+  wr::study::TuneCommand tunec;
+  auto* tune = app.add_subcommand("tune", "tune the flap law with NLopt around the coupled simulation");
+  tune->add_option("study", tunec.study, "tuning study file (run sections plus [tune])")->required();
+  tune->add_option("--out", tunec.out, "output folder (default runs/<study>)");
+  tune->add_flag("--resume", tunec.resume, "continue an interrupted study from its journal");
+  tune->add_option("--set", tunec.overrides, "section.key=value overrides (tune.key too)");
   auto* version = app.add_subcommand("version", "versions of the workbench and its libraries");
 
   try {
@@ -92,6 +99,13 @@ int main(int argc, char** argv) {
       if (phc.out.empty()) phc.out = phc.model.parent_path() / "phase";
       std::printf("%s", wr::study::run_phase(phc).c_str());
       std::printf("wingrock: phase portrait in %s\n", fs::absolute(phc.out).string().c_str());
+      return 0;
+    }
+    if (*tune) {
+      const fs::path out = tunec.out.empty() ? fs::path("runs") / tunec.study.stem() : tunec.out;
+      tunec.out = out;
+      std::printf("%s", wr::study::run_tune(tunec).c_str());
+      std::printf("wingrock: tuning results, journal and plots in %s\n", fs::absolute(out).string().c_str());
       return 0;
     }
     if (*compare) {

@@ -11,7 +11,7 @@ namespace wr::study {
 class Progress {
  public:
   Progress(std::string label, long total)
-      : label_(std::move(label)), total_(total), tty_(::isatty(2) != 0), start_(clock::now()), last_(start_) {}
+      : label_(std::move(label)), total_(total), tty_(total > 0 && ::isatty(2) != 0), start_(clock::now()), last_(start_) {}
   void update(long done, const std::string& detail) {
     if (!tty_) return;
     const auto now = clock::now();

@@ -191,7 +191,7 @@ std::string run(const Study& st, const RunOptions& ro) {
   // Ctrl-C in a time-accurate run (steady start included) stops at the next step
   // with a checkpoint and the history so far.
   std::optional<InterruptGuard> guard;
-  if (!st.solver.steady) guard.emplace();
+  if (!st.solver.steady && !ro.evaluation) guard.emplace();
   const auto t_start = std::chrono::steady_clock::now();
   json sum;
   sum["study"] = st.name;
@@ -297,7 +297,7 @@ std::string run(const Study& st, const RunOptions& ro) {
     const fs::path ckdir = ro.out_dir / "checkpoints";
     auto step_of = [&](double t) { return std::lround(t / st.time.dt); };
     const long disturb_step = st.disturbance.t >= 0.0 ? step_of(st.disturbance.t) : -1;
-    Progress bar(st.name + " unsteady", n);
+    Progress bar(st.name + " unsteady", ro.evaluation ? 0 : n);
     const long first = march.state().step;
     const auto t_march = std::chrono::steady_clock::now();
     for (long m = first + 1; m <= n; ++m) {
@@ -313,7 +313,8 @@ std::string run(const Study& st, const RunOptions& ro) {
       }
       ts.push_back(ms.t);
       ths.push_back(rad2deg(ms.body.theta));
-      bar.update(m, "t " + fmt(ms.t) + " theta " + fmt(rad2deg(ms.body.theta)) + " deg");
+      if (!ro.evaluation) bar.update(m, "t " + fmt(ms.t) + " theta " + fmt(rad2deg(ms.body.theta)) + " deg");
+      if (ro.stop && ro.stop->load()) throw Interrupted("evaluation abandoned at t = " + std::to_string(ms.t));
       for (double tc : st.output.checkpoints)
         if (step_of(tc) == m)
           write_checkpoint(ckdir / time_tag("t", ms.t, ".ckpt"), make_checkpoint(solver, march, hist.str(), deformer.get(), base_signature));
@@ -329,7 +330,8 @@ std::string run(const Study& st, const RunOptions& ro) {
                           "); history and checkpoint written; continue with --restart " + ck.string());
       }
     }
-    write_checkpoint(ckdir / "final.ckpt", make_checkpoint(solver, march, hist.str(), deformer.get(), base_signature));
+    if (!ro.evaluation)
+      write_checkpoint(ckdir / "final.ckpt", make_checkpoint(solver, march, hist.str(), deformer.get(), base_signature));
     steps = n - first;
     sum["march_wall_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_march).count();
     s_end = march.frame();
@@ -373,8 +375,8 @@ std::string run(const Study& st, const RunOptions& ro) {
   }
 
   io::write_atomic(stage.dir() / "history.csv", hist.str());
-  write_field_outputs(st, solver, s_end, stage.dir(), "");
-  if (st.output.plots) {
+  if (!ro.evaluation) write_field_outputs(st, solver, s_end, stage.dir(), "");
+  if (st.output.plots && !ro.evaluation) {
     if (st.solver.steady) {
       gnuplot(stage.dir(), residual_script(st.name));
     } else {

@@ -5,6 +5,7 @@
 // leaves an earlier result untouched.
 #pragma once
 
+#include <atomic>
 #include <filesystem>
 #include <stdexcept>
 
@@ -15,6 +16,11 @@ namespace wr::study {
 struct RunOptions {
   std::filesystem::path out_dir;
   std::filesystem::path restart;  // checkpoint to continue from (empty: start afresh)
+  /// An evaluation inside a tuning study: no progress line, no SIGINT handler (the
+  /// caller has one), no field outputs, plots or final checkpoint; only
+  /// summary.json and history.csv.  `stop`, when set, abandons the run (Interrupted).
+  bool evaluation = false;
+  const std::atomic<bool>* stop = nullptr;
 };
 
 /// Raised when SIGINT stopped a run after writing its checkpoint and history.
