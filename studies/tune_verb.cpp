@@ -359,6 +359,18 @@ std::string run_tune(const TuneCommand& c) {
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const int parallel = ts.parallel > 0 ? ts.parallel : cores;
   const int threads_per_eval = std::max(1, cores / parallel);
+  // Jobs running at once; when fewer than `parallel` remain, each evaluation takes more threads.
+  std::atomic<int> active{0};
+  auto counted = [&](std::function<void()> f) {
+    return [&active, f] {
+      ++active;
+      struct Done {
+        std::atomic<int>& a;
+        ~Done() { --a; }
+      } done{active};
+      f();
+    };
+  };
 
   // Progress over the coupled evaluations (the expensive ones).
   int expected = 2;
@@ -374,7 +386,7 @@ std::string run_tune(const TuneCommand& c) {
   const fs::path evals = out / "evaluations";
   // A coupled evaluation: the controlled run from the checkpoint, in its own folder.
   auto coupled_run = [&](const FlapLaw& law, const std::string& id, bool flaps) -> fitting::RollHistory {
-    omp_set_num_threads(threads_per_eval);
+    omp_set_num_threads(std::max(threads_per_eval, cores / std::max(1, active.load())));
     Study s = st;
     s.flaps.enabled = flaps;
     s.flaps.law = law;
@@ -434,23 +446,23 @@ std::string run_tune(const TuneCommand& c) {
   std::vector<std::function<void()>> first_jobs;
   const bool need_coupled_baselines = ts.fidelity != "reduced";
   if (need_coupled_baselines) {
-    first_jobs.emplace_back([&] {
+    first_jobs.emplace_back(counted([&] {
       baseline = single("baseline", {rad2deg(paper.amplitude), paper.frequency}, [&] { return coupled(paper, "baseline"); },
                         {"amplitude_deg", "frequency"});
-    });
-    first_jobs.emplace_back([&] {
+    }));
+    first_jobs.emplace_back(counted([&] {
       uncontrolled = single("uncontrolled", {}, [&] {
         optim::Outcome o;
         o.parts = ts.objective.measure(trace_of(coupled_run(FlapLaw{}, "uncontrolled", false)));
         o.history = "evaluations/uncontrolled/history.csv";
         return o;
       });
-    });
+    }));
   }
   const bool need_model = ts.fidelity != "coupled";
   if (need_model && ts.model.empty())
     for (size_t i = 0; i < ts.training_frequencies.size(); ++i)
-      first_jobs.emplace_back([&, i] {
+      first_jobs.emplace_back(counted([&, i] {
         const double f = ts.training_frequencies[i];
         FlapLaw law;
         law.amplitude = deg2rad(ts.training_amplitude_deg);
@@ -460,7 +472,7 @@ std::string run_tune(const TuneCommand& c) {
         id << "training-" << i;
         training[i] = single("training", {ts.training_amplitude_deg, f}, [&] { return coupled(law, id.str()); },
                             {"amplitude_deg", "frequency"});
-      });
+      }));
   optim::run_parallel(first_jobs, parallel);
   if (g_stop.load()) throw Interrupted("tuning interrupted; the journal keeps every finished evaluation: continue with --resume");
 
@@ -555,7 +567,7 @@ std::string run_tune(const TuneCommand& c) {
   if (ts.fidelity != "reduced") {
     std::vector<std::function<void()>> jobs;
     for (size_t i = 0; i < ts.laws.size(); ++i)
-      jobs.emplace_back([&, i] {
+      jobs.emplace_back(counted([&, i] {
         const optim::LawSpace sp = space_of(ts.laws[i]);
         if (ts.fidelity == "coupled") {
           cop[i] = optim::tune(std::string("coupled-") + optim::decay_name(ts.laws[i]), sp, ts.objective, ts.coupled,
@@ -564,9 +576,10 @@ std::string run_tune(const TuneCommand& c) {
           // The reduced optimum measured by the coupled simulation, then refined from there.
           if (!red[i].best_x.empty()) {
             std::vector<double> x = red[i].best_x;
-            verify[i] = single(std::string("verify-") + optim::decay_name(ts.laws[i]), x, [&] {
-              return coupled(sp.law(x), std::string("verify-") + optim::decay_name(ts.laws[i]));
-            });
+            // Journalled under the refinement's tag: when the refinement starts at this very
+            // point (BOBYQA moves a start that lies on a bound), it is looked up, not redone.
+            const std::string tag = std::string("refine-") + optim::decay_name(ts.laws[i]);
+            verify[i] = single(tag, x, [&] { return coupled(sp.law(x), tag + "-verify"); }, sp.names());
           }
           optim::TunerOptions o = ts.coupled;
           o.algorithm = is_global(o.algorithm) ? o.local : o.algorithm;
@@ -582,7 +595,7 @@ std::string run_tune(const TuneCommand& c) {
             cop[i].best_law = sp.law(verify[i].x);
           }
         }
-      });
+      }));
     optim::run_parallel(jobs, parallel);
   }
   if (g_stop.load()) throw Interrupted("tuning interrupted; the journal keeps every finished evaluation: continue with --resume");

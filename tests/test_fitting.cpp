@@ -49,6 +49,29 @@ TEST(EquationError, NoisyHistoryLandsWithinThreeStandardErrors) {
   EXPECT_NEAR(r.rms, 2e-3, 2e-4);
 }
 
+// Flap terms 13-15 (theta21, theta21', theta21'') beside a five-term wing model,
+// with the flap moving independently of the roll.
+TEST(EquationError, FlapTermsAreRecovered) {
+  Coefficients five{};
+  for (int k = 0; k < 5; ++k) five[k] = kTruth[k];
+  const FlapCoefficients f = {-0.041, 0.0016, 5e-5};
+  RollHistory h = synthetic(0.0, 1);
+  for (size_t i = 0; i < h.size(); ++i) {
+    const double t = h.t[i], w = 5.3;
+    h.flap.push_back(0.03 * std::sin(w * t));
+    h.flap_rate.push_back(0.03 * w * std::cos(w * t));
+    h.flap_acc.push_back(-0.03 * w * w * std::sin(w * t) + 0.01 * std::sin(0.7 * t));  // not just -w^2 theta21
+    h.cr[i] = evaluate(five, h.theta[i], h.rate[i]) + f[0] * h.flap[i] + f[1] * h.flap_rate[i] + f[2] * h.flap_acc[i];
+  }
+  FitOptions o;
+  o.terms = {1, 2, 3, 4, 5, 13, 14, 15};
+  const FitResult r = fit_equation_error(h, o);
+  for (int k = 0; k < 5; ++k) EXPECT_NEAR(r.a[k], five[k], 1e-8 * std::abs(five[k]));
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(r.flap[k], f[k], 1e-8 * std::abs(f[k])) << "f" << k + 1;
+  // Flap terms need the flap columns.
+  EXPECT_THROW(fit_equation_error(synthetic(0.0, 1), o), InputError);
+}
+
 TEST(EquationError, FiveTermSubsetFitsAFiveTermModel) {
   Coefficients five{};
   for (int k = 0; k < 5; ++k) five[k] = kTruth[k];

@@ -19,7 +19,7 @@ TEST(RollMomentModel, SplitSumsToTheModel) {
 
 TEST(FlapLaw, DerivativesMatchFiniteDifferences) {
   for (auto decay : {FlapDecay::none, FlapDecay::decaying, FlapDecay::exponential}) {
-    FlapLaw law{decay, deg2rad(-0.5), 6.7, 13.02, 2.0};
+    FlapLaw law{decay, deg2rad(-0.5), 6.7, 13.02, 2.0, 0.7};  // decaying rate r = 0.7
     const double t = 14.1, h = 1e-5;
     const auto m = evaluate(law, t);
     const auto mp = evaluate(law, t + h), mm = evaluate(law, t - h);
