@@ -24,6 +24,21 @@ std::vector<Slot> slots(const LawSpace& s) {
 
 }  // namespace
 
+std::vector<double> halton_point(const LawSpace& space, int index) {
+  static const int bases[] = {2, 3, 5, 7};
+  const auto lo = space.lower(), hi = space.upper();
+  std::vector<double> x(lo.size());
+  for (size_t d = 0; d < lo.size(); ++d) {
+    double f = 1.0, h = 0.0;
+    for (int i = index; i > 0; i /= bases[d % 4]) {
+      f /= bases[d % 4];
+      h += f * (i % bases[d % 4]);
+    }
+    x[d] = lo[d] + h * (hi[d] - lo[d]);
+  }
+  return x;
+}
+
 const char* decay_name(FlapDecay d) {
   switch (d) {
     case FlapDecay::none: return "none";

@@ -40,6 +40,10 @@ struct LawSpace {
   void validate(const std::string& where) const;
 };
 
+/// The index-th point (index >= 1) of the Halton sequence (bases 2, 3, 5, 7) scaled
+/// to the space's bounds: a deterministic design-of-experiments sweep.
+std::vector<double> halton_point(const LawSpace& space, int index);
+
 const char* decay_name(FlapDecay d);
 /// "none" (or "sine"), "decaying", "exponential"; throws InputError naming `key`.
 FlapDecay parse_decay(const std::string& s, const std::string& key);

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <algorithm>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -47,6 +48,8 @@ struct TuneSettings {
   optim::TunerOptions reduced;          // the reduced-model optimisations
   std::string fidelity = "multi";       // coupled | reduced | multi
   int refine_evaluations = 8;
+  int doe_points = 0, starts = 1;               // coupled stage: DOE sweep per law, optimisations per law
+  int reduced_doe = 0, reduced_starts = 2;      // reduced stage
   double refine_step = 0.1;
   int parallel = 0;                     // 0: one per core
   std::vector<double> training_frequencies = {4.0, 8.0};
@@ -153,6 +156,10 @@ TuneSettings read_tune(const toml::table& tt, const Study& st) {
   r.integer("max_evaluations", s.coupled.max_evaluations);
   r.integer("reduced_evaluations", s.reduced.max_evaluations);
   r.integer("refine_evaluations", s.refine_evaluations);
+  r.integer("doe_points", s.doe_points);
+  r.integer("starts", s.starts);
+  r.integer("reduced_doe_points", s.reduced_doe);
+  r.integer("reduced_starts", s.reduced_starts);
   r.number("refine_step", s.refine_step);
   r.number("max_time_s", s.coupled.max_time_s);
   r.number("xtol_rel", s.coupled.xtol_rel);
@@ -212,6 +219,7 @@ TuneSettings read_tune(const toml::table& tt, const Study& st) {
   s.objective.validate(st.time.t_end);
   if (!(s.t0 > 0.0 && s.t0 < st.time.t_end))
     throw InputError("tune.t0", "the control start must lie inside (0, time.t_end)");
+  if (s.starts < 1 || s.reduced_starts < 1) throw InputError("tune.starts", "needs at least one start");
   if (s.refine_evaluations < 1) throw InputError("tune.refine_evaluations", "must be >= 1");
   if (!(s.refine_step > 0.0 && s.refine_step <= 1.0)) throw InputError("tune.refine_step", "must lie in (0, 1]");
   if (s.training_frequencies.empty()) throw InputError("tune.training_frequencies", "needs at least one frequency");
@@ -375,7 +383,7 @@ std::string run_tune(const TuneCommand& c) {
   // Progress over the coupled evaluations (the expensive ones).
   int expected = 2;
   const int nlaws = static_cast<int>(ts.laws.size());
-  if (ts.fidelity == "coupled") expected += nlaws * ts.coupled.max_evaluations;
+  if (ts.fidelity == "coupled") expected += nlaws * (ts.coupled.max_evaluations * ts.starts + ts.doe_points);
   if (ts.fidelity == "multi") expected += nlaws * (ts.refine_evaluations + 1);
   if (ts.fidelity != "coupled" && ts.model.empty()) expected += static_cast<int>(ts.training_frequencies.size());
   Progress bar(name + " tune (coupled evaluations)", expected);
@@ -555,24 +563,88 @@ std::string run_tune(const TuneCommand& c) {
     s.decay = d;
     return s;
   };
-  if (need_model) {
+  // One stage: per law an optional design-of-experiments sweep (Halton points), then
+  // `starts` optimisations from the best points; every independent evaluation or
+  // optimisation of all the laws runs in parallel.  Returns the best per law.
+  auto run_stage = [&](const std::string& prefix, const optim::Evaluator& ev, const optim::TunerOptions& opts,
+                   int doe_points, int starts, bool count_jobs) {
+    const size_t nl = ts.laws.size();
+    std::vector<std::vector<optim::Evaluation>> doe(nl, std::vector<optim::Evaluation>(static_cast<size_t>(doe_points)));
     std::vector<std::function<void()>> jobs;
-    for (size_t i = 0; i < ts.laws.size(); ++i)
-      jobs.emplace_back([&, i] {
-        red[i] = optim::tune(std::string("reduced-") + optim::decay_name(ts.laws[i]), space_of(ts.laws[i]),
-                             ts.objective, ts.reduced, reduced, journal, &g_stop);
-      });
+    auto wrap = [&](std::function<void()> f) { return count_jobs ? counted(std::move(f)) : f; };
+    for (size_t i = 0; i < nl; ++i)
+      for (int k = 0; k < doe_points; ++k)
+        jobs.emplace_back(wrap([&, i, k] {
+          const optim::LawSpace sp = space_of(ts.laws[i]);
+          const std::vector<double> x = optim::halton_point(sp, k + 1);
+          const std::string tag = prefix + "doe-" + optim::decay_name(ts.laws[i]);
+          doe[i][static_cast<size_t>(k)] =
+              single(tag, x, [&] { return ev(sp.law(x), tag + "-" + std::to_string(k)); }, sp.names());
+        }));
     optim::run_parallel(jobs, parallel);
-  }
-  if (ts.fidelity != "reduced") {
+    jobs.clear();
+    std::vector<std::vector<optim::TuneResult>> runs(nl, std::vector<optim::TuneResult>(static_cast<size_t>(starts)));
+    for (size_t i = 0; i < nl; ++i)
+      for (int st_i = 0; st_i < starts; ++st_i)
+        jobs.emplace_back(wrap([&, i, st_i] {
+          const optim::LawSpace sp = space_of(ts.laws[i]);
+          optim::TunerOptions o = opts;
+          // Starts: the best DOE points in order, else the middle and then Halton points.
+          std::vector<optim::Evaluation> ranked = doe[i];
+          std::sort(ranked.begin(), ranked.end(),
+                    [](const auto& a, const auto& b) { return a.parts.objective < b.parts.objective; });
+          if (static_cast<size_t>(st_i) < ranked.size() && ranked[static_cast<size_t>(st_i)].status == "ok")
+            o.start = ranked[static_cast<size_t>(st_i)].x;
+          else if (st_i > 0)
+            o.start = optim::halton_point(sp, 1000 + st_i);
+          o.seed = opts.seed + static_cast<unsigned>(st_i);
+          std::string tag = prefix + optim::decay_name(ts.laws[i]);
+          if (starts > 1) tag += "-s" + std::to_string(st_i);
+          runs[i][static_cast<size_t>(st_i)] = optim::tune(tag, sp, ts.objective, o, ev, journal, &g_stop);
+        }));
+    optim::run_parallel(jobs, parallel);
+    std::vector<optim::TuneResult> best(nl);
+    for (size_t i = 0; i < nl; ++i) {
+      int b = -1;
+      int n_evals = 0, reused = 0, failed = 0;
+      std::vector<double> objectives;
+      for (int st_i = 0; st_i < starts; ++st_i) {
+        const auto& r = runs[i][static_cast<size_t>(st_i)];
+        n_evals += r.evaluations;
+        reused += r.reused;
+        failed += r.failed;
+        objectives.insert(objectives.end(), r.objectives.begin(), r.objectives.end());
+        if (!r.best_x.empty() &&
+            (b < 0 || r.best.parts.objective < runs[i][static_cast<size_t>(b)].best.parts.objective))
+          b = st_i;
+      }
+      best[i] = runs[i][static_cast<size_t>(std::max(b, 0))];
+      if (starts > 1) best[i].tag = prefix + optim::decay_name(ts.laws[i]);
+      // A DOE point may beat every optimisation.
+      for (const auto& e : doe[i])
+        if (e.status == "ok" && (best[i].best_x.empty() || e.parts.objective < best[i].best.parts.objective)) {
+          best[i].best = e;
+          best[i].best_x = e.x;
+          best[i].best_law = space_of(ts.laws[i]).law(e.x);
+        }
+      std::vector<double> all;
+      for (const auto& e : doe[i]) all.push_back(e.parts.objective);
+      all.insert(all.end(), objectives.begin(), objectives.end());
+      best[i].objectives = all;
+      best[i].evaluations = n_evals + doe_points;
+      best[i].reused = reused;
+      best[i].failed = failed;
+    }
+    return best;
+  };
+  if (need_model) red = run_stage("reduced-", reduced, ts.reduced, ts.reduced_doe, ts.reduced_starts, false);
+  if (ts.fidelity == "coupled") cop = run_stage("coupled-", coupled, ts.coupled, ts.doe_points, ts.starts, true);
+  if (ts.fidelity == "multi") {
     std::vector<std::function<void()>> jobs;
     for (size_t i = 0; i < ts.laws.size(); ++i)
       jobs.emplace_back(counted([&, i] {
         const optim::LawSpace sp = space_of(ts.laws[i]);
-        if (ts.fidelity == "coupled") {
-          cop[i] = optim::tune(std::string("coupled-") + optim::decay_name(ts.laws[i]), sp, ts.objective, ts.coupled,
-                               coupled, journal, &g_stop);
-        } else {
+        {
           // The reduced optimum measured by the coupled simulation, then refined from there.
           if (!red[i].best_x.empty()) {
             std::vector<double> x = red[i].best_x;

@@ -71,7 +71,23 @@ print("resume: killed after %s journal lines; best %.6f both ways; %d evaluation
       % (sys.argv[3], p["objective"], len(lines)))
 PY
 
-# 3. Bad input: one line, non-zero exit, no evaluation.
+# 3. A design-of-experiments sweep and a multistart, run in parallel.
+"$bin" tune "$study" --out "$work/doe" --set tune.fidelity=coupled --set tune.max_evaluations=3 \
+  --set tune.doe_points=3 --set tune.starts=2 > /dev/null 2> "$work/doe.stderr" || { echo "FAIL doe"; cat "$work/doe.stderr"; fail=1; }
+python3 - "$work/doe" <<'PY' || fail=1
+import json, sys, os
+s = json.load(open(os.path.join(sys.argv[1], "summary.json")))
+lines = [json.loads(l) for l in open(os.path.join(sys.argv[1], "journal.jsonl"))]
+tags = {e["tag"] for e in lines}
+for law in ("none", "decaying"):
+    assert "coupled-doe-" + law in tags and "coupled-%s-s0" % law in tags and "coupled-%s-s1" % law in tags, tags
+    best = min(e["objective"] for e in lines if e["tag"].startswith("coupled-") and law in e["tag"] and e["status"] == "ok")
+    row = [l for l in s["laws"] if l["decay"] == law][0]
+    assert abs(row["parts"]["objective"] - best) < 1e-12, (row["parts"]["objective"], best)
+print("doe: %d evaluations over %s" % (len(lines), sorted(tags)))
+PY
+
+# 4. Bad input: one line, non-zero exit, no evaluation.
 bad() {  # name, expected text, args...
   local name="$1" want="$2"; shift 2
   "$bin" tune "$study" --out "$work/bad_$name" "$@" > /dev/null 2> "$work/bad_$name.stderr"

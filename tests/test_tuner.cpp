@@ -304,6 +304,27 @@ TEST(Tuner, BadInputIsRefusedBeforeAnyEvaluation) {
   fs::remove_all(dir);
 }
 
+TEST(Tuner, HaltonPointsFillTheBoundsWithoutRepeats) {
+  LawSpace s = bowl_space();
+  s.decay = FlapDecay::decaying;
+  s.rate = {0.5, 1.5};
+  std::vector<std::vector<double>> pts;
+  for (int k = 1; k <= 64; ++k) {
+    const auto x = halton_point(s, k);
+    ASSERT_EQ(x.size(), 3u);
+    for (size_t d = 0; d < x.size(); ++d) {
+      EXPECT_GE(x[d], s.lower()[d]);
+      EXPECT_LE(x[d], s.upper()[d]);
+    }
+    for (const auto& p : pts) EXPECT_NE(p, x);
+    pts.push_back(x);
+  }
+  // The first base-2 points halve the amplitude range: -3 + 6 * (1/2, 1/4, 3/4).
+  EXPECT_DOUBLE_EQ(pts[0][0], 0.0);
+  EXPECT_DOUBLE_EQ(pts[1][0], -1.5);
+  EXPECT_DOUBLE_EQ(pts[2][0], 1.5);
+}
+
 TEST(Tuner, ParallelJobsAllRunAndErrorsPropagate) {
   std::atomic<int> done{0};
   std::vector<std::function<void()>> jobs;
