@@ -813,7 +813,7 @@ std::string run_tune(const TuneCommand& c) {
     for (const auto* rs : {&red, &cop})
       for (const auto& r : *rs) {
         if (r.objectives.empty()) continue;
-        gp << (firstp ? "" : ", ") << "'objective_trace.csv' skip 1 using ($0):(strcol(1) eq '" << r.tag
+        gp << (firstp ? "" : ", ") << "'objective_trace.csv' skip 1 using 2:(strcol(1) eq '" << r.tag
            << "' ? $3 : 1/0) with points pt 7 ps 0.6 title '" << r.tag << "'";
         firstp = false;
       }

@@ -71,6 +71,24 @@ print("resume: killed after %s journal lines; best %.6f both ways; %d evaluation
       % (sys.argv[3], p["objective"], len(lines)))
 PY
 
+# Ctrl-C: exit 130 with a hint, every journal line whole, and --resume finishes.
+"$bin" tune "$study" --out "$work/int" "${co[@]}" > /dev/null 2> "$work/int.stderr" &
+pid=$!
+for _ in $(seq 1 600); do
+  n=$(cat "$work/int/journal.jsonl" 2> /dev/null | wc -l)
+  [ "$n" -ge 4 ] && break
+  sleep 0.05
+done
+kill -INT $pid; wait $pid; rc=$?
+[ $rc -eq 130 ] || { echo "FAIL sigint: exit $rc"; cat "$work/int.stderr"; fail=1; }
+grep -q -- "--resume" "$work/int.stderr" || { echo "FAIL sigint: no hint: $(cat "$work/int.stderr")"; fail=1; }
+python3 -c "import json,sys; [json.loads(l) for l in open(sys.argv[1])]" "$work/int/journal.jsonl" || { echo "FAIL sigint: torn journal"; fail=1; }
+"$bin" tune "$study" --out "$work/int" --resume "${co[@]}" > /dev/null 2> "$work/int2.stderr" || { echo "FAIL sigint resume"; fail=1; }
+cmp <(python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['best'])" "$work/int/summary.json") \
+    <(python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['best'])" "$work/whole/summary.json") > /dev/null ||
+  { echo "FAIL sigint: resumed best differs"; fail=1; }
+echo "sigint: exit 130, resumed to the same best"
+
 # 3. A design-of-experiments sweep and a multistart, run in parallel.
 "$bin" tune "$study" --out "$work/doe" --set tune.fidelity=coupled --set tune.max_evaluations=3 \
   --set tune.doe_points=3 --set tune.starts=2 > /dev/null 2> "$work/doe.stderr" || { echo "FAIL doe"; cat "$work/doe.stderr"; fail=1; }
