@@ -47,7 +47,8 @@ struct TuneSettings {
   optim::TunerOptions coupled;          // the coupled optimisations (and the refinement's algorithm)
   optim::TunerOptions reduced;          // the reduced-model optimisations
   std::string fidelity = "multi";       // coupled | reduced | multi
-  int refine_evaluations = 8;
+  int refine_evaluations = 10;
+  optim::Algorithm refine_algorithm = optim::Algorithm::cobyla;  // moves after n + 1 points (BOBYQA needs 2n + 1)
   int doe_points = 0, starts = 1;               // coupled stage: DOE sweep per law, optimisations per law
   int reduced_doe = 0, reduced_starts = 2;      // reduced stage
   double refine_step = 0.1;
@@ -143,8 +144,12 @@ TuneSettings read_tune(const toml::table& tt, const Study& st) {
       s.laws.push_back(optim::parse_decay(*v, "tune.laws"));
     }
   }
-  std::string alg = "bobyqa", local = "bobyqa", ralg = "crs2";
+  std::string alg = "bobyqa", local = "bobyqa", ralg = "crs2", falg = "cobyla";
   r.text("algorithm", alg);
+  r.text("refine_algorithm", falg);
+  s.refine_algorithm = optim::parse_algorithm(falg, "tune.refine_algorithm");
+  if (optim::is_global(s.refine_algorithm))
+    throw InputError("tune.refine_algorithm", "must be a local algorithm (bobyqa, cobyla, sbplx, neldermead)");
   r.text("local_algorithm", local);
   r.text("reduced_algorithm", ralg);
   s.coupled.algorithm = optim::parse_algorithm(alg, "tune.algorithm");
@@ -654,7 +659,7 @@ std::string run_tune(const TuneCommand& c) {
             verify[i] = single(tag, x, [&] { return coupled(sp.law(x), tag + "-verify"); }, sp.names());
           }
           optim::TunerOptions o = ts.coupled;
-          o.algorithm = is_global(o.algorithm) ? o.local : o.algorithm;
+          o.algorithm = ts.refine_algorithm;
           o.max_evaluations = ts.refine_evaluations;
           o.initial_step = ts.refine_step;
           o.start = red[i].best_x.empty() ? sp.midpoint() : red[i].best_x;
@@ -796,10 +801,15 @@ std::string run_tune(const TuneCommand& c) {
   // Objective against evaluation, and the responses overlaid.
   std::ostringstream trace;
   trace.precision(10);
-  trace << "tag,index,objective\n";
+  trace << "tag,index,objective,best_so_far\n";
   for (const auto* rs : {&red, &cop})
-    for (const auto& r : *rs)
-      for (size_t k = 0; k < r.objectives.size(); ++k) trace << r.tag << ',' << k << ',' << r.objectives[k] << '\n';
+    for (const auto& r : *rs) {
+      double b = HUGE_VAL;
+      for (size_t k = 0; k < r.objectives.size(); ++k) {
+        b = std::min(b, r.objectives[k]);
+        trace << r.tag << ',' << k << ',' << r.objectives[k] << ',' << b << '\n';
+      }
+    }
   io::write_atomic(out / "objective_trace.csv", trace.str());
   io::write_atomic(out / "tune.csv", csv.str());
   io::write_atomic(out / "tune_table.md", table.str());
@@ -808,15 +818,21 @@ std::string run_tune(const TuneCommand& c) {
     gp << "set terminal pngcairo size 900,650 font 'Sans,11'\nset grid\nset termoption noenhanced\n"
        << "set datafile separator ','\nset output 'objective.png'\nset title '" << name
        << ": objective against evaluation'\nset xlabel 'evaluation'\nset ylabel 'objective'\nset logscale y\n"
-       << "set yrange [*:" << 10.0 * std::max(1e-12, sum["uncontrolled_objective"].get<double>()) << "]\nplot ";
+       << "set yrange [*:" << 10.0 * std::max(1e-12, sum["uncontrolled_objective"].get<double>()) << "]\n"
+       << (need_model ? "set logscale x\nset xlabel 'evaluation (log scale)'\n" : "") << "plot ";
     bool firstp = true;
+    int colour = 0;
     for (const auto* rs : {&red, &cop})
       for (const auto& r : *rs) {
         if (r.objectives.empty()) continue;
-        gp << (firstp ? "" : ", ") << "'objective_trace.csv' skip 1 using 2:(strcol(1) eq '" << r.tag
-           << "' ? $3 : 1/0) with points pt 7 ps 0.6 title '" << r.tag << "'";
+        ++colour;
+        gp << (firstp ? "" : ", ") << "'objective_trace.csv' skip 1 using ($2+1):(strcol(1) eq '" << r.tag
+           << "' ? $3 : 1/0) with points pt 7 ps 0.6 lc " << colour << " title '" << r.tag
+           << "', '' skip 1 using ($2+1):(strcol(1) eq '" << r.tag << "' ? $4 : 1/0) with lines lc " << colour
+           << " notitle";
         firstp = false;
       }
+
     gp << "\n";
     if (!firstp) gnuplot(out, gp.str());
   }
@@ -827,12 +843,13 @@ std::string run_tune(const TuneCommand& c) {
        << ": tuned, paper and uncontrolled (coupled simulation)'\nset ylabel 'theta (deg)'\n"
        << "set xrange [" << std::max(0.0, ts.t0 - 0.5) << ":" << st.time.t_end << "]\n"
        << "set arrow from " << ts.t0 << ", graph 0 to " << ts.t0 << ", graph 1 nohead dt 2\n"
-       << "plot '" << uncontrolled.history << "' skip 1 using 1:2 with lines lw 2 title 'uncontrolled', '"
-       << baseline.history << "' skip 1 using 1:2 with lines lw 2 title 'paper: " << law_text(paper, ts.t0) << "', '"
-       << best.best.history << "' skip 1 using 1:2 with lines lw 2 title 'tuned: " << law_text(best.best_law, ts.t0)
+       << "plot '" << uncontrolled.history << "' skip 1 using 1:2 with lines lw 2 lc 1 title 'uncontrolled', '"
+       << baseline.history << "' skip 1 using 1:2 with lines lw 2 lc 2 title 'paper: " << law_text(paper, ts.t0)
+       << "', '" << best.best.history << "' skip 1 using 1:2 with lines lw 2 lc 3 title 'tuned: "
+       << law_text(best.best_law, ts.t0)
        << "'\nset xlabel 't'\nset ylabel 'theta21 (deg)'\n"
-       << "plot '" << baseline.history << "' skip 1 using 1:8 with lines lw 2 title 'paper', '" << best.best.history
-       << "' skip 1 using 1:8 with lines lw 2 title 'tuned'\nunset multiplot\n";
+       << "plot '" << baseline.history << "' skip 1 using 1:8 with lines lw 2 lc 2 title 'paper', '"
+       << best.best.history << "' skip 1 using 1:8 with lines lw 2 lc 3 title 'tuned'\nunset multiplot\n";
     gnuplot(out, gp.str());
   }
   const std::string text = sum.dump(2) + "\n";
