@@ -5,6 +5,7 @@
 #include <atomic>
 #include <chrono>
 #include <csignal>
+#include <ctime>
 #include <cstdio>
 #include <iomanip>
 #include <nlohmann/json.hpp>
@@ -300,6 +301,7 @@ std::string run(const Study& st, const RunOptions& ro) {
     Progress bar(st.name + " unsteady", ro.evaluation ? 0 : n);
     const long first = march.state().step;
     const auto t_march = std::chrono::steady_clock::now();
+    const std::clock_t cpu_march = std::clock();
     for (long m = first + 1; m <= n; ++m) {
       if (m - 1 == disturb_step)
         march.disturb(deg2rad(st.disturbance.theta_deg), deg2rad(st.disturbance.theta_dot_deg));
@@ -334,6 +336,8 @@ std::string run(const Study& st, const RunOptions& ro) {
       write_checkpoint(ckdir / "final.ckpt", make_checkpoint(solver, march, hist.str(), deformer.get(), base_signature));
     steps = n - first;
     sum["march_wall_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_march).count();
+    // CPU time of the march (all threads): steadier than wall time on a shared machine.
+    sum["march_cpu_s"] = static_cast<double>(std::clock() - cpu_march) / CLOCKS_PER_SEC;
     s_end = march.frame();
     const LimitCycle lc = analyse_limit_cycle(ts, ths);
     sum["limit_cycle"] = lc.limit_cycle;

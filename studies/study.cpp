@@ -283,6 +283,7 @@ Study parse(const std::string& text, const std::string& name, const std::vector<
   r.boolean("flaps", "enabled", s.flaps.enabled);
   r.number("flaps", "hinge_fraction", s.flaps.deformation.hinge_fraction);
   r.number("flaps", "mesh_reynolds", s.flaps.deformation.mesh_reynolds);
+  r.number("flaps", "nd_tolerance", s.flaps.deformation.tolerance);
   std::string law = "sine";
   if (r.text("flaps", "law", law)) {
     if (law == "sine") s.flaps.law.decay = FlapDecay::none;

@@ -11,6 +11,8 @@ void DeformationOptions::validate() const {
     throw InputError("flaps.hinge_fraction", "must lie in (0, 1), got " + std::to_string(hinge_fraction));
   if (!(mesh_reynolds > 0.0 && mesh_reynolds < 1e6))
     throw InputError("flaps.mesh_reynolds", "must lie in (0, 1e6), got " + std::to_string(mesh_reynolds));
+  if (!(tolerance > 0.0 && tolerance < 0.1))
+    throw InputError("flaps.nd_tolerance", "must lie in (0, 0.1), got " + std::to_string(tolerance));
   if (max_iterations < 1 || max_iterations > 10000)
     throw InputError("flaps.nd_iterations", "must lie in [1, 10000]");
 }
@@ -32,6 +34,26 @@ FlapDeformer::FlapDeformer(const Grid& base, double semi_span, double mach, cons
       const Vec3& p = base.point(i, j, 0);
       y0_[pid(i, j)] = p.y() / p.x();
       z0_[pid(i, j)] = p.z() / p.x();
+    }
+  // Chain-rule factors of the undeformed grid (central in i, one-sided at the j ends):
+  // d/dy = (f_xi z_eta - f_eta z_xi) / J, d/dz = (-f_xi y_eta + f_eta y_xi) / J.
+  m_yy_.assign(np, 0.0);
+  m_ye_.assign(np, 0.0);
+  m_zy_.assign(np, 0.0);
+  m_ze_.assign(np, 0.0);
+  for (int j = 0; j < nj_; ++j)
+    for (int i = 0; i < ni_; ++i) {
+      const int jm = std::max(j - 1, 0), jp = std::min(j + 1, nj_ - 1);
+      const double yxi = 0.5 * (y0_[pid(i + 1, j)] - y0_[pid(i - 1, j)]);
+      const double zxi = 0.5 * (z0_[pid(i + 1, j)] - z0_[pid(i - 1, j)]);
+      const double yeta = (y0_[pid(i, jp)] - y0_[pid(i, jm)]) / (jp - jm);
+      const double zeta = (z0_[pid(i, jp)] - z0_[pid(i, jm)]) / (jp - jm);
+      const double J = yxi * zeta - yeta * zxi;
+      const long p = pid(i, j);
+      m_yy_[p] = zeta / J;
+      m_ye_[p] = -zxi / J;
+      m_zy_[p] = -yeta / J;
+      m_ze_[p] = yxi / J;
     }
   auto dist = [&](long a, long b) { return std::hypot(y0_[a] - y0_[b], z0_[a] - z0_[b]); };
   ci_m_.assign(np, 0.0);
@@ -81,15 +103,11 @@ void FlapDeformer::operator_apply(const std::vector<double>& y, const std::vecto
   // Chain-rule derivatives on the undeformed grid (central in i, one-sided at the j ends).
   auto deriv = [&](const std::vector<double>& f, int i, int j, double& fy, double& fz) {
     const int jm = std::max(j - 1, 0), jp = std::min(j + 1, nj_ - 1);
+    const long p = pid(i, j);
     const double fxi = 0.5 * (f[pid(i + 1, j)] - f[pid(i - 1, j)]);
     const double feta = (f[pid(i, jp)] - f[pid(i, jm)]) / (jp - jm);
-    const double yxi = 0.5 * (y0_[pid(i + 1, j)] - y0_[pid(i - 1, j)]);
-    const double zxi = 0.5 * (z0_[pid(i + 1, j)] - z0_[pid(i - 1, j)]);
-    const double yeta = (y0_[pid(i, jp)] - y0_[pid(i, jm)]) / (jp - jm);
-    const double zeta = (z0_[pid(i, jp)] - z0_[pid(i, jm)]) / (jp - jm);
-    const double J = yxi * zeta - yeta * zxi;
-    fy = (fxi * zeta - feta * zxi) / J;
-    fz = (-fxi * yeta + feta * yxi) / J;
+    fy = fxi * m_yy_[p] + feta * m_ye_[p];
+    fz = fxi * m_zy_[p] + feta * m_ze_[p];
   };
 #pragma omp parallel for schedule(static)
   for (int j = 0; j < nj_; ++j)
@@ -158,9 +176,13 @@ DeformationReport FlapDeformer::advance(double th, double dt) {
   uz_prev_ = z_old;
   have_prev_ = true;
   wall_displacement(th);
-  double wall_scale = 0.0;
-  for (int i = 0; i < ni_; ++i) wall_scale = std::max(wall_scale, std::hypot(uy_[pid(i, 0)], uz_[pid(i, 0)]));
-  const double tol = opt_.tolerance * std::max(wall_scale, 1e-12);
+  // The tolerance scales with the largest displacement in the field, not the wall's:
+  // as the flap swings through zero the wall displacement vanishes while the
+  // interior still carries the earlier one (a wall-relative tolerance then asks for
+  // round-off and takes the iteration limit).
+  double scale = 0.0;
+  for (size_t p = 0; p < uy_.size(); ++p) scale = std::max(scale, std::hypot(uy_[p], uz_[p]));
+  const double tol = opt_.tolerance * std::max(scale, 1e-12);
   const double a = kappa_ * dt;
   if (a != factored_a_) factor(a);
   const long np = static_cast<long>(ni_) * nj_;
@@ -291,17 +313,22 @@ SweptVolumes swept_volumes(const Grid& b, const Grid& a) {
           }
         s.j[i + static_cast<size_t>(ni) * (j + static_cast<size_t>(nj + 1) * k)] = hex_volume(c);
       }
+  // A k face whose corners keep their x (a conical section deforming in its own
+  // plane) sweeps no volume: exactly zero, not a round-off residue.
   for (int k = 0; k <= nk; ++k)
 #pragma omp parallel for schedule(static)
     for (int j = 0; j < nj; ++j)
       for (int i = 0; i < ni; ++i) {
         Vec3 c[8];
+        bool in_plane = true;
         for (int u = 0; u < 2; ++u)
           for (int v = 0; v < 2; ++v) {
             c[0 + 2 * u + 4 * v] = b.point(i + u, j + v, k);
             c[1 + 2 * u + 4 * v] = a.point(i + u, j + v, k);
+            in_plane = in_plane && c[0 + 2 * u + 4 * v].x() == c[1 + 2 * u + 4 * v].x() &&
+                       c[0 + 2 * u + 4 * v].x() == c[0].x();
           }
-        s.k[i + static_cast<size_t>(ni) * (j + static_cast<size_t>(nj) * k)] = hex_volume(c);
+        s.k[i + static_cast<size_t>(ni) * (j + static_cast<size_t>(nj) * k)] = in_plane ? 0.0 : hex_volume(c);
       }
   return s;
 }

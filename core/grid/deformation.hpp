@@ -34,7 +34,7 @@ struct DeformationOptions {
   double hinge_fraction = 0.76;
   double mesh_reynolds = 14.0;  // Re_m: the diffusivity is M / Re_m
   int max_iterations = 60;      // grad-div iterations per step
-  double tolerance = 1e-5;      // on the max-norm residual, relative to the wall displacement
+  double tolerance = 1e-3;      // on the max-norm residual, relative to the largest displacement
   void validate() const;
 };
 
@@ -88,6 +88,7 @@ class FlapDeformer {
   double factored_a_ = -1.0;
   DeformationOptions opt_;
   std::vector<double> y0_, z0_;            // undeformed section points
+  std::vector<double> m_yy_, m_ye_, m_zy_, m_ze_;  // chain-rule factors (d/dy, d/dz from d/dxi, d/deta)
   std::vector<double> ci_m_, ci_p_, cj_m_, cj_p_;  // Laplacian coefficients per point
   std::vector<double> uy_, uz_;            // displacement
   std::vector<double> uy_prev_, uz_prev_;  // one step earlier (initial guess)
