@@ -125,6 +125,26 @@ std::string with_flap_columns(const std::string& history) {
   return out.str();
 }
 
+// The flow's pressure at the section's grid points (the average of the cells
+// around each point; wrap-around in i), in the deformer's layout i + ni j.
+std::vector<double> point_pressure(const FlowSolver& solver) {
+  const int ni = solver.grid().ni(), nj = solver.grid().nj();
+  std::vector<double> p(static_cast<size_t>(ni) * static_cast<size_t>(nj + 1), 0.0);
+  for (int j = 0; j <= nj; ++j)
+    for (int i = 0; i < ni; ++i) {
+      double sum = 0.0;
+      int n = 0;
+      for (int jc : {j - 1, j})
+        for (int ic : {i - 1, i}) {
+          if (jc < 0 || jc >= nj) continue;
+          sum += solver.pressure((ic + ni) % ni, jc, 0);
+          ++n;
+        }
+      p[static_cast<size_t>(i) + static_cast<size_t>(ni) * static_cast<size_t>(j)] = sum / n;
+    }
+  return p;
+}
+
 // The signature is that of the undeformed grid, which a restarted study rebuilds.
 Checkpoint make_checkpoint(const FlowSolver& solver, const CoupledMarch& march, const std::string& history,
                            const FlapDeformer* deformer, std::uint64_t base_signature) {
@@ -279,6 +299,7 @@ std::string run(const Study& st, const RunOptions& ro) {
     if (st.flaps.enabled) {
       solver.begin_grid_motion();
       march.set_flaps(st.flaps.law, flap_mass, st.flaps.model, [&](double, const FlapMotion& f) {
+        if (st.flaps.deformation.pressure_coefficient > 0.0) deformer->set_pressure(point_pressure(solver));
         last_nd = deformer->advance(f.angle, st.time.dt);
         const Grid before = grid;
         grid.move_points(deformer->points());

@@ -284,6 +284,7 @@ Study parse(const std::string& text, const std::string& name, const std::vector<
   r.number("flaps", "hinge_fraction", s.flaps.deformation.hinge_fraction);
   r.number("flaps", "mesh_reynolds", s.flaps.deformation.mesh_reynolds);
   r.number("flaps", "nd_tolerance", s.flaps.deformation.tolerance);
+  r.number("flaps", "nd_pressure", s.flaps.deformation.pressure_coefficient);
   std::string law = "sine";
   if (r.text("flaps", "law", law)) {
     if (law == "sine") s.flaps.law.decay = FlapDecay::none;

@@ -50,7 +50,7 @@ struct TuneSettings {
   int refine_evaluations = 10;
   optim::Algorithm refine_algorithm = optim::Algorithm::cobyla;  // moves after n + 1 points (BOBYQA needs 2n + 1)
   int doe_points = 0, starts = 1;               // coupled stage: DOE sweep per law, optimisations per law
-  int reduced_doe = 0, reduced_starts = 2;      // reduced stage
+  int reduced_doe = 0, reduced_starts = 1;      // reduced stage
   double refine_step = 0.1;
   int parallel = 0;                     // 0: one per core
   std::vector<double> training_frequencies = {4.0, 8.0};
@@ -144,7 +144,7 @@ TuneSettings read_tune(const toml::table& tt, const Study& st) {
       s.laws.push_back(optim::parse_decay(*v, "tune.laws"));
     }
   }
-  std::string alg = "bobyqa", local = "bobyqa", ralg = "crs2", falg = "cobyla";
+  std::string alg = "bobyqa", local = "bobyqa", ralg = "mlsl", falg = "cobyla";
   r.text("algorithm", alg);
   r.text("refine_algorithm", falg);
   s.refine_algorithm = optim::parse_algorithm(falg, "tune.refine_algorithm");
@@ -157,7 +157,7 @@ TuneSettings read_tune(const toml::table& tt, const Study& st) {
   s.reduced.algorithm = optim::parse_algorithm(ralg, "tune.reduced_algorithm");
   s.reduced.local = s.coupled.local;
   s.coupled.max_evaluations = 14;
-  s.reduced.max_evaluations = 600;
+  s.reduced.max_evaluations = 3000;
   r.integer("max_evaluations", s.coupled.max_evaluations);
   r.integer("reduced_evaluations", s.reduced.max_evaluations);
   r.integer("refine_evaluations", s.refine_evaluations);

@@ -103,4 +103,56 @@ TEST(Flaps, BadHingeFractionIsRejected) {
 }
 
 }  // namespace
+// The ND pressure term -c grad p: off (c = 0) and under a uniform pressure it changes
+// nothing; under p = y with the flaps still, the grid relaxes to a bounded steady
+// displacement against the gradient (u_y < 0 inside, since (M / Re_m) L u = c grad p
+// with u = 0 on both boundaries), the residual converging each step.
+TEST(Flaps, PressureTermDisplacesTheGridAgainstTheGradientAndStaysBounded) {
+  const auto geo = testing::delta();
+  const Grid base = Grid::conical(geo, testing::grid(32, 32, 1.5));
+  const int ni = base.ni(), np1 = base.nj() + 1;
+  std::vector<double> uniform(static_cast<size_t>(ni * np1), 0.7), ramp(uniform.size());
+  for (int j = 0; j < np1; ++j)
+    for (int i = 0; i < ni; ++i) {
+      const Vec3& p = base.point(i, j, 0);
+      ramp[static_cast<size_t>(i + ni * j)] = p.y() / p.x();
+    }
+  DeformationOptions off, on;
+  on.pressure_coefficient = 1e-3;
+  FlapDeformer a(base, geo.semi_span(), 1.4, off), b(base, geo.semi_span(), 1.4, on);
+  b.set_pressure(uniform);
+  for (int n = 0; n < 20; ++n) {
+    a.advance(deg2rad(2.0), 0.0025);
+    b.advance(deg2rad(2.0), 0.0025);
+  }
+  for (size_t k = 0; k < a.uy().size(); ++k) EXPECT_NEAR(a.uy()[k], b.uy()[k], 1e-14);
+  FlapDeformer c(base, geo.semi_span(), 1.4, on);
+  c.set_pressure(ramp);
+  double prev_change = 1e300, umin = 0.0;
+  DeformationReport rep;
+  for (int n = 1; n <= 4000; ++n) {
+    const std::vector<double> before = c.uy();
+    rep = c.advance(0.0, 0.0025);
+    double change = 0.0;
+    for (size_t k = 0; k < before.size(); ++k) change = std::max(change, std::abs(c.uy()[k] - before[k]));
+    if (n % 1000 == 0) {
+      EXPECT_LT(change, prev_change) << "step " << n;  // relaxing to a steady state
+      prev_change = change;
+    }
+  }
+  for (double u : c.uy()) umin = std::min(umin, u);
+  double umax_z = 0.0;
+  for (double u : c.uz()) umax_z = std::max(umax_z, std::abs(u));
+  std::printf("pressure term c = 1e-3, p = y: u_y min %.3e, |u_z| max %.3e, last change %.2e, residual %.2e\n", umin,
+              umax_z, prev_change, rep.residual_last);
+  EXPECT_LT(umin, -1e-6);
+  EXPECT_GT(umin, -0.05);  // bounded: a small fraction of the section
+  EXPECT_LT(prev_change, 1e-3 * std::abs(umin));
+  // The wall and far field stay put.
+  for (int i = 0; i < ni; ++i) {
+    EXPECT_EQ(c.uy()[static_cast<size_t>(i)], 0.0);
+    EXPECT_EQ(c.uy()[static_cast<size_t>(i + ni * (np1 - 1))], 0.0);
+  }
+}
+
 }  // namespace wr

@@ -11,6 +11,8 @@ void DeformationOptions::validate() const {
     throw InputError("flaps.hinge_fraction", "must lie in (0, 1), got " + std::to_string(hinge_fraction));
   if (!(mesh_reynolds > 0.0 && mesh_reynolds < 1e6))
     throw InputError("flaps.mesh_reynolds", "must lie in (0, 1e6), got " + std::to_string(mesh_reynolds));
+  if (!(pressure_coefficient >= 0.0 && pressure_coefficient < 1.0))
+    throw InputError("flaps.nd_pressure", "must lie in [0, 1), got " + std::to_string(pressure_coefficient));
   if (!(tolerance > 0.0 && tolerance < 0.1))
     throw InputError("flaps.nd_tolerance", "must lie in (0, 0.1), got " + std::to_string(tolerance));
   if (max_iterations < 1 || max_iterations > 10000)
@@ -195,7 +197,9 @@ DeformationReport FlapDeformer::advance(double th, double dt) {
     for (int j = 1; j + 1 < nj_; ++j)
       for (int i = 0; i < ni_; ++i) {
         const long p = pid(i, j);
-        res = std::max(res, std::max(std::abs(y_old[p] + a * ly[p] - uy_[p]), std::abs(z_old[p] + a * lz[p] - uz_[p])));
+        const double sy = src_y_.empty() ? 0.0 : dt * src_y_[p], sz = src_z_.empty() ? 0.0 : dt * src_z_[p];
+        res = std::max(res, std::max(std::abs(y_old[p] + a * ly[p] + sy - uy_[p]),
+                                     std::abs(z_old[p] + a * lz[p] + sz - uz_[p])));
       }
     if (m == 0) rep.residual_first = res;
     rep.residual_last = res;
@@ -209,8 +213,8 @@ DeformationReport FlapDeformer::advance(double th, double dt) {
           by[p] = uy_[p];
           bz[p] = uz_[p];
         } else {
-          by[p] = y_old[p] + a * grad_div_ * gdy_[p];
-          bz[p] = z_old[p] + a * grad_div_ * gdz_[p];
+          by[p] = y_old[p] + a * grad_div_ * gdy_[p] + (src_y_.empty() ? 0.0 : dt * src_y_[p]);
+          bz[p] = z_old[p] + a * grad_div_ * gdz_[p] + (src_z_.empty() ? 0.0 : dt * src_z_[p]);
         }
       }
     Eigen::VectorXd sy, sz;
@@ -227,6 +231,22 @@ DeformationReport FlapDeformer::advance(double th, double dt) {
     }
   }
   return rep;
+}
+
+void FlapDeformer::set_pressure(const std::vector<double>& p) {
+  const long np = static_cast<long>(ni_) * nj_;
+  if (static_cast<long>(p.size()) != np) throw std::invalid_argument("FlapDeformer::set_pressure: size");
+  src_y_.assign(static_cast<size_t>(np), 0.0);
+  src_z_.assign(static_cast<size_t>(np), 0.0);
+  const double c = opt_.pressure_coefficient;
+  for (int j = 1; j + 1 < nj_; ++j)
+    for (int i = 0; i < ni_; ++i) {
+      const long q = pid(i, j);
+      const double pxi = 0.5 * (p[pid(i + 1, j)] - p[pid(i - 1, j)]);
+      const double peta = 0.5 * (p[pid(i, j + 1)] - p[pid(i, j - 1)]);
+      src_y_[q] = -c * (pxi * m_yy_[q] + peta * m_ye_[q]);
+      src_z_[q] = -c * (pxi * m_zy_[q] + peta * m_ze_[q]);
+    }
 }
 
 DeformationReport FlapDeformer::settle(double th, double dt, int steps) {

@@ -19,7 +19,10 @@
 // displacement at j = 0, u = 0 at the far field, periodic seam.  The Laplacian
 // uses the physical spacing of the undeformed grid along each grid line (the
 // O-grid is near-orthogonal).  The displacement is conical: the section at x is
-// displaced by x u.  The paper's -int grad p dt term is not implemented.
+// displaced by x u.  The pressure term is optional (set_pressure): Eq. 12's -grad p
+// scaled by a coefficient, in first-order form; the paper's integrated form,
+// -int grad p dt with its resetting constant C0, is not specified well enough to
+// reproduce.
 #pragma once
 
 #include <Eigen/SparseCore>
@@ -35,6 +38,7 @@ struct DeformationOptions {
   double mesh_reynolds = 14.0;  // Re_m: the diffusivity is M / Re_m
   int max_iterations = 60;      // grad-div iterations per step
   double tolerance = 1e-3;      // on the max-norm residual, relative to the largest displacement
+  double pressure_coefficient = 0.0;  // c of the pressure term -c grad p (0: off)
   void validate() const;
 };
 
@@ -48,6 +52,12 @@ class FlapDeformer {
   /// `base` must be a conical O-grid; `semi_span` its section's half-span at x = 1.
   FlapDeformer(const Grid& base, double semi_span, double mach, const DeformationOptions& options);
 
+  /// The pressure term of the ND equations (Eq. 12's -grad p, scaled by the option
+  /// pressure_coefficient c): du/dt = (M / Re_m) [lap u + grad div u / 3] - c grad p,
+  /// with p the flow's pressure at the section's points (pid layout, the current flow
+  /// before each step).  Steady, it displaces the grid to the bounded solution of
+  /// (M / Re_m) L u = c grad p (u fixed at the wall and the far field).
+  void set_pressure(const std::vector<double>& pressure_at_points);
   /// Sets the wall to flap angle theta21 and advances the interior over dt.
   DeformationReport advance(double theta21, double dt);
   /// Sets the wall and solves the steady (dt -> infinity limit is not used): a
@@ -89,6 +99,7 @@ class FlapDeformer {
   DeformationOptions opt_;
   std::vector<double> y0_, z0_;            // undeformed section points
   std::vector<double> m_yy_, m_ye_, m_zy_, m_ze_;  // chain-rule factors (d/dy, d/dz from d/dxi, d/deta)
+  std::vector<double> src_y_, src_z_;      // -c grad p (empty: no pressure term)
   std::vector<double> ci_m_, ci_p_, cj_m_, cj_p_;  // Laplacian coefficients per point
   std::vector<double> uy_, uz_;            // displacement
   std::vector<double> uy_prev_, uz_prev_;  // one step earlier (initial guess)
