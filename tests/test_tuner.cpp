@@ -325,6 +325,27 @@ TEST(Tuner, HaltonPointsFillTheBoundsWithoutRepeats) {
   EXPECT_DOUBLE_EQ(pts[2][0], 1.5);
 }
 
+// Stochastic algorithms seed NLopt's generator per optimisation; run side by side on
+// two threads they give what they give alone (the generator is per thread), so a
+// parallel study replays exactly on --resume.
+TEST(Tuner, StochasticAlgorithmsAreReproducibleInParallel) {
+  const fs::path dir = fresh("parallel_seed");
+  TunerOptions o;
+  o.algorithm = Algorithm::crs2;
+  o.max_evaluations = 300;
+  o.seed = 11;
+  auto run_one = [&](const std::string& name) {
+    Journal j(dir / (name + ".jsonl"), false);
+    return tune("bowl", bowl_space(), dummy_objective(), o, bowl, j).objectives;
+  };
+  const std::vector<double> alone = run_one("alone");
+  std::vector<double> a, b;
+  run_parallel({[&] { a = run_one("a"); }, [&] { b = run_one("b"); }}, 2);
+  EXPECT_EQ(a, alone);
+  EXPECT_EQ(b, alone);
+  fs::remove_all(dir);
+}
+
 TEST(Tuner, ParallelJobsAllRunAndErrorsPropagate) {
   std::atomic<int> done{0};
   std::vector<std::function<void()>> jobs;
