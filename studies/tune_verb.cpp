@@ -276,7 +276,22 @@ std::string law_text(const FlapLaw& l, double t0) {
 
 }  // namespace
 
+namespace {
+std::string run_tune_body(const TuneCommand& c);
+}
+
 std::string run_tune(const TuneCommand& c) {
+  try {
+    return run_tune_body(c);
+  } catch (const Interrupted&) {
+    // Whichever evaluation SIGINT abandoned, the study as a whole stopped.
+    throw Interrupted("tuning interrupted; the journal keeps every finished evaluation: continue with --resume");
+  }
+}
+
+namespace {
+
+std::string run_tune_body(const TuneCommand& c) {
   const auto wall0 = std::chrono::steady_clock::now();
   // The study file: every run section plus [tune].
   std::ifstream in(c.study);
@@ -857,5 +872,7 @@ std::string run_tune(const TuneCommand& c) {
   std::fprintf(stderr, "%s", table.str().c_str());
   return text;
 }
+
+}  // namespace
 
 }  // namespace wr::study

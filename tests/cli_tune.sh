@@ -46,10 +46,10 @@ co=(--set tune.fidelity=coupled --set tune.max_evaluations=5 --set tune.parallel
 "$bin" tune "$study" --out "$work/whole" "${co[@]}" > /dev/null 2> "$work/whole.stderr" || { echo "FAIL whole"; cat "$work/whole.stderr"; exit 1; }
 "$bin" tune "$study" --out "$work/part" "${co[@]}" > /dev/null 2>&1 &
 pid=$!
-for _ in $(seq 1 600); do
+for _ in $(seq 1 1200); do  # up to 2 min (sanitizer builds are slow)
   n=$(cat "$work/part/journal.jsonl" 2> /dev/null | wc -l)
   [ "$n" -ge 5 ] && break
-  sleep 0.05
+  sleep 0.1
 done
 kill -9 $pid 2> /dev/null; wait $pid 2> /dev/null
 killed_at=$(wc -l < "$work/part/journal.jsonl")
@@ -74,15 +74,16 @@ PY
 # Ctrl-C: exit 130 with a hint, every journal line whole, and --resume finishes.
 "$bin" tune "$study" --out "$work/int" "${co[@]}" > /dev/null 2> "$work/int.stderr" &
 pid=$!
-for _ in $(seq 1 600); do
+for _ in $(seq 1 1200); do
   n=$(cat "$work/int/journal.jsonl" 2> /dev/null | wc -l)
   [ "$n" -ge 4 ] && break
-  sleep 0.05
+  sleep 0.1
 done
 kill -INT $pid; wait $pid; rc=$?
 [ $rc -eq 130 ] || { echo "FAIL sigint: exit $rc"; cat "$work/int.stderr"; fail=1; }
 grep -q -- "--resume" "$work/int.stderr" || { echo "FAIL sigint: no hint: $(cat "$work/int.stderr")"; fail=1; }
-python3 -c "import json,sys; [json.loads(l) for l in open(sys.argv[1])]" "$work/int/journal.jsonl" || { echo "FAIL sigint: torn journal"; fail=1; }
+# Every line whole (no journal at all when no evaluation had finished).
+[ ! -e "$work/int/journal.jsonl" ] || python3 -c "import json,sys; [json.loads(l) for l in open(sys.argv[1])]" "$work/int/journal.jsonl" || { echo "FAIL sigint: torn journal"; fail=1; }
 "$bin" tune "$study" --out "$work/int" --resume "${co[@]}" > /dev/null 2> "$work/int2.stderr" || { echo "FAIL sigint resume"; fail=1; }
 cmp <(python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['best'])" "$work/int/summary.json") \
     <(python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['best'])" "$work/whole/summary.json") > /dev/null ||
