@@ -742,7 +742,7 @@ std::string run_tune_body(const TuneCommand& c) {
   sum["evaluations_coupled"] = n_coupled;
   sum["evaluations_reduced"] = n_reduced;
   sum["evaluations_failed"] = n_failed;
-  sum["evaluations_reused_from_journal"] = n_reused + journal.loaded() * 0;
+  sum["evaluations_reused_from_journal"] = n_reused;
   sum["coupled_evaluation_mean_wall_s"] = n_coupled > 0 ? coupled_wall_total / n_coupled : 0.0;
   json laws = json::array();
   std::ostringstream table, csv;
