@@ -6,8 +6,10 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
+include(CTest)  # BUILD_TESTING, ON by default
 option(WINGROCK_WERROR "Treat compiler warnings as errors" ON)
 option(WINGROCK_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+option(WINGROCK_BENCHMARK "Build `wingrock bench` on Google Benchmark" ${BUILD_TESTING})
 
 # Every dependency comes from Debian packages; nothing is downloaded.
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -19,8 +21,12 @@ find_package(SUNDIALS REQUIRED COMPONENTS cvode kinsol nvecserial)
 find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
-find_package(GTest REQUIRED)
-find_package(benchmark REQUIRED)
+if(BUILD_TESTING)
+  find_package(GTest REQUIRED)
+endif()
+if(WINGROCK_BENCHMARK)
+  find_package(benchmark REQUIRED)
+endif()
 
 # Project-wide compile settings, applied to each target through this interface.
 add_library(wingrock_settings INTERFACE)
@@ -40,12 +46,40 @@ if(WINGROCK_SANITIZE)
   target_link_options(wingrock_settings INTERFACE -fsanitize=address,undefined)
 endif()
 
+# A library of the workbench: target wingrock_<name>, alias and export name wingrock::<name>.
+function(wingrock_library name)
+  add_library(wingrock_${name} ${ARGN})
+  add_library(wingrock::${name} ALIAS wingrock_${name})
+  set_target_properties(wingrock_${name} PROPERTIES EXPORT_NAME ${name})
+  target_include_directories(wingrock_${name} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/wingrock>)
+  target_link_libraries(wingrock_${name} PRIVATE $<BUILD_INTERFACE:wingrock_settings>)
+endfunction()
+
+include(GNUInstallDirs)
 add_subdirectory(core)
 add_subdirectory(fitting)
 add_subdirectory(optim)
 add_subdirectory(studies)
 
-include(CTest)
 if(BUILD_TESTING)
   add_subdirectory(tests)
 endif()
+
+# Installation: headers, libraries and an exported package, so another CMake
+# project can `find_package(wingrock)` and link wingrock::core (or fitting, optim).
+include(CMakePackageConfigHelpers)
+install(TARGETS wingrock_core wingrock_fitting wingrock_optim EXPORT wingrockTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS wingrock RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+foreach(dir core fitting optim)
+  install(DIRECTORY ${dir}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/wingrock/${dir}
+    FILES_MATCHING PATTERN "*.hpp")
+endforeach()
+install(EXPORT wingrockTargets NAMESPACE wingrock:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/wingrock)
+configure_package_config_file(cmake/wingrockConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/wingrockConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/wingrock)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/wingrockConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/wingrockConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/wingrockConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/wingrock)

@@ -1,4 +1,4 @@
-add_library(wingrock_core
+wingrock_library(core
   grid/grid.cpp
   grid/deformation.cpp
   flow/solver.cpp
@@ -9,6 +9,4 @@ add_library(wingrock_core
   coupling/checkpoint.cpp
   theory/theory.cpp
   io/output.cpp)
-add_library(wingrock::core ALIAS wingrock_core)
-target_include_directories(wingrock_core PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(wingrock_core PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX PRIVATE wingrock_settings)
+target_link_libraries(wingrock_core PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX)

@@ -131,7 +131,7 @@ FitResult fit_equation_error(const RollHistory& h, const FitOptions& opt) {
   so.logging_type = ceres::SILENT;
   ceres::Solver::Summary summary;
   ceres::Solve(so, &problem, &summary);
-  if (!summary.IsSolutionUsable()) throw InputError("fit", "Ceres failed: " + summary.message);
+  if (!summary.IsSolutionUsable()) throw FitError("fit: Ceres found no usable solution: " + summary.message);
 
   FitResult out;
   out.terms = opt.terms;

@@ -6,6 +6,7 @@
 // multiplied by the residual variance.
 #pragma once
 
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -19,6 +20,13 @@ class Problem;
 namespace wr::fitting {
 
 enum class Loss { squared, huber, cauchy };
+
+/// Ceres could not produce a usable solution (a numerical outcome of the data,
+/// not a mistake in the user's input): carries Ceres' own message.
+class FitError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
 
 /// Flap terms of the rolling moment: f1 theta21 + f2 theta21' + f3 theta21'',
 /// chosen as terms 13, 14 and 15 of a fit (the history needs the flap columns).

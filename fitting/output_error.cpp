@@ -73,6 +73,7 @@ OutputErrorResult fit_output_error(const RollHistory& h, const ReducedModel& dyn
   so.logging_type = ceres::SILENT;
   ceres::Solver::Summary summary;
   ceres::Solve(so, &problem, &summary);
+  if (!summary.IsSolutionUsable()) throw FitError("fit: output error: Ceres found no usable solution: " + summary.message);
 
   OutputErrorResult out;
   out.iterations = static_cast<int>(summary.iterations.size());

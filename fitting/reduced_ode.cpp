@@ -24,6 +24,17 @@ void ReducedModel::validate() const {
 
 namespace {
 
+// SUNDIALS setup calls return a flag; a negative one means the library could not
+// set the solver up (memory, bad argument): a runtime error, not a user's.
+void check(int flag, const char* call) {
+  if (flag < 0) throw std::runtime_error(std::string("SUNDIALS ") + call + " failed (flag " + std::to_string(flag) + ")");
+}
+template <class T>
+T* check_ptr(T* p, const char* call) {
+  if (!p) throw std::runtime_error(std::string("SUNDIALS ") + call + " returned no object");
+  return p;
+}
+
 // SUNDIALS 6 objects with their owners.
 struct Context {
   SUNContext ctx = nullptr;
@@ -54,23 +65,23 @@ int root_rate(realtype, N_Vector y, realtype* g, void*) {
 class Cvode {
  public:
   Cvode(const ReducedModel& m, double th0, double om0, const OdeOptions& o, bool roots) : m_(m) {
-    y_ = N_VNew_Serial(2, c_.ctx);
+    y_ = check_ptr(N_VNew_Serial(2, c_.ctx), "N_VNew_Serial");
     NV_Ith_S(y_, 0) = th0;
     NV_Ith_S(y_, 1) = om0;
-    mem_ = CVodeCreate(CV_BDF, c_.ctx);
-    CVodeSetErrHandlerFn(mem_, quiet_cvode, nullptr);
-    CVodeInit(mem_, rhs, 0.0, y_);
-    CVodeSStolerances(mem_, o.rtol, o.atol);
-    CVodeSetUserData(mem_, const_cast<ReducedModel*>(&m_));
-    A_ = SUNDenseMatrix(2, 2, c_.ctx);
-    ls_ = SUNLinSol_Dense(y_, A_, c_.ctx);
-    CVodeSetLinearSolver(mem_, ls_, A_);
-    CVodeSetMaxNumSteps(mem_, 200000);
+    mem_ = check_ptr(CVodeCreate(CV_BDF, c_.ctx), "CVodeCreate");
+    check(CVodeSetErrHandlerFn(mem_, quiet_cvode, nullptr), "CVodeSetErrHandlerFn");
+    check(CVodeInit(mem_, rhs, 0.0, y_), "CVodeInit");
+    check(CVodeSStolerances(mem_, o.rtol, o.atol), "CVodeSStolerances");
+    check(CVodeSetUserData(mem_, const_cast<ReducedModel*>(&m_)), "CVodeSetUserData");
+    A_ = check_ptr(SUNDenseMatrix(2, 2, c_.ctx), "SUNDenseMatrix");
+    ls_ = check_ptr(SUNLinSol_Dense(y_, A_, c_.ctx), "SUNLinSol_Dense");
+    check(CVodeSetLinearSolver(mem_, ls_, A_), "CVodeSetLinearSolver");
+    check(CVodeSetMaxNumSteps(mem_, 200000), "CVodeSetMaxNumSteps");
     if (roots) {
-      CVodeRootInit(mem_, 1, root_rate);
+      check(CVodeRootInit(mem_, 1, root_rate), "CVodeRootInit");
       int dir = -1;  // th' going from + to -: a maximum of theta
-      CVodeSetRootDirection(mem_, &dir);
-      CVodeSetNoInactiveRootWarn(mem_);
+      check(CVodeSetRootDirection(mem_, &dir), "CVodeSetRootDirection");
+      check(CVodeSetNoInactiveRootWarn(mem_), "CVodeSetNoInactiveRootWarn");
     }
   }
   ~Cvode() {
@@ -209,21 +220,22 @@ std::vector<Equilibrium> find_equilibria(const ReducedModel& m, double range, in
   Context c;
   for (int s = 0; s < starts; ++s) {
     const double guess = -range + 2.0 * range * s / (starts - 1);
-    N_Vector u = N_VNew_Serial(1, c.ctx), scale = N_VNew_Serial(1, c.ctx);
+    N_Vector u = check_ptr(N_VNew_Serial(1, c.ctx), "N_VNew_Serial"),
+             scale = check_ptr(N_VNew_Serial(1, c.ctx), "N_VNew_Serial");
     NV_Ith_S(u, 0) = guess;
     NV_Ith_S(scale, 0) = 1.0;
-    void* kmem = KINCreate(c.ctx);
-    KINSetErrHandlerFn(kmem, quiet_kinsol, nullptr);
+    void* kmem = check_ptr(KINCreate(c.ctx), "KINCreate");
+    check(KINSetErrHandlerFn(kmem, quiet_kinsol, nullptr), "KINSetErrHandlerFn");
     KinData data{&m};
-    KINInit(kmem, kin_f, u);
-    KINSetUserData(kmem, &data);
-    SUNMatrix J = SUNDenseMatrix(1, 1, c.ctx);
-    SUNLinearSolver LS = SUNLinSol_Dense(u, J, c.ctx);
-    KINSetLinearSolver(kmem, LS, J);
-    KINSetFuncNormTol(kmem, 1e-13);
-    KINSetScaledStepTol(kmem, 1e-15);
-    KINSetNumMaxIters(kmem, 100);
-    KINSetPrintLevel(kmem, 0);
+    check(KINInit(kmem, kin_f, u), "KINInit");
+    check(KINSetUserData(kmem, &data), "KINSetUserData");
+    SUNMatrix J = check_ptr(SUNDenseMatrix(1, 1, c.ctx), "SUNDenseMatrix");
+    SUNLinearSolver LS = check_ptr(SUNLinSol_Dense(u, J, c.ctx), "SUNLinSol_Dense");
+    check(KINSetLinearSolver(kmem, LS, J), "KINSetLinearSolver");
+    check(KINSetFuncNormTol(kmem, 1e-13), "KINSetFuncNormTol");
+    check(KINSetScaledStepTol(kmem, 1e-15), "KINSetScaledStepTol");
+    check(KINSetNumMaxIters(kmem, 100), "KINSetNumMaxIters");
+    check(KINSetPrintLevel(kmem, 0), "KINSetPrintLevel");
     const int flag = KINSol(kmem, u, KIN_LINESEARCH, scale, scale);
     const double th = NV_Ith_S(u, 0);
     KINFree(&kmem);

@@ -6,6 +6,7 @@
 #include "fitting/roll_moment_model.hpp"
 #include "optim/nlopt_info.hpp"
 #include "core/coupling/checkpoint.hpp"
+#include "studies/bench_verb.hpp"
 #include "studies/compare_verb.hpp"
 #include "studies/tune_verb.hpp"
 #include "studies/fit_verb.hpp"
@@ -30,12 +31,13 @@ int main(int argc, char** argv) {
   run->add_option("--out", out_dir, "output folder (default runs/<study>)");
   run->add_option("--restart", restart, "continue from a checkpoint");
 
-  int bni = 64, bnj = 64, biters = 50, bthreads = 0;
-  auto* bench = app.add_subcommand("bench", "cell-steps per second of the implicit iteration");
-  bench->add_option("--ni", bni);
-  bench->add_option("--nj", bnj);
-  bench->add_option("--iters", biters);
-  bench->add_option("--threads", bthreads);
+  wr::study::BenchCommand benchc;
+  auto* bench = app.add_subcommand("bench", "cell-steps per second of the implicit iteration (Google Benchmark)");
+  bench->add_option("--ni", benchc.ni, "cells around (default 64)");
+  bench->add_option("--nj", benchc.nj, "cells normal (default 64)");
+  bench->add_option("--iters", benchc.iterations, "timed iterations per repetition (default 50)");
+  bench->add_option("--threads", benchc.threads, "second thread count (default: all cores)");
+  bench->add_option("--repetitions", benchc.repetitions, "repetitions (default 3)");
 
   wr::study::FitCommand fitc;
   auto* fit = app.add_subcommand("fit", "fit the 12-term rolling-moment model to a history (Ceres)");
@@ -114,8 +116,12 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (*bench) {
-      wr::study::bench(bni, bnj, biters, bthreads);
-      return 0;
+#ifdef WINGROCK_HAVE_BENCHMARK
+      return wr::study::run_bench(benchc);
+#else
+      std::fprintf(stderr, "wingrock: error: bench: this build has no Google Benchmark (configure with -DWINGROCK_BENCHMARK=ON)\n");
+      return 2;
+#endif
     }
     if (*run) {
       if (study_file.empty()) study_file = std::string(WINGROCK_SOURCE_DIR) + "/studies/conical_rock_short.toml";

@@ -415,29 +415,4 @@ std::string run(const Study& st, const RunOptions& ro) {
   return text;
 }
 
-void bench(int ni, int nj, int iterations, int threads) {
-  GeometryOptions geo;
-  GridOptions go;
-  go.ni = ni;
-  go.nj = nj;
-  const Grid grid = Grid::conical(geo, go);
-  FlowConditions fc;
-  SolverOptions so;
-  const int maxt = omp_get_max_threads();
-  std::vector<int> counts = {1};
-  if (threads > 1 || (threads == 0 && maxt > 1)) counts.push_back(threads > 0 ? threads : maxt);
-  for (int nt : counts) {
-    omp_set_num_threads(nt);
-    FlowSolver solver(grid, fc, so);
-    RollState s;
-    for (int it = 0; it < 20; ++it) solver.steady_iteration(s);  // warm-up and leave the start transient
-    const auto t0 = std::chrono::steady_clock::now();
-    for (int it = 0; it < iterations; ++it) solver.steady_iteration(s);
-    const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const double cs = static_cast<double>(grid.cells()) * iterations / el;
-    std::printf("grid %d x %d x 2 (%ld cells), threads %d: %.3e cell-steps/s, %.3f us per cell per iteration\n",
-                ni, nj, grid.cells(), nt, cs, 1e6 / cs);
-  }
-}
-
 }  // namespace wr::study

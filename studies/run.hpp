@@ -32,7 +32,4 @@ class Interrupted : public std::runtime_error {
 /// Returns the summary JSON text.  Throws InputError / DivergenceError.
 std::string run(const Study& study, const RunOptions& options);
 
-/// Cell-steps per second of the implicit factored iteration on a conical grid.
-void bench(int ni, int nj, int iterations, int threads);
-
 }  // namespace wr::study

@@ -250,6 +250,7 @@ Study parse(const std::string& text, const std::string& name, const std::vector<
   r.integer("solver", "cfl_ramp", s.solver.cfl_ramp);
   r.number("solver", "residual_drop", s.solver.residual_drop);
   r.number("solver", "implicit_dissipation", s.solver.implicit_dissipation);
+  r.number("solver", "martinelli_exponent", s.solver.martinelli_exponent);
   r.number("solver", "perturbation", s.perturbation);
   std::string kind = "fixed";
   if (r.text("motion", "kind", kind)) {
@@ -284,6 +285,7 @@ Study parse(const std::string& text, const std::string& name, const std::vector<
   r.number("flaps", "hinge_fraction", s.flaps.deformation.hinge_fraction);
   r.number("flaps", "mesh_reynolds", s.flaps.deformation.mesh_reynolds);
   r.number("flaps", "nd_tolerance", s.flaps.deformation.tolerance);
+  r.integer("flaps", "nd_iterations", s.flaps.deformation.max_iterations);
   r.number("flaps", "nd_pressure", s.flaps.deformation.pressure_coefficient);
   std::string law = "sine";
   if (r.text("flaps", "law", law)) {

@@ -1,28 +1,33 @@
 include(GoogleTest)
 
-# One helper registers every test with a CTest label: unit, verification, study.
-function(wingrock_test name label)
-  add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE wingrock::studies GTest::gtest_main wingrock_settings)
-  add_test(NAME ${name} COMMAND ${name})
-  set_tests_properties(${name} PROPERTIES LABELS ${label})
+# One helper registers every GoogleTest executable: each test case becomes a CTest
+# test (`ctest -R Suite.Case` selects one), labelled unit, verification or study
+# (plus slow), linked to the narrowest library it needs.
+#   wingrock_test(NAME name LINK library LABELS labels [TIMEOUT s] SOURCES files...)
+function(wingrock_test)
+  cmake_parse_arguments(T "" "NAME;LINK;TIMEOUT" "LABELS;SOURCES" ${ARGN})
+  add_executable(${T_NAME} ${T_SOURCES})
+  target_link_libraries(${T_NAME} PRIVATE ${T_LINK} GTest::gtest_main wingrock_settings)
+  if(NOT T_TIMEOUT)
+    set(T_TIMEOUT 1500)
+  endif()
+  gtest_discover_tests(${T_NAME} DISCOVERY_MODE PRE_TEST
+    PROPERTIES LABELS "${T_LABELS}" TIMEOUT ${T_TIMEOUT})
 endfunction()
 
-wingrock_test(test_numerics unit test_gas.cpp test_block_tridiagonal.cpp test_grid.cpp test_theory.cpp
-  test_models.cpp)
-wingrock_test(test_study unit test_study.cpp)
-wingrock_test(test_tuner unit test_tuner.cpp)
-wingrock_test(test_fitting unit test_fitting.cpp test_reduced_ode.cpp test_output_error.cpp)
-wingrock_test(test_dynamics unit test_dynamics.cpp test_limit_cycle.cpp)
-wingrock_test(test_freestream verification test_freestream.cpp)
-wingrock_test(test_flaps verification test_flaps.cpp)
-wingrock_test(test_cone verification test_cone.cpp)
-wingrock_test(test_delta_theory verification test_delta_theory.cpp)
-wingrock_test(test_far_field verification test_far_field.cpp)
-wingrock_test(test_time_accuracy verification test_time_accuracy.cpp)
-wingrock_test(study_conical_steady study study_conical_steady.cpp)
-set_tests_properties(test_cone test_delta_theory test_far_field test_time_accuracy PROPERTIES LABELS "verification;slow")
-set_tests_properties(study_conical_steady PROPERTIES TIMEOUT 3600)
+wingrock_test(NAME test_numerics LINK wingrock::core LABELS unit
+  SOURCES test_gas.cpp test_block_tridiagonal.cpp test_grid.cpp test_theory.cpp)
+wingrock_test(NAME test_dynamics LINK wingrock::core LABELS unit SOURCES test_dynamics.cpp test_limit_cycle.cpp)
+wingrock_test(NAME test_fitting LINK wingrock::fitting LABELS unit
+  SOURCES test_fitting.cpp test_reduced_ode.cpp test_output_error.cpp test_models.cpp)
+wingrock_test(NAME test_tuner LINK wingrock::optim LABELS unit SOURCES test_tuner.cpp)
+wingrock_test(NAME test_study LINK wingrock::studies LABELS unit SOURCES test_study.cpp)
+wingrock_test(NAME test_freestream LINK wingrock::core LABELS verification SOURCES test_freestream.cpp)
+wingrock_test(NAME test_flaps LINK wingrock::core LABELS verification SOURCES test_flaps.cpp)
+foreach(t cone delta_theory far_field time_accuracy)
+  wingrock_test(NAME test_${t} LINK wingrock::core LABELS verification slow SOURCES test_${t}.cpp)
+endforeach()
+wingrock_test(NAME study_conical_steady LINK wingrock::core LABELS study TIMEOUT 3600 SOURCES study_conical_steady.cpp)
 
 # A bash test script: name, label, script, then its arguments.
 function(wingrock_script_test name label script)
@@ -41,3 +46,9 @@ wingrock_script_test(cli_flaps verification cli_flaps.sh ${WR} ${PROJECT_SOURCE_
 wingrock_script_test(cli_tune verification cli_tune.sh ${WR} ${PROJECT_SOURCE_DIR} ${BIN}/cli_tune)
 wingrock_script_test(study_coupling study study_coupling.sh ${WR} ${PROJECT_SOURCE_DIR} ${BIN}/study_coupling)
 set_tests_properties(study_coupling PROPERTIES TIMEOUT 3600)
+
+# The installed package: install this build into a folder, then configure, build
+# and run a small project that finds it with find_package(wingrock).
+wingrock_script_test(install_consumer unit install_consumer.sh ${CMAKE_COMMAND} ${PROJECT_BINARY_DIR}
+  ${CMAKE_CURRENT_SOURCE_DIR}/consumer ${BIN}/install_consumer)
+set_tests_properties(install_consumer PROPERTIES TIMEOUT 900)

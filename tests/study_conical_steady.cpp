@@ -52,8 +52,15 @@ TEST(PaperConicalSteady, AntisymmetricSeedGrowsOrDecays) {
   const Outcome seeded = run(64, 1e-4, 6000, 12.0);
   std::printf("unseeded: CN %.5f Cr %.4e asym %.3e drop %.2f\n", base.cn, base.cr, base.asym, base.drop);
   std::printf("seeded 1e-4: CN %.5f Cr %.4e asym %.3e drop %.2f\n", seeded.cn, seeded.cr, seeded.asym, seeded.drop);
-  // Reported, not asserted beyond sanity: see docs/validation.md.
-  EXPECT_TRUE(std::isfinite(seeded.cr));
+  // The measured behaviour (docs/validation.md section 6): in pseudo-time an
+  // antisymmetric mode grows out of round-off or out of the seed; the iteration
+  // wanders among asymmetric iterates with a small rolling moment and never reaches
+  // 12 orders.  (In physical time the same disturbance decays.)
+  for (const Outcome* o : {&base, &seeded}) {
+    EXPECT_LT(o->drop, 12.0);
+    EXPECT_GT(o->asym, 1e-3);
+    EXPECT_LT(std::abs(o->cr), 0.01);
+  }
 }
 
 }  // namespace

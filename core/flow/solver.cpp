@@ -16,7 +16,11 @@ void SolverOptions::validate() const {
   if (!(residual_drop > 0.0 && residual_drop < 16.0))
     throw InputError("solver.residual_drop", "must lie in (0, 16), got " + std::to_string(residual_drop));
   if (!(implicit_dissipation >= 0.0 && implicit_dissipation <= 10.0))
-    throw InputError("solver.implicit_dissipation", "must lie in [0, 10]");
+    throw InputError("solver.implicit_dissipation", "must lie in [0, 10], got " + std::to_string(implicit_dissipation));
+  if (!(martinelli_exponent >= 0.0 && martinelli_exponent <= 1.0))
+    throw InputError("solver.martinelli_exponent", "must lie in [0, 1], got " + std::to_string(martinelli_exponent));
+  if (cfl_ramp < 0 || cfl_ramp > 100000)
+    throw InputError("solver.cfl_ramp", "must lie in [0, 100000] iterations, got " + std::to_string(cfl_ramp));
 }
 
 double SteadyReport::drop() const {

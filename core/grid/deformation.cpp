@@ -16,7 +16,7 @@ void DeformationOptions::validate() const {
   if (!(tolerance > 0.0 && tolerance < 0.1))
     throw InputError("flaps.nd_tolerance", "must lie in (0, 0.1), got " + std::to_string(tolerance));
   if (max_iterations < 1 || max_iterations > 10000)
-    throw InputError("flaps.nd_iterations", "must lie in [1, 10000]");
+    throw InputError("flaps.nd_iterations", "must lie in [1, 10000], got " + std::to_string(max_iterations));
 }
 
 namespace {
