@@ -30,6 +30,12 @@ class InputError : public std::runtime_error {
   std::string key_;
 };
 
+/// A signal (SIGINT, SIGTERM) stopped a run or a study after it saved what it had.
+class Interrupted : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 /// The flow left the physical state space (NaN, negative density or pressure).
 class DivergenceError : public std::runtime_error {
  public:

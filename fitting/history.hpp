@@ -1,26 +1,17 @@
-// A roll history read from CSV (design.md section 5 columns): t, theta_deg,
-// theta_dot_deg, Cr, and the flap columns theta21_deg, theta21_dot_deg,
-// theta21_ddot_deg when present.  Stored in radians and radians per unit time.
+// The fitting library reads roll histories through core's schema
+// (core/io/history.hpp): t, theta, rate, cr and the flap columns, in radians.
 #pragma once
 
-#include <filesystem>
-#include <string>
-#include <vector>
+#include "core/io/history.hpp"
 
 namespace wr::fitting {
 
-struct RollHistory {
-  std::vector<double> t, theta, rate, cr;  // rad, rad per unit time
-  std::vector<double> flap, flap_rate, flap_acc;  // theta21 and derivatives (empty: no flap columns)
-  size_t size() const { return t.size(); }
-  bool has_flaps() const { return !flap.empty(); }
-  /// The rows with t in [t0, t1]; throws InputError when the window holds no data.
-  RollHistory window(double t0, double t1) const;
-};
+using RollHistory = wr::RollHistory;
 
-/// Throws InputError naming the file and the problem (missing column, too few
-/// rows, a non-number or NaN with its line).
-RollHistory read_history(const std::filesystem::path& file);
-RollHistory parse_history(const std::string& text, const std::string& name);
+/// Throws InputError naming the file and the problem (at least 20 rows).
+inline RollHistory read_history(const std::filesystem::path& file) { return read_history_csv(file); }
+inline RollHistory parse_history(const std::string& text, const std::string& name) {
+  return parse_history_csv(text, name);
+}
 
 }  // namespace wr::fitting

@@ -23,9 +23,26 @@ std::string key_of(const std::string& tag, const std::vector<double>& x) {
 }
 }  // namespace
 
+const char* status_name(Status s) {
+  switch (s) {
+    case Status::ok: return "ok";
+    case Status::failed: return "failed";
+    case Status::infeasible: return "infeasible";
+  }
+  return "?";
+}
+
+Status parse_status(const std::string& n) {
+  if (n == "ok") return Status::ok;
+  if (n == "failed") return Status::failed;
+  if (n == "infeasible") return Status::infeasible;
+  throw std::runtime_error("unknown status \"" + n + "\"");
+}
+
 std::string to_json_line(const Evaluation& e) {
   json j;
   j["tag"] = e.tag;
+  if (!e.law.empty()) j["law"] = e.law;
   j["index"] = e.index;
   json p = json::object();
   for (size_t i = 0; i < e.x.size() && i < e.names.size(); ++i) p[e.names[i]] = e.x[i];
@@ -38,7 +55,7 @@ std::string to_json_line(const Evaluation& e) {
                 {"mean_deg", e.parts.mean_deg},
                 {"effort", e.parts.effort}};
   j["wall_s"] = e.wall_s;
-  j["status"] = e.status;
+  j["status"] = status_name(e.status);
   if (!e.message.empty()) j["message"] = e.message;
   if (!e.history.empty()) j["history"] = e.history;
   return j.dump();
@@ -59,7 +76,8 @@ Evaluation from_json_line(const std::string& line) {
   e.parts.mean_deg = p.at("mean_deg").get<double>();
   e.parts.effort = p.at("effort").get<double>();
   e.wall_s = j.at("wall_s").get<double>();
-  e.status = j.at("status").get<std::string>();
+  e.status = parse_status(j.at("status").get<std::string>());
+  if (j.contains("law")) e.law = j.at("law").get<std::string>();
   if (j.contains("message")) e.message = j["message"].get<std::string>();
   if (j.contains("history")) e.history = j["history"].get<std::string>();
   return e;

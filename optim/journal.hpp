@@ -1,6 +1,7 @@
 // The journal of a tuning study: one JSON object a line (journal.jsonl) for every
 // evaluation: its tag (which optimisation), index, parameters (by name, and as
-// x), objective, parts, wall_s, status ("ok", "failed", "infeasible") and the
+// x), the law it belongs to, objective, parts, wall_s, status ("ok", "failed",
+// "infeasible") and the
 // history file.  Lines are appended and flushed to disk one at a time, so a study
 // killed at any point keeps every finished evaluation; `--resume` looks the
 // evaluations up instead of redoing them.  Thread-safe.
@@ -17,14 +18,22 @@
 
 namespace wr::optim {
 
+/// How an evaluation ended: simulated, failed (diverged flow, any error: scored
+/// the failure penalty), or infeasible (a constraint violated: not simulated).
+enum class Status { ok, failed, infeasible };
+const char* status_name(Status s);
+/// Throws std::runtime_error on an unknown name.
+Status parse_status(const std::string& name);
+
 struct Evaluation {
   std::string tag;
+  std::string law;  // the flap law's decay ("none", "decaying", "exponential"), or the stage ("baseline", ...)
   int index = 0;
   std::vector<std::string> names;
   std::vector<double> x;
   Parts parts;
   double wall_s = 0.0;
-  std::string status = "ok";
+  Status status = Status::ok;
   std::string message;
   std::string history;  // file with the evaluation's history, relative to the study folder
 };

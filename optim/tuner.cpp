@@ -86,6 +86,7 @@ double objective_fn(unsigned n, const double* xp, double*, void* data) {
       return HUGE_VAL;
     }
     e.tag = *c.tag;
+    e.law = decay_name(c.space->decay);
     e.index = index;
     e.names = c.space->names();
     e.x = x;
@@ -93,7 +94,7 @@ double objective_fn(unsigned n, const double* xp, double*, void* data) {
     const double v = violation(c.objective->constraints(law));
     const auto t0 = std::chrono::steady_clock::now();
     if (v > 0.0 && !c.constraints_to_nlopt) {
-      e.status = "infeasible";
+      e.status = Status::infeasible;
       e.message = "flap angle or rate limit exceeded by " + std::to_string(v);
       e.parts.objective = c.options->failure_penalty * (1.0 + v);
     } else {
@@ -108,24 +109,24 @@ double objective_fn(unsigned n, const double* xp, double*, void* data) {
           c.opt->force_stop();
           return HUGE_VAL;
         }
-        o.status = "failed";
+        o.status = Status::failed;
         o.message = ex.what();
       }
       e.parts = o.parts;
       e.status = o.status;
       e.message = o.message;
       e.history = o.history;
-      if (e.status != "ok" || !std::isfinite(e.parts.objective)) {
-        e.status = "failed";
+      if (e.status != Status::ok || !std::isfinite(e.parts.objective)) {
+        e.status = Status::failed;
         e.parts.objective = c.options->failure_penalty;
       }
     }
     e.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     c.journal->append(e, e.wall_s > 0.05);  // cheap (reduced-model) evaluations are not fsynced one by one
   }
-  if (e.status == "failed") ++r.failed;
+  if (e.status == Status::failed) ++r.failed;
   r.objectives.push_back(e.parts.objective);
-  const bool feasible = e.status == "ok" && (!c.constraints_to_nlopt ||
+  const bool feasible = e.status == Status::ok && (!c.constraints_to_nlopt ||
                                              violation(c.objective->constraints(c.space->law(x))) <= 0.0);
   if (feasible && (r.best_x.empty() || e.parts.objective < r.best.parts.objective)) {
     r.best_x = x;

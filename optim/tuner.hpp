@@ -41,7 +41,7 @@ struct TunerOptions {
 /// What an evaluation returns (parts of the objective, or a failure).
 struct Outcome {
   Parts parts;
-  std::string status = "ok";  // "ok" or "failed"
+  Status status = Status::ok;  // ok or failed
   std::string message;
   std::string history;        // optional file of the evaluation's history
 };

@@ -46,7 +46,8 @@ class Reporter : public benchmark::ConsoleReporter {
   void ReportRuns(const std::vector<Run>& runs) override {
     ConsoleReporter::ReportRuns(runs);
     for (const Run& r : runs)
-      if (r.run_type == Run::RT_Aggregate && r.aggregate_name == "mean")
+      if ((r.run_type == Run::RT_Aggregate && r.aggregate_name == "mean") ||
+          (r.run_type == Run::RT_Iteration && r.repetitions <= 1))
         lines.push_back({r.run_name.function_name, r.counters.at("cell_steps_per_s").value});
   }
   std::vector<Line> lines;

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "core/io/history.hpp"
 #include "core/io/output.hpp"
 #include "core/types.hpp"
 #include "studies/plots.hpp"
@@ -22,38 +23,18 @@ struct Series {
   std::vector<double> t, theta, cr, flap;
 };
 
+// The run's history through the one schema (core/io/history.hpp), in degrees.
 Series read_run(const fs::path& dir) {
   const fs::path file = dir / "history.csv";
-  std::ifstream in(file);
-  if (!in) throw InputError(dir.string(), "no history.csv in this run folder");
-  std::string header;
-  std::getline(in, header);
-  std::vector<std::string> cols;
-  {
-    std::istringstream hs(header);
-    std::string c;
-    while (std::getline(hs, c, ',')) cols.push_back(c);
-  }
-  auto find = [&](const std::string& name) {
-    const auto it = std::find(cols.begin(), cols.end(), name);
-    return it == cols.end() ? -1 : static_cast<int>(it - cols.begin());
-  };
-  const int it = find("t"), ith = find("theta_deg"), icr = find("Cr"), ifl = find("theta21_deg");
-  if (it < 0 || ith < 0 || icr < 0) throw InputError(file.string(), "not a time-accurate history (t, theta_deg, Cr)");
+  if (!fs::exists(file)) throw InputError(dir.string(), "no history.csv in this run folder");
+  const RollHistory h = read_history_csv(file, 3);
   Series s;
-  std::string line;
-  while (std::getline(in, line)) {
-    std::vector<double> v;
-    std::istringstream ls(line);
-    std::string cell;
-    while (std::getline(ls, cell, ',')) v.push_back(std::strtod(cell.c_str(), nullptr));
-    if (static_cast<int>(v.size()) < static_cast<int>(cols.size())) continue;
-    s.t.push_back(v[it]);
-    s.theta.push_back(v[ith]);
-    s.cr.push_back(v[icr]);
-    s.flap.push_back(ifl >= 0 ? v[ifl] : 0.0);
-  }
-  if (s.t.size() < 3) throw InputError(file.string(), "too few rows");
+  s.t = h.t;
+  s.theta = h.theta_deg();
+  s.cr = h.cr;
+  s.flap.resize(h.size(), 0.0);
+  if (h.has_flaps())
+    for (size_t i = 0; i < h.size(); ++i) s.flap[i] = rad2deg(h.flap[i]);
   return s;
 }
 

@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <toml++/toml.h>
 
+#include "fitting/equation_error.hpp"
 #include "fitting/roll_moment_model.hpp"
 #include "optim/nlopt_info.hpp"
 #include "core/coupling/checkpoint.hpp"
@@ -134,7 +135,7 @@ int main(int argc, char** argv) {
       std::printf("wingrock: results and plots in %s\n", fs::absolute(ro.out_dir).string().c_str());
       return 0;
     }
-  } catch (const wr::study::Interrupted& e) {
+  } catch (const wr::Interrupted& e) {
     std::fprintf(stderr, "\nwingrock: %s\n", e.what());
     return 130;
   } catch (const wr::CheckpointError& e) {
@@ -143,6 +144,9 @@ int main(int argc, char** argv) {
   } catch (const wr::InputError& e) {
     std::fprintf(stderr, "wingrock: error: %s\n", e.what());
     return 2;
+  } catch (const wr::fitting::FitError& e) {
+    std::fprintf(stderr, "wingrock: error: %s\n", e.what());
+    return 4;
   } catch (const wr::DivergenceError& e) {
     std::fprintf(stderr, "wingrock: error: %s\n", e.what());
     return 3;

@@ -14,7 +14,6 @@
 #include <set>
 #include <sstream>
 #include <thread>
-#include <toml++/toml.h>
 
 #include "core/coupling/checkpoint.hpp"
 #include "core/io/output.hpp"
@@ -26,6 +25,10 @@
 #include "studies/progress.hpp"
 #include "studies/run.hpp"
 #include "studies/study.hpp"
+#include "studies/interrupt.hpp"
+#include "studies/toml_reader.hpp"
+#include "optim/tuning_study.hpp"
+#include "core/io/history.hpp"
 
 namespace fs = std::filesystem;
 using json = nlohmann::json;
@@ -34,202 +37,87 @@ namespace wr::study {
 
 namespace {
 
-std::atomic<bool> g_stop{false};
-extern "C" void on_tune_sigint(int) { g_stop.store(true); }
-
-// The [tune] section.
-struct TuneSettings {
+// The [tune] section: the study's settings plus where its inputs come from.
+struct TuneSettings : optim::TuningSettings {
   fs::path checkpoint;  // empty: computed into OUT/base
-  double t0 = 0.0;
-  optim::ObjectiveSpec objective;
-  std::vector<FlapDecay> laws = {FlapDecay::none, FlapDecay::decaying, FlapDecay::exponential};
-  optim::LawSpace bounds;
-  optim::TunerOptions coupled;          // the coupled optimisations (and the refinement's algorithm)
-  optim::TunerOptions reduced;          // the reduced-model optimisations
-  std::string fidelity = "multi";       // coupled | reduced | multi
-  int refine_evaluations = 10;
-  optim::Algorithm refine_algorithm = optim::Algorithm::cobyla;  // moves after n + 1 points (BOBYQA needs 2n + 1)
-  int doe_points = 0, starts = 1;               // coupled stage: DOE sweep per law, optimisations per law
-  int reduced_doe = 0, reduced_starts = 1;      // reduced stage
-  double refine_step = 0.1;
-  int parallel = 0;                     // 0: one per core
-  std::vector<double> training_frequencies = {4.0, 8.0};
-  double training_amplitude_deg = 1.0;
-  std::vector<int> model_terms = {1, 2, 3, 4, 5, 13, 14, 15};
-  fs::path model;                       // a reduced model from an earlier study (skips training)
+  fs::path model;       // a reduced model from an earlier study (skips training)
 };
 
-struct TableReader {
-  const toml::table& t;
-  std::string where;
-  std::set<std::string> used;
-  const toml::node* get(const std::string& k) {
-    used.insert(k);
-    return t.get(k);
-  }
-  void number(const std::string& k, double& out) {
-    if (const toml::node* n = get(k)) {
-      if (auto v = n->value<double>()) out = *v;
-      else throw InputError(where + "." + k, "expected a number");
-    }
-  }
-  void integer(const std::string& k, int& out) {
-    if (const toml::node* n = get(k)) {
-      if (!n->is_integer()) throw InputError(where + "." + k, "expected an integer");
-      const int64_t v = *n->value<int64_t>();
-      if (v < 0 || v > 1000000) throw InputError(where + "." + k, "out of range: " + std::to_string(v));
-      out = static_cast<int>(v);
-    }
-  }
-  bool text(const std::string& k, std::string& out) {
-    if (const toml::node* n = get(k)) {
-      if (auto v = n->value<std::string>()) {
-        out = *v;
-        return true;
-      }
-      throw InputError(where + "." + k, "expected a string");
-    }
-    return false;
-  }
-  std::vector<double> numbers(const std::string& k, size_t need = 0) {
-    std::vector<double> out;
-    if (const toml::node* n = get(k)) {
-      const toml::array* a = n->as_array();
-      if (!a) throw InputError(where + "." + k, "expected a list of numbers");
-      for (const auto& e : *a) {
-        auto v = e.value<double>();
-        if (!v) throw InputError(where + "." + k, "expected numbers in the list");
-        out.push_back(*v);
-      }
-      if (need && out.size() != need)
-        throw InputError(where + "." + k, "expected " + std::to_string(need) + " numbers, e.g. [lower, upper]");
-    }
-    return out;
-  }
-  void range(const std::string& k, optim::Range& r) {
-    const auto v = numbers(k, 2);
-    if (!v.empty()) r = {v[0], v[1]};
-  }
-  void reject_unknown(const std::set<std::string>& tables = {}) {
-    for (auto&& [key, v] : t) {
-      const std::string k(key.str());
-      if (tables.count(k)) continue;
-      if (!used.count(k)) throw InputError(where + "." + k, "unknown key");
-      (void)v;
-    }
-  }
-};
-
-TuneSettings read_tune(const toml::table& tt, const Study& st) {
+TuneSettings read_tune(TomlReader& r, const Study& st) {
   TuneSettings s;
-  TableReader r{tt, "tune", {}};
   std::string ck;
-  if (r.text("checkpoint", ck)) s.checkpoint = ck;
+  if (r.text("tune.checkpoint", ck)) s.checkpoint = ck;
   s.t0 = st.flaps.law.t0;
-  r.number("t0", s.t0);
-  const auto win = r.numbers("window", 2);
+  r.number("tune.t0", s.t0);
+  std::vector<double> win;
+  r.numbers("tune.window", win, 2, "[t_start, t_end]");
   s.objective.t0 = s.t0;
   s.objective.start = win.empty() ? s.t0 : win[0];
   s.objective.end = win.empty() ? st.time.t_end : win[1];
-  r.number("band_deg", s.objective.band_deg);
-  r.number("max_angle_deg", s.objective.max_angle_deg);
-  r.number("max_rate_deg", s.objective.max_rate_deg);
-  if (const toml::node* n = r.get("laws")) {
-    const toml::array* a = n->as_array();
-    if (!a || a->empty()) throw InputError("tune.laws", "expected a list such as [\"none\", \"decaying\", \"exponential\"]");
+  r.number("tune.band_deg", s.objective.band_deg);
+  r.number("tune.max_angle_deg", s.objective.max_angle_deg);
+  r.number("tune.max_rate_deg", s.objective.max_rate_deg);
+  std::vector<std::string> laws;
+  if (r.texts("tune.laws", laws)) {
     s.laws.clear();
-    for (const auto& e : *a) {
-      auto v = e.value<std::string>();
-      if (!v) throw InputError("tune.laws", "expected strings");
-      s.laws.push_back(optim::parse_decay(*v, "tune.laws"));
-    }
+    for (const auto& l : laws) s.laws.push_back(optim::parse_decay(l, "tune.laws"));
   }
   std::string alg = "bobyqa", local = "bobyqa", ralg = "mlsl", falg = "cobyla";
-  r.text("algorithm", alg);
-  r.text("refine_algorithm", falg);
+  r.text("tune.algorithm", alg);
+  r.text("tune.refine_algorithm", falg);
+  r.text("tune.local_algorithm", local);
+  r.text("tune.reduced_algorithm", ralg);
   s.refine_algorithm = optim::parse_algorithm(falg, "tune.refine_algorithm");
-  if (optim::is_global(s.refine_algorithm))
-    throw InputError("tune.refine_algorithm", "must be a local algorithm (bobyqa, cobyla, sbplx, neldermead)");
-  r.text("local_algorithm", local);
-  r.text("reduced_algorithm", ralg);
   s.coupled.algorithm = optim::parse_algorithm(alg, "tune.algorithm");
   s.coupled.local = optim::parse_algorithm(local, "tune.local_algorithm");
   s.reduced.algorithm = optim::parse_algorithm(ralg, "tune.reduced_algorithm");
   s.reduced.local = s.coupled.local;
   s.coupled.max_evaluations = 14;
   s.reduced.max_evaluations = 3000;
-  r.integer("max_evaluations", s.coupled.max_evaluations);
-  r.integer("reduced_evaluations", s.reduced.max_evaluations);
-  r.integer("refine_evaluations", s.refine_evaluations);
-  r.integer("doe_points", s.doe_points);
-  r.integer("starts", s.starts);
-  r.integer("reduced_doe_points", s.reduced_doe);
-  r.integer("reduced_starts", s.reduced_starts);
-  r.number("refine_step", s.refine_step);
-  r.number("max_time_s", s.coupled.max_time_s);
-  r.number("xtol_rel", s.coupled.xtol_rel);
-  r.number("ftol_rel", s.coupled.ftol_rel);
-  r.number("initial_step", s.coupled.initial_step);
-  r.number("failure_penalty", s.coupled.failure_penalty);
+  r.integer("tune.max_evaluations", s.coupled.max_evaluations, 0, 1000000);
+  r.integer("tune.reduced_evaluations", s.reduced.max_evaluations, 0, 1000000);
+  r.integer("tune.refine_evaluations", s.refine_evaluations, 0, 1000000);
+  r.integer("tune.doe_points", s.doe_points, 0, 1000000);
+  r.integer("tune.starts", s.starts, 0, 1000000);
+  r.integer("tune.reduced_doe_points", s.reduced_doe, 0, 1000000);
+  r.integer("tune.reduced_starts", s.reduced_starts, 0, 1000000);
+  r.number("tune.refine_step", s.refine_step);
+  r.number("tune.max_time_s", s.coupled.max_time_s);
+  r.number("tune.xtol_rel", s.coupled.xtol_rel);
+  r.number("tune.ftol_rel", s.coupled.ftol_rel);
+  r.number("tune.initial_step", s.coupled.initial_step);
+  r.number("tune.failure_penalty", s.coupled.failure_penalty);
   s.reduced.xtol_rel = 1e-4;
   s.reduced.ftol_rel = 1e-8;
   s.reduced.failure_penalty = s.coupled.failure_penalty;
   int seed = 1;
-  r.integer("seed", seed);
+  r.integer("tune.seed", seed, 0, 1000000);
   s.coupled.seed = s.reduced.seed = static_cast<unsigned>(seed);
-  r.integer("parallel", s.parallel);
-  r.text("fidelity", s.fidelity);
-  if (s.fidelity != "coupled" && s.fidelity != "reduced" && s.fidelity != "multi")
-    throw InputError("tune.fidelity", "expected coupled, reduced or multi, got \"" + s.fidelity + "\"");
-  if (const auto f = r.numbers("training_frequencies"); !f.empty()) s.training_frequencies = f;
-  r.number("training_amplitude_deg", s.training_amplitude_deg);
-  if (const toml::node* n = r.get("model_terms")) {
-    const toml::array* a = n->as_array();
-    if (!a) throw InputError("tune.model_terms", "expected a list of term numbers (1-12 wing, 13-15 flap)");
-    s.model_terms.clear();
-    for (const auto& e : *a) {
-      auto v = e.value<int64_t>();
-      if (!v) throw InputError("tune.model_terms", "expected integers");
-      s.model_terms.push_back(static_cast<int>(*v));
-    }
-  }
+  r.integer("tune.parallel", s.parallel, 0, 1000000);
+  r.choice("tune.fidelity", s.fidelity,
+           {{"coupled", optim::Fidelity::coupled}, {"reduced", optim::Fidelity::reduced}, {"multi", optim::Fidelity::multi}});
+  r.numbers("tune.training_frequencies", s.training_frequencies, 0, "[4.0, 8.0]");
+  r.number("tune.training_amplitude_deg", s.training_amplitude_deg);
+  if (r.integers("tune.model_terms", s.model_terms) && s.model_terms.empty())
+    throw InputError("tune.model_terms", "expected a list of term numbers (1-12 wing, 13-15 flap)");
   std::string model;
-  if (r.text("model", model)) s.model = model;
-  std::set<std::string> tables;
-  if (const toml::table* b = tt["bounds"].as_table()) {
-    tables.insert("bounds");
-    TableReader br{*b, "tune.bounds", {}};
-    br.range("amplitude_deg", s.bounds.amplitude_deg);
-    br.range("frequency", s.bounds.frequency);
-    br.range("rate", s.bounds.rate);
-    br.range("delay", s.bounds.delay);
-    br.reject_unknown();
-  }
-  if (const toml::table* w = tt["weights"].as_table()) {
-    tables.insert("weights");
-    TableReader wr{*w, "tune.weights", {}};
-    wr.number("amplitude", s.objective.w_amplitude);
-    wr.number("rms", s.objective.w_rms);
-    wr.number("settling", s.objective.w_settling);
-    wr.number("mean", s.objective.w_mean);
-    wr.number("effort", s.objective.w_effort);
-    wr.reject_unknown();
-  }
-  r.reject_unknown(tables);
-  // Checks that need no simulation.
+  if (r.text("tune.model", model)) s.model = model;
+  auto range = [&](const char* k, optim::Range& out) {
+    std::vector<double> v;
+    if (r.numbers(std::string("tune.bounds.") + k, v, 2, "[lower, upper]")) out = {v[0], v[1]};
+  };
+  range("amplitude_deg", s.bounds.amplitude_deg);
+  range("frequency", s.bounds.frequency);
+  range("rate", s.bounds.rate);
+  range("delay", s.bounds.delay);
+  r.number("tune.weights.amplitude", s.objective.w_amplitude);
+  r.number("tune.weights.rms", s.objective.w_rms);
+  r.number("tune.weights.settling", s.objective.w_settling);
+  r.number("tune.weights.mean", s.objective.w_mean);
+  r.number("tune.weights.effort", s.objective.w_effort);
+  r.reject_unknown();
   s.bounds.t0 = s.t0;
-  s.bounds.validate("tune.bounds");
-  s.coupled.validate();
-  s.reduced.validate();
-  s.objective.validate(st.time.t_end);
-  if (!(s.t0 > 0.0 && s.t0 < st.time.t_end))
-    throw InputError("tune.t0", "the control start must lie inside (0, time.t_end)");
-  if (s.starts < 1 || s.reduced_starts < 1) throw InputError("tune.starts", "needs at least one start");
-  if (s.refine_evaluations < 1) throw InputError("tune.refine_evaluations", "must be >= 1");
-  if (!(s.refine_step > 0.0 && s.refine_step <= 1.0)) throw InputError("tune.refine_step", "must lie in (0, 1]");
-  if (s.training_frequencies.empty()) throw InputError("tune.training_frequencies", "needs at least one frequency");
-  if (!(std::abs(s.training_amplitude_deg) > 0.0 && std::abs(s.training_amplitude_deg) <= 10.0))
-    throw InputError("tune.training_amplitude_deg", "must lie in (0, 10] degrees");
+  s.validate(st.time.t_end);  // checks that need no simulation
   return s;
 }
 
@@ -239,14 +127,6 @@ std::string time_tag(double t) {
   os.precision(4);
   os << t << ".ckpt";
   return os.str();
-}
-
-optim::Trace trace_of(const fitting::RollHistory& h) {
-  optim::Trace tr;
-  tr.t = h.t;
-  for (double th : h.theta) tr.theta_deg.push_back(rad2deg(th));
-  tr.flap_rad = h.flap;
-  return tr;
 }
 
 json parts_json(const optim::Parts& p) {
@@ -293,49 +173,16 @@ namespace {
 
 std::string run_tune_body(const TuneCommand& c) {
   const auto wall0 = std::chrono::steady_clock::now();
-  // The study file: every run section plus [tune].
-  std::ifstream in(c.study);
-  if (!in) throw InputError(c.study.string(), "cannot open the study file");
-  std::stringstream ss;
-  ss << in.rdbuf();
+  // The study file: every run section plus [tune], by the one reader.
   const std::string name = c.study.stem().string();
-  toml::table root;
-  try {
-    root = toml::parse(ss.str(), c.study.string());
-  } catch (const toml::parse_error& e) {
-    std::ostringstream os;
-    os << "line " << e.source().begin.line << ": " << e.description();
-    throw InputError(c.study.string(), os.str());
-  }
-  std::vector<std::string> run_overrides;
-  for (const auto& ov : c.overrides) {
-    if (ov.rfind("tune.", 0) != 0) {
-      run_overrides.push_back(ov);
-      continue;
-    }
-    const auto eq = ov.find('=');
-    if (eq == std::string::npos) throw InputError("--set " + ov, "expected tune.key=value");
-    const std::string key = ov.substr(5, eq - 5), val = ov.substr(eq + 1);
-    toml::table parsed;
-    try {
-      parsed = toml::parse("v = " + val);
-    } catch (const toml::parse_error&) {
-      parsed = toml::table{{"v", val}};
-    }
-    if (!root.contains("tune")) root.insert("tune", toml::table{});
-    root["tune"].as_table()->insert_or_assign(key, *parsed.get("v"));
-  }
-  const toml::table* tt = root["tune"].as_table();
-  if (!tt) throw InputError(c.study.string(), "a tuning study needs a [tune] section");
-  const toml::table tune_table = *tt;
-  root.erase("tune");
-  std::ostringstream rest;
-  rest << root;
-  Study st = parse(rest.str(), name, run_overrides);
+  TomlReader reader(read_text(c.study, "study file"), c.study.string());
+  for (const auto& ov : c.overrides) reader.set(ov);
+  if (!reader.has_table("tune")) throw InputError(c.study.string(), "a tuning study needs a [tune] section");
+  Study st = parse(reader, name, /*tune_allowed=*/true);
   if (!st.flaps.enabled) throw InputError("flaps.enabled", "a tuning study tunes the flaps: set flaps.enabled = true");
   if (st.motion.kind != MotionKind::free_roll)
     throw InputError("motion.kind", "a tuning study needs the free-rolling wing (\"free-roll\")");
-  const TuneSettings ts = read_tune(tune_table, st);
+  const TuneSettings ts = read_tune(reader, st);
   st.output.plots = false;
   st.output.vtk = false;
   st.output.checkpoints.clear();
@@ -344,6 +191,7 @@ std::string run_tune_body(const TuneCommand& c) {
   const fs::path out = c.out.empty() ? fs::path("runs") / name : c.out;
   fs::create_directories(out);
   optim::Journal journal(out / "journal.jsonl", c.resume);  // refuses to overwrite without --resume
+  InterruptGuard guard;  // SIGINT or SIGTERM: stop after the running evaluations
 
   // The shared checkpoint at t0: given, or computed once into OUT/base.
   const Grid grid = Grid::conical(st.geometry, st.grid);
@@ -369,350 +217,73 @@ std::string run_tune_body(const TuneCommand& c) {
       run(base, ro);
     }
   }
-  const Checkpoint ck = read_checkpoint(ckpt, grid);
-  if (std::abs(ck.march.t - ts.t0) > 0.5 * st.time.dt)
-    throw InputError("tune.checkpoint", "the checkpoint is at t = " + std::to_string(ck.march.t) +
+  optim::TuningContext cx;
+  cx.simulation = st;
+  cx.start = read_checkpoint(ckpt, grid);
+  if (std::abs(cx.start.march.t - ts.t0) > 0.5 * st.time.dt)
+    throw InputError("tune.checkpoint", "the checkpoint is at t = " + std::to_string(cx.start.march.t) +
                                             ", not at the control start tune.t0 = " + std::to_string(ts.t0));
-  if (ck.flaps) throw InputError("tune.checkpoint", "the checkpoint is of a controlled run; give an uncontrolled one");
-  if (!ts.model.empty() && !fs::exists(ts.model))
-    throw InputError("tune.model", "no reduced model " + ts.model.string());
-
-  g_stop.store(false);
-  auto previous = std::signal(SIGINT, on_tune_sigint);
-  struct Restore {
-    void (*p)(int);
-    ~Restore() { std::signal(SIGINT, p); }
-  } restore{previous};
-
-  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  const int parallel = ts.parallel > 0 ? ts.parallel : cores;
-  const int threads_per_eval = std::max(1, cores / parallel);
-  // Jobs running at once; when fewer than `parallel` remain, each evaluation takes more threads.
-  std::atomic<int> active{0};
-  auto counted = [&](std::function<void()> f) {
-    return [&active, f] {
-      ++active;
-      struct Done {
-        std::atomic<int>& a;
-        ~Done() { --a; }
-      } done{active};
-      f();
-    };
-  };
-
-  // Progress over the coupled evaluations (the expensive ones).
-  int expected = 2;
-  const int nlaws = static_cast<int>(ts.laws.size());
-  if (ts.fidelity == "coupled") expected += nlaws * (ts.coupled.max_evaluations * ts.starts + ts.doe_points);
-  if (ts.fidelity == "multi") expected += nlaws * (ts.refine_evaluations + 1);
-  if (ts.fidelity != "coupled" && ts.model.empty()) expected += static_cast<int>(ts.training_frequencies.size());
-  Progress bar(name + " tune (coupled evaluations)", expected);
-  std::mutex bar_mutex;
-  std::atomic<int> coupled_done{0};
-  std::atomic<double> coupled_wall{0.0};
-
-  const fs::path evals = out / "evaluations";
-  // A coupled evaluation: the controlled run from the checkpoint, in its own folder.
-  auto coupled_run = [&](const FlapLaw& law, const std::string& id, bool flaps) -> fitting::RollHistory {
-    omp_set_num_threads(std::max(threads_per_eval, cores / std::max(1, active.load())));
-    Study s = st;
-    s.flaps.enabled = flaps;
-    s.flaps.law = law;
-    s.flaps.trigger_after = -1.0;
-    RunOptions ro;
-    ro.out_dir = evals / id;
-    ro.restart = ckpt;
-    ro.evaluation = true;
-    ro.stop = &g_stop;
-    const auto t1 = std::chrono::steady_clock::now();
-    run(s, ro);
-    const double w = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
-    coupled_wall.store(coupled_wall.load() + w);
-    {
-      std::lock_guard<std::mutex> lock(bar_mutex);
-      bar.update(++coupled_done, id);
-    }
-    return fitting::read_history(ro.out_dir / "history.csv");
-  };
-  const optim::Evaluator coupled = [&](const FlapLaw& law, const std::string& id) {
-    optim::Outcome o;
-    o.parts = ts.objective.measure(trace_of(coupled_run(law, id, true)));
-    o.history = (fs::path("evaluations") / id / "history.csv").string();
-    return o;
-  };
-  // A single journalled evaluation (baselines, training runs).
-  auto single = [&](const std::string& tag, const std::vector<double>& x, const std::function<optim::Outcome()>& f,
-                    const std::vector<std::string>& names = {}) {
-    if (auto e = journal.find(tag, x)) return *e;
-    optim::Evaluation e;
-    e.tag = tag;
-    e.x = x;
-    e.names = names;
-    const auto t1 = std::chrono::steady_clock::now();
+  if (cx.start.flaps) throw InputError("tune.checkpoint", "the checkpoint is of a controlled run; give an uncontrolled one");
+  if (!ts.model.empty()) {
+    if (!fs::exists(ts.model)) throw InputError("tune.model", "no reduced model " + ts.model.string());
+    json mj;
     try {
-      const optim::Outcome o = f();
-      e.parts = o.parts;
-      e.history = o.history;
-    } catch (const Interrupted&) {
-      throw;
-    } catch (const std::exception& ex) {
-      if (g_stop.load()) throw Interrupted("interrupted");
-      e.status = "failed";
-      e.message = ex.what();
-      e.parts.objective = ts.coupled.failure_penalty;
+      mj = json::parse(read_text(ts.model, "reduced model"));
+      optim::ReducedModelInfo m;
+      m.method = mj.value("method", std::string("from ") + ts.model.string());
+      m.a = mj.at("a").get<fitting::Coefficients>();
+      m.f = mj.at("f").get<fitting::FlapCoefficients>();
+      if (mj.contains("terms")) m.terms = mj.at("terms").get<std::vector<int>>();
+      m.r2 = mj.value("r2", 0.0);
+      m.rms = mj.value("rms", 0.0);
+      m.samples = mj.value("samples", 0);
+      cx.model = m;
+    } catch (const std::exception& e) {
+      throw InputError("tune.model", std::string("the model needs arrays a (12) and f (3): ") + e.what());
     }
-    e.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
-    journal.append(e);
-    return e;
-  };
-
-  // The paper's law (the study's [flaps]) and no control, by the same objective.
-  FlapLaw paper = st.flaps.law;
-  paper.t0 = ts.t0;
-  optim::Evaluation baseline, uncontrolled;
-  std::vector<optim::Evaluation> training(ts.training_frequencies.size());
-  std::vector<std::function<void()>> first_jobs;
-  const bool need_coupled_baselines = ts.fidelity != "reduced";
-  if (need_coupled_baselines) {
-    first_jobs.emplace_back(counted([&] {
-      baseline = single("baseline", {rad2deg(paper.amplitude), paper.frequency}, [&] { return coupled(paper, "baseline"); },
-                        {"amplitude_deg", "frequency"});
-    }));
-    first_jobs.emplace_back(counted([&] {
-      uncontrolled = single("uncontrolled", {}, [&] {
-        optim::Outcome o;
-        o.parts = ts.objective.measure(trace_of(coupled_run(FlapLaw{}, "uncontrolled", false)));
-        o.history = "evaluations/uncontrolled/history.csv";
-        return o;
-      });
-    }));
   }
-  const bool need_model = ts.fidelity != "coupled";
-  if (need_model && ts.model.empty())
-    for (size_t i = 0; i < ts.training_frequencies.size(); ++i)
-      first_jobs.emplace_back(counted([&, i] {
-        const double f = ts.training_frequencies[i];
-        FlapLaw law;
-        law.amplitude = deg2rad(ts.training_amplitude_deg);
-        law.frequency = f;
-        law.t0 = ts.t0;
-        std::ostringstream id;
-        id << "training-" << i;
-        training[i] = single("training", {ts.training_amplitude_deg, f}, [&] { return coupled(law, id.str()); },
-                            {"amplitude_deg", "frequency"});
-      }));
-  optim::run_parallel(first_jobs, parallel);
-  if (g_stop.load()) throw Interrupted("tuning interrupted; the journal keeps every finished evaluation: continue with --resume");
-
-  // The reduced model with flap input.
-  fitting::FlapReducedModel rm;
+  cx.out = out;
+  cx.journal = &journal;
+  cx.stop = InterruptGuard::flag();
+  std::optional<Progress> shown;
+  cx.progress = [&](int done, int expected, const std::string& id) {
+    if (!shown) shown.emplace(name + " tune (coupled evaluations)", expected);
+    shown->update(done, id);
+  };
+  const optim::TuningOutcome o = optim::run_tuning_study(ts, cx);
+  shown.reset();
+  const auto& red = o.reduced;
+  const auto& cop = o.coupled;
+  const auto& verify = o.verify;
+  const auto& baseline = o.baseline;
+  const auto& uncontrolled = o.uncontrolled;
+  const FlapLaw& paper = o.paper;
+  const bool need_model = ts.fidelity != optim::Fidelity::coupled;
+  const optim::Parts& baseline_reduced = o.baseline_reduced;
+  const optim::Parts& uncontrolled_reduced = o.uncontrolled_reduced;
   json model_json;
-  const WingFlapProperties flap_mass =
-      st.flaps.mass_set ? st.flaps.mass
-                        : WingFlapProperties::uniform_plate(st.dynamics.roll.inertia, st.geometry.semi_span(),
-                                                            st.flaps.deformation.hinge_fraction);
-  if (need_model) {
-    if (!ts.model.empty()) {
-      std::ifstream mi(ts.model);
-      try {
-        model_json = json::parse(mi);
-      } catch (const std::exception& e) {
-        throw InputError("tune.model", std::string("not a model file: ") + e.what());
-      }
-    } else {
-      fitting::RollHistory all;
-      for (const auto& e : training) {
-        if (e.status != "ok") throw InputError("tune.training_frequencies", "a training run failed: " + e.message);
-        const fitting::RollHistory h = fitting::read_history(out / e.history).window(ts.t0, st.time.t_end);
-        for (size_t i = 0; i < h.size(); ++i) {
-          all.t.push_back(h.t[i]);
-          all.theta.push_back(h.theta[i]);
-          all.rate.push_back(h.rate[i]);
-          all.cr.push_back(h.cr[i]);
-          all.flap.push_back(h.flap[i]);
-          all.flap_rate.push_back(h.flap_rate[i]);
-          all.flap_acc.push_back(h.flap_acc[i]);
-        }
-      }
-      fitting::FitOptions fo;
-      fo.terms = ts.model_terms;
-      const fitting::FitResult fr = fitting::fit_equation_error(all, fo);
-      model_json["method"] = "equation-error on the training runs";
-      model_json["terms"] = fr.terms;
-      model_json["a"] = fr.a;
-      model_json["f"] = fr.flap;
-      model_json["r2"] = fr.r2;
-      model_json["rms"] = fr.rms;
-      model_json["samples"] = fr.samples;
+  if (o.model) {
+    model_json["method"] = o.model->method;
+    model_json["terms"] = o.model->terms;
+    model_json["a"] = o.model->a;
+    model_json["f"] = o.model->f;
+    model_json["r2"] = o.model->r2;
+    model_json["rms"] = o.model->rms;
+    model_json["samples"] = o.model->samples;
+    if (!cx.model) {
       model_json["training_frequencies"] = ts.training_frequencies;
       model_json["training_amplitude_deg"] = ts.training_amplitude_deg;
       io::write_atomic(out / "reduced_model.json", model_json.dump(2) + "\n");
     }
-    try {
-      rm.a = model_json.at("a").get<fitting::Coefficients>();
-      rm.f = model_json.at("f").get<fitting::FlapCoefficients>();
-    } catch (const std::exception& e) {
-      throw InputError("tune.model", std::string("the model needs arrays a (12) and f (3): ") + e.what());
-    }
-    rm.roll = st.dynamics.roll;
-    rm.props = flap_mass;
-    rm.model = st.flaps.model;
   }
-  const RollMotion start = ck.march.body;
-  const optim::Evaluator reduced = [&](const FlapLaw& law, const std::string&) {
-    const auto r = fitting::simulate(rm, law, start, ts.t0, st.time.t_end, st.time.dt);
-    optim::Outcome o;
-    if (r.diverged) {
-      o.status = "failed";
-      o.message = "the reduced model diverged";
-      return o;
-    }
-    optim::Trace tr;
-    tr.t = r.t;
-    for (double th : r.theta) tr.theta_deg.push_back(rad2deg(th));
-    tr.flap_rad = r.flap;
-    o.parts = ts.objective.measure(tr);
-    return o;
-  };
-
-  // The optimisations, one per decay law, the laws in parallel.
-  std::vector<optim::TuneResult> red(ts.laws.size()), cop(ts.laws.size());
-  std::vector<optim::Evaluation> verify(ts.laws.size());
-  auto space_of = [&](FlapDecay d) {
-    optim::LawSpace s = ts.bounds;
-    s.decay = d;
-    return s;
-  };
-  // One stage: per law an optional design-of-experiments sweep (Halton points), then
-  // `starts` optimisations from the best points; every independent evaluation or
-  // optimisation of all the laws runs in parallel.  Returns the best per law.
-  auto run_stage = [&](const std::string& prefix, const optim::Evaluator& ev, const optim::TunerOptions& opts,
-                   int doe_points, int starts, bool count_jobs) {
-    const size_t nl = ts.laws.size();
-    std::vector<std::vector<optim::Evaluation>> doe(nl, std::vector<optim::Evaluation>(static_cast<size_t>(doe_points)));
-    std::vector<std::function<void()>> jobs;
-    auto wrap = [&](std::function<void()> f) { return count_jobs ? counted(std::move(f)) : f; };
-    for (size_t i = 0; i < nl; ++i)
-      for (int k = 0; k < doe_points; ++k)
-        jobs.emplace_back(wrap([&, i, k] {
-          const optim::LawSpace sp = space_of(ts.laws[i]);
-          const std::vector<double> x = optim::halton_point(sp, k + 1);
-          const std::string tag = prefix + "doe-" + optim::decay_name(ts.laws[i]);
-          doe[i][static_cast<size_t>(k)] =
-              single(tag, x, [&] { return ev(sp.law(x), tag + "-" + std::to_string(k)); }, sp.names());
-        }));
-    optim::run_parallel(jobs, parallel);
-    jobs.clear();
-    std::vector<std::vector<optim::TuneResult>> runs(nl, std::vector<optim::TuneResult>(static_cast<size_t>(starts)));
-    for (size_t i = 0; i < nl; ++i)
-      for (int st_i = 0; st_i < starts; ++st_i)
-        jobs.emplace_back(wrap([&, i, st_i] {
-          const optim::LawSpace sp = space_of(ts.laws[i]);
-          optim::TunerOptions o = opts;
-          // Starts: the best DOE points in order, else the middle and then Halton points.
-          std::vector<optim::Evaluation> ranked = doe[i];
-          std::sort(ranked.begin(), ranked.end(),
-                    [](const auto& a, const auto& b) { return a.parts.objective < b.parts.objective; });
-          if (static_cast<size_t>(st_i) < ranked.size() && ranked[static_cast<size_t>(st_i)].status == "ok")
-            o.start = ranked[static_cast<size_t>(st_i)].x;
-          else if (st_i > 0)
-            o.start = optim::halton_point(sp, 1000 + st_i);
-          o.seed = opts.seed + static_cast<unsigned>(st_i);
-          std::string tag = prefix + optim::decay_name(ts.laws[i]);
-          if (starts > 1) tag += "-s" + std::to_string(st_i);
-          runs[i][static_cast<size_t>(st_i)] = optim::tune(tag, sp, ts.objective, o, ev, journal, &g_stop);
-        }));
-    optim::run_parallel(jobs, parallel);
-    std::vector<optim::TuneResult> best(nl);
-    for (size_t i = 0; i < nl; ++i) {
-      int b = -1;
-      int n_evals = 0, reused = 0, failed = 0;
-      std::vector<double> objectives;
-      for (int st_i = 0; st_i < starts; ++st_i) {
-        const auto& r = runs[i][static_cast<size_t>(st_i)];
-        n_evals += r.evaluations;
-        reused += r.reused;
-        failed += r.failed;
-        objectives.insert(objectives.end(), r.objectives.begin(), r.objectives.end());
-        if (!r.best_x.empty() &&
-            (b < 0 || r.best.parts.objective < runs[i][static_cast<size_t>(b)].best.parts.objective))
-          b = st_i;
-      }
-      best[i] = runs[i][static_cast<size_t>(std::max(b, 0))];
-      if (starts > 1) best[i].tag = prefix + optim::decay_name(ts.laws[i]);
-      // A DOE point may beat every optimisation.
-      for (const auto& e : doe[i])
-        if (e.status == "ok" && (best[i].best_x.empty() || e.parts.objective < best[i].best.parts.objective)) {
-          best[i].best = e;
-          best[i].best_x = e.x;
-          best[i].best_law = space_of(ts.laws[i]).law(e.x);
-        }
-      std::vector<double> all;
-      for (const auto& e : doe[i]) all.push_back(e.parts.objective);
-      all.insert(all.end(), objectives.begin(), objectives.end());
-      best[i].objectives = all;
-      best[i].evaluations = n_evals + doe_points;
-      best[i].reused = reused;
-      best[i].failed = failed;
-    }
-    return best;
-  };
-  if (need_model) red = run_stage("reduced-", reduced, ts.reduced, ts.reduced_doe, ts.reduced_starts, false);
-  if (ts.fidelity == "coupled") cop = run_stage("coupled-", coupled, ts.coupled, ts.doe_points, ts.starts, true);
-  if (ts.fidelity == "multi") {
-    std::vector<std::function<void()>> jobs;
-    for (size_t i = 0; i < ts.laws.size(); ++i)
-      jobs.emplace_back(counted([&, i] {
-        const optim::LawSpace sp = space_of(ts.laws[i]);
-        {
-          // The reduced optimum measured by the coupled simulation, then refined from there.
-          if (!red[i].best_x.empty()) {
-            std::vector<double> x = red[i].best_x;
-            // Journalled under the refinement's tag: when the refinement starts at this very
-            // point (BOBYQA moves a start that lies on a bound), it is looked up, not redone.
-            const std::string tag = std::string("refine-") + optim::decay_name(ts.laws[i]);
-            verify[i] = single(tag, x, [&] { return coupled(sp.law(x), tag + "-verify"); }, sp.names());
-          }
-          optim::TunerOptions o = ts.coupled;
-          o.algorithm = ts.refine_algorithm;
-          o.max_evaluations = ts.refine_evaluations;
-          o.initial_step = ts.refine_step;
-          o.start = red[i].best_x.empty() ? sp.midpoint() : red[i].best_x;
-          cop[i] = optim::tune(std::string("refine-") + optim::decay_name(ts.laws[i]), sp, ts.objective, o, coupled,
-                               journal, &g_stop);
-          // NLopt's BOBYQA moves a start that lies on a bound; the verified point may stay the best.
-          if (verify[i].status == "ok" && (cop[i].best_x.empty() || verify[i].parts.objective < cop[i].best.parts.objective)) {
-            cop[i].best = verify[i];
-            cop[i].best_x = verify[i].x;
-            cop[i].best_law = sp.law(verify[i].x);
-          }
-        }
-      }));
-    optim::run_parallel(jobs, parallel);
-  }
-  if (g_stop.load()) throw Interrupted("tuning interrupted; the journal keeps every finished evaluation: continue with --resume");
-
-  // Baseline by the reduced model too (the reduced study's reference, and the model's fidelity).
-  optim::Parts baseline_reduced, uncontrolled_reduced;
-  if (need_model) {
-    baseline_reduced = reduced(paper, "").parts;
-    FlapLaw none;
-    uncontrolled_reduced = reduced(none, "").parts;
-  }
+  const int parallel = o.parallel, threads_per_eval = o.threads_per_evaluation;
 
   // Results.
-  const std::vector<optim::TuneResult>& final_results = ts.fidelity == "reduced" ? red : cop;
-  int best_i = -1;
-  for (size_t i = 0; i < final_results.size(); ++i)
-    if (!final_results[i].best_x.empty() &&
-        (best_i < 0 || final_results[i].best.parts.objective < final_results[static_cast<size_t>(best_i)].best.parts.objective))
-      best_i = static_cast<int>(i);
-  if (best_i < 0) throw InputError("tune", "no evaluation succeeded (see journal.jsonl)");
-  const optim::TuneResult& best = final_results[static_cast<size_t>(best_i)];
+  const optim::TuneResult& best = *o.best();
 
   json sum;
   sum["study"] = name;
-  sum["fidelity"] = ts.fidelity;
+  sum["fidelity"] = optim::fidelity_name(ts.fidelity);
   sum["t0"] = ts.t0;
   sum["window"] = {ts.objective.start, ts.objective.end};
   sum["weights"] = {{"amplitude", ts.objective.w_amplitude}, {"rms", ts.objective.w_rms},
@@ -722,7 +293,7 @@ std::string run_tune_body(const TuneCommand& c) {
   sum["best"]["tag"] = best.tag;
   sum["best"]["parts"] = parts_json(best.best.parts);
   sum["objective"] = best.best.parts.objective;
-  const bool coupled_ref = ts.fidelity != "reduced";
+  const bool coupled_ref = ts.fidelity != optim::Fidelity::reduced;
   sum["baseline"] = law_json(paper, ts.t0);
   sum["baseline_objective"] = coupled_ref ? baseline.parts.objective : baseline_reduced.objective;
   sum["baseline_parts"] = parts_json(coupled_ref ? baseline.parts : baseline_reduced);
@@ -734,7 +305,7 @@ std::string run_tune_body(const TuneCommand& c) {
     const bool is_reduced = e.tag.rfind("reduced-", 0) == 0;
     (is_reduced ? n_reduced : n_coupled)++;
     if (!is_reduced) coupled_wall_total += e.wall_s;
-    if (e.status == "failed") ++n_failed;
+    if (e.status == optim::Status::failed) ++n_failed;
   }
   for (const auto& r : red) n_reused += r.reused;
   for (const auto& r : cop) n_reused += r.reused;
@@ -772,7 +343,7 @@ std::string run_tune_body(const TuneCommand& c) {
         << law_text(r.best_law, ts.t0) << "\"\n";
   };
   for (const auto& r : red) add_law(r, "reduced");
-  for (const auto& r : cop) add_law(r, ts.fidelity == "coupled" ? "coupled" : "refined");
+  for (const auto& r : cop) add_law(r, ts.fidelity == optim::Fidelity::coupled ? "coupled" : "refined");
   if (coupled_ref) {
     row("paper's law", law_text(paper, ts.t0), baseline.parts, 1);
     row("uncontrolled", "-", uncontrolled.parts, 1);
@@ -786,7 +357,7 @@ std::string run_tune_body(const TuneCommand& c) {
     sum["reduced_model"]["baseline_objective"] = baseline_reduced.objective;
     sum["reduced_model"]["uncontrolled_objective"] = uncontrolled_reduced.objective;
   }
-  if (ts.fidelity == "multi") {
+  if (ts.fidelity == optim::Fidelity::multi) {
     // How far the reduced model's optimum lies from the coupled simulation's.
     json mf = json::array();
     for (size_t i = 0; i < ts.laws.size(); ++i) {

@@ -28,16 +28,14 @@ TEST(Flaps, UniformFlowStaysUniformOnTheDeformingGrid) {
   for (int n = 1; n <= 30; ++n) {
     const double th21 = deg2rad(5.0) * std::sin(6.7 * n * dt);
     def.advance(th21, dt);
-    const Grid before = grid;
-    grid.move_points(def.points());
-    s.grid_moved(swept_volumes(before, grid));
+    s.move_grid(def.points());
     s.unsteady_step(dt, RollState{});
   }
   EXPECT_GT(def.max_displacement(0), 1e-3);  // the grid really moved
   const State ref = s.flow().state(0.0);
   double worst = 0.0;
-  for (int j = 0; j < grid.nj(); ++j)
-    for (int i = 0; i < grid.ni(); ++i) worst = std::max(worst, (s.q(i, j, 0) - ref).norm() / ref.norm());
+  for (int j = 0; j < s.grid().nj(); ++j)
+    for (int i = 0; i < s.grid().ni(); ++i) worst = std::max(worst, (s.q(i, j, 0) - ref).norm() / ref.norm());
   std::printf("max relative deviation from the uniform state after 30 deforming steps: %.3e\n", worst);
   EXPECT_LT(worst, 1e-12);
 }

@@ -220,7 +220,7 @@ TEST(Tuner, FailedEvaluationsScoreThePenaltyAndTheStudyGoesOn) {
   EXPECT_NEAR(r.best_x[0], 1.3, 1e-3);
   bool saw_failure = false;
   for (const auto& e : j.entries())
-    if (e.status == "failed") {
+    if (e.status == optim::Status::failed) {
       saw_failure = true;
       EXPECT_EQ(e.parts.objective, o.failure_penalty);
       EXPECT_NE(e.message.find("negative pressure"), std::string::npos);

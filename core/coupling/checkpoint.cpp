@@ -31,10 +31,6 @@ class Writer {
     put<std::uint64_t>(v.size());
     if (!v.empty()) buf_.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
   }
-  void put_string(const std::string& s) {
-    put<std::uint64_t>(s.size());
-    buf_.append(s);
-  }
   std::string& buffer() { return buf_; }
 
  private:
@@ -62,13 +58,6 @@ class Reader {
     if (n > 0) std::memcpy(static_cast<void*>(v.data()), d_.data() + pos_, n * sizeof(T));
     pos_ += n * sizeof(T);
     return v;
-  }
-  std::string get_string() {
-    const auto n = get<std::uint64_t>();
-    need(n);
-    std::string s = d_.substr(pos_, n);
-    pos_ += n;
-    return s;
   }
   size_t pos() const { return pos_; }
   [[noreturn]] void fail(const std::string& why) const { throw CheckpointError(file_ + ": " + why); }
@@ -119,7 +108,13 @@ void write_checkpoint(const std::filesystem::path& path, const Checkpoint& c) {
   w.put_array(c.flow.q);
   w.put_array(c.flow.qn);
   w.put_array(c.flow.qnm1);
-  w.put_string(c.history);
+  // The history rows, column by column (core/io/history.hpp).
+  const RollHistory& h = c.history;
+  w.put<std::uint8_t>(h.has_flaps() ? 1 : 0);
+  for (const auto* v : {&h.t, &h.theta, &h.rate, &h.acceleration, &h.cr, &h.cn, &h.subiteration_drop})
+    w.put_array(*v);
+  if (h.has_flaps())
+    for (const auto* v : {&h.flap, &h.flap_rate, &h.flap_acc}) w.put_array(*v);
   w.put(m.flap_law_t0);
   w.put<std::uint8_t>(m.flap_trigger_armed ? 1 : 0);
   w.put<std::uint8_t>(c.flow.moving ? 1 : 0);
@@ -189,7 +184,21 @@ Checkpoint read_checkpoint(const std::filesystem::path& path, const Grid& grid) 
   c.flow.q = r.get_array<State>(limit);
   c.flow.qn = r.get_array<State>(limit);
   c.flow.qnm1 = r.get_array<State>(limit);
-  c.history = r.get_string();
+  {
+    RollHistory& h = c.history;
+    const bool flaps = r.get<std::uint8_t>() != 0;
+    const size_t rows = 100000000;
+    for (auto* v : {&h.t, &h.theta, &h.rate, &h.acceleration, &h.cr, &h.cn, &h.subiteration_drop})
+      *v = r.get_array<double>(rows);
+    if (flaps) {
+      for (auto* v : {&h.flap, &h.flap_rate, &h.flap_acc}) *v = r.get_array<double>(rows);
+      h.enable_flaps();
+    }
+    for (const auto* v : {&h.theta, &h.rate, &h.acceleration, &h.cr, &h.cn, &h.subiteration_drop})
+      if (v->size() != h.t.size()) r.fail("corrupted (history columns of unequal length)");
+    if (flaps && (h.flap.size() != h.t.size() || h.flap_rate.size() != h.t.size() || h.flap_acc.size() != h.t.size()))
+      r.fail("corrupted (flap columns of unequal length)");
+  }
   m.flap_law_t0 = r.get<double>();
   m.flap_trigger_armed = r.get<std::uint8_t>() != 0;
   c.flow.moving = r.get<std::uint8_t>() != 0;

@@ -1,5 +1,5 @@
 // Checkpoints: the whole state of a coupled run (flow with its time levels, body,
-// coupling history, time and step) plus the history rows so far, so a restarted
+// coupling history, time and step) plus the history rows so far (binary columns), so a restarted
 // run continues bit for bit.  Binary, native doubles; a format version, the grid's
 // dimensions and signature, and a checksum are checked on load.  Written
 // atomically (temporary file, then rename).
@@ -11,10 +11,11 @@
 #include <string>
 
 #include "core/coupling/march.hpp"
+#include "core/io/history.hpp"
 
 namespace wr {
 
-inline constexpr std::uint32_t kCheckpointVersion = 3;
+inline constexpr std::uint32_t kCheckpointVersion = 4;  // 4: history rows in binary
 
 class CheckpointError : public std::runtime_error {
  public:
@@ -26,7 +27,7 @@ struct Checkpoint {
   FlowSolver::Snapshot flow;
   int ni = 0, nj = 0, nk = 0;
   std::uint64_t grid_signature = 0;
-  std::string history;  // history.csv text up to and including this step
+  RollHistory history;  // the rows up to and including this step
   // Moving flaps: the deformed grid and the deformation's state.
   bool flaps = false;
   std::vector<Vec3> points;

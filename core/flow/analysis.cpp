@@ -63,4 +63,16 @@ double wall_asymmetry(const FlowSolver& s) {
   return worst;
 }
 
+double outer_pressure_sensor(const FlowSolver& solver) {
+  const Grid& g = solver.grid();
+  const int nj = g.nj();
+  double worst = 0.0;
+  for (int j = std::max(1, nj - 3); j <= nj - 2; ++j)
+    for (int i = 0; i < g.ni(); ++i) {
+      const double pm = solver.pressure(i, j - 1, 0), p0 = solver.pressure(i, j, 0), pp = solver.pressure(i, j + 1, 0);
+      worst = std::max(worst, std::abs(pp - 2.0 * p0 + pm) / (pp + 2.0 * p0 + pm));
+    }
+  return worst;
+}
+
 }  // namespace wr::analysis

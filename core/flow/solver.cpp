@@ -1,5 +1,7 @@
 #include "core/flow/solver.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -280,14 +282,25 @@ void FlowSolver::implicit_solve(const RollState& s, const std::vector<double>& a
     return 0.5 * (gas::spectral_radius(qL, S, sg, g) + gas::spectral_radius(qR, S, sg, g));
   };
 
+  const int nmax = std::max(ni, nj);
+  const size_t threads = static_cast<size_t>(omp_get_max_threads());
+  if (line_buffers_.size() < threads || line_buffers_[0].lo.size() < static_cast<size_t>(nmax)) {
+    line_buffers_.resize(std::max(threads, line_buffers_.size()));
+    for (auto& b : line_buffers_) {
+      b.lo.resize(nmax);
+      b.di.resize(nmax);
+      b.up.resize(nmax);
+      b.r.resize(nmax);
+      b.periodic.reserve(nmax);
+    }
+  }
   // Sweep i: periodic lines.
 #pragma omp parallel
   {
-    const int nmax = std::max(ni, nj);
-    std::vector<Block> lo(nmax), di(nmax), up(nmax);
-    std::vector<State> r(nmax);
-    BlockLineScratch scratch;
-    scratch.reserve(nmax);
+    LineBuffers& buf = line_buffers_[static_cast<size_t>(omp_get_thread_num())];
+    std::vector<Block>&lo = buf.lo, &di = buf.di, &up = buf.up;
+    std::vector<State>& r = buf.r;
+    BlockLineScratch& scratch = buf.periodic;
 #pragma omp for schedule(static)
     for (int j = 0; j < nj; ++j)
       for (int k = 0; k < nk; ++k) {
@@ -427,9 +440,11 @@ void FlowSolver::begin_grid_motion() {
   sweep_now_ = SweptVolumes{};
 }
 
-void FlowSolver::grid_moved(SweptVolumes sweep) {
-  if (!moving_) throw std::logic_error("grid_moved before begin_grid_motion");
-  sweep_now_ = std::move(sweep);
+void FlowSolver::move_grid(std::vector<Vec3> points) {
+  if (!moving_) throw std::logic_error("move_grid before begin_grid_motion");
+  prev_points_ = grid_.points();
+  grid_.move_points(std::move(points));
+  swept_volumes(grid_, prev_points_, grid_.points(), sweep_now_);
 }
 
 void FlowSolver::restore(const Snapshot& s) {
@@ -523,8 +538,8 @@ double FlowSolver::unsteady_step(double dt, const std::function<RollState(int)>&
     for (int k = 0; k < nk; ++k)
       for (int j = 0; j < nj; ++j)
         for (int i = 0; i < ni; ++i) vol_now_prev_[cell(i, j, k)] = grid_.volume(i, j, k);
-    sweep_prev_ = sweep_now_;
-    sweep_now_ = SweptVolumes{};
+    std::swap(sweep_prev_, sweep_now_);
+    sweep_now_.clear();
     std::fill(gi_.begin(), gi_.end(), 0.0);
     std::fill(gj_.begin(), gj_.end(), 0.0);
     std::fill(gk_.begin(), gk_.end(), 0.0);

@@ -93,11 +93,15 @@ class FlowSolver {
   double unsteady_step(double dt, const std::function<RollState(int)>& frame);
 
   /// Deforming grids.  Call begin_grid_motion() once (before the first moved
-  /// step); then, each step, move the Grid's points to level n+1 and pass the
-  /// faces' swept volumes from level n to grid_moved() before unsteady_step().
-  /// The grid fluxes are built so that a uniform flow stays uniform (GCL).
+  /// step); then, each step, move_grid() to the points of level n+1 before
+  /// unsteady_step().  The solver owns its grid: it moves it, rebuilds its
+  /// metrics and takes the faces' swept volumes from level n, so that the grid
+  /// fluxes keep a uniform flow uniform (GCL).  Throws std::runtime_error,
+  /// leaving the grid as it was, when a cell would fold.
   void begin_grid_motion();
-  void grid_moved(SweptVolumes sweep);
+  void move_grid(std::vector<Vec3> points);
+  /// Places the grid at `points` with no motion (a restart of a deformed grid).
+  void restore_grid(std::vector<Vec3> points) { grid_.move_points(std::move(points)); }
   bool grid_moving() const { return moving_; }
 
   /// Everything the time march needs to continue bit for bit.
@@ -149,7 +153,7 @@ class FlowSolver {
            (moving_ && !gk_.empty() ? gk_[grid_.wrap(i) + grid_.ni() * (j + static_cast<long>(grid_.nj()) * k)] : 0.0);
   }
 
-  const Grid& grid_;
+  Grid grid_;
   FlowConditions flow_;
   SolverOptions options_;
   int NI_, NJ_;
@@ -164,7 +168,15 @@ class FlowSolver {
   bool moving_ = false;
   std::vector<double> vol_now_prev_, vol_n_, vol_nm1_;  // volumes of levels n (pending), n, n-1
   SweptVolumes sweep_now_, sweep_prev_;
+  std::vector<Vec3> prev_points_;  // move_grid's level-n points (storage reused)
   std::vector<double> gi_, gj_, gk_;
+  // Per-thread line buffers of the implicit sweeps, allocated once per thread count.
+  struct LineBuffers {
+    std::vector<Block> lo, di, up;
+    std::vector<State> r;
+    BlockLineScratch periodic;
+  };
+  std::vector<LineBuffers> line_buffers_;
 };
 
 }  // namespace wr

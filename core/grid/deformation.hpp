@@ -30,6 +30,7 @@
 #include <vector>
 
 #include "core/grid/grid.hpp"
+#include "core/grid/swept_volumes.hpp"
 
 namespace wr {
 
@@ -113,13 +114,5 @@ struct GridQuality {
   double worst_skew_change = 0.0; // max over cells of |cos(angle_ij)| - |cos(angle_ij)_undeformed|
 };
 GridQuality grid_quality(const Grid& deformed, const Grid& undeformed);
-
-/// Swept volumes of every face from `before` to `after` (same layout): i faces
-/// [cells], j faces [ni * (nj+1) * nk], k faces [ni * nj * (nk+1)], signed along
-/// the face's area vector.  They sum over each cell to its volume change exactly.
-struct SweptVolumes {
-  std::vector<double> i, j, k;
-};
-SweptVolumes swept_volumes(const Grid& before, const Grid& after);
 
 }  // namespace wr

@@ -1,0 +1,452 @@
+#include "core/coupling/simulation.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+
+#include "core/flow/analysis.hpp"
+#include "core/theory/theory.hpp"
+
+namespace wr {
+
+// ---------------------------------------------------------------------------
+// Options.
+
+void MotionOptions::validate() const {
+  if (kind == MotionKind::forced_roll) {
+    if (!(std::abs(amplitude_deg) <= 90.0))
+      throw InputError("motion.amplitude_deg", "must lie in [-90, 90], got " + std::to_string(amplitude_deg));
+    if (!(frequency > 0.0 && frequency < 100.0))
+      throw InputError("motion.frequency", "must lie in (0, 100), got " + std::to_string(frequency));
+  }
+  if (!(std::abs(roll_rate) < 10.0))
+    throw InputError("motion.roll_rate", "must lie in (-10, 10), got " + std::to_string(roll_rate));
+  if (!(std::abs(theta_deg) <= 180.0))
+    throw InputError("motion.theta_deg", "must lie in [-180, 180], got " + std::to_string(theta_deg));
+}
+
+RollState MotionOptions::at(double t, double* acc) const {
+  RollState s;
+  double a = 0.0;
+  switch (kind) {
+    case MotionKind::fixed:
+      s.theta = deg2rad(theta_deg);
+      break;
+    case MotionKind::roll_rate:
+      s.theta = deg2rad(theta_deg) + roll_rate * t;
+      s.rate = roll_rate;
+      break;
+    case MotionKind::forced_roll: {
+      const double A = deg2rad(amplitude_deg), w = frequency;
+      s.theta = deg2rad(theta_deg) + A * std::sin(w * t);
+      s.rate = A * w * std::cos(w * t);
+      a = -A * w * w * std::sin(w * t);
+      break;
+    }
+    case MotionKind::free_roll:  // the dynamics decide
+      break;
+  }
+  if (acc) *acc = a;
+  return s;
+}
+
+void DynamicsOptions::validate() const {
+  roll.validate();
+  if (!(std::abs(theta0_deg) <= 90.0))
+    throw InputError("dynamics.theta0_deg", "must lie in [-90, 90], got " + std::to_string(theta0_deg));
+  if (!(std::abs(theta_dot0_deg) <= 1000.0))
+    throw InputError("dynamics.theta_dot0_deg", "must lie in [-1000, 1000], got " + std::to_string(theta_dot0_deg));
+}
+
+void TimeOptions::validate(bool steady) const {
+  if (steady) return;
+  if (!(dt > 0.0 && dt < 1.0)) throw InputError("time.dt", "must lie in (0, 1), got " + std::to_string(dt));
+  if (!(t_end > 0.0 && t_end < 1e5)) throw InputError("time.t_end", "must lie in (0, 1e5), got " + std::to_string(t_end));
+  if (t_end < dt) throw InputError("time.t_end", "is shorter than one step dt");
+}
+
+void FlapOptions::validate(double t_end) const {
+  if (!enabled) return;
+  deformation.validate();
+  if (!(std::abs(law.amplitude) <= deg2rad(30.0)))
+    throw InputError("flaps.amplitude_deg", "must lie in [-30, 30], got " + std::to_string(rad2deg(law.amplitude)));
+  if (!(law.frequency >= 0.0 && law.frequency < 200.0))
+    throw InputError("flaps.frequency", "must lie in [0, 200), got " + std::to_string(law.frequency));
+  if (!(law.t0 >= 0.0)) throw InputError("flaps.t0", "must be >= 0, got " + std::to_string(law.t0));
+  if (trigger_after >= t_end)
+    throw InputError("flaps.trigger_after", "lies past time.t_end = " + std::to_string(t_end));
+  if (trigger_after < 0.0 && law.t0 >= t_end)
+    throw InputError("flaps.t0", "t0 = " + std::to_string(law.t0) + " lies past time.t_end = " + std::to_string(t_end));
+  if (law.decay == FlapDecay::exponential && !(law.tau > 0.0))
+    throw InputError("flaps.tau", "must be positive for the exponential law, got " + std::to_string(law.tau));
+  if (!(law.rate >= 0.0 && law.rate < 1e3))
+    throw InputError("flaps.decay_rate", "must lie in [0, 1000), got " + std::to_string(law.rate));
+  if (mass_set) mass.validate();
+}
+
+void SimulationOptions::validate() const {
+  geometry.validate();
+  flow.validate();
+  grid.validate();
+  solver.validate();
+  motion.validate();
+  if (motion.kind == MotionKind::free_roll) {
+    dynamics.validate();
+    if (solver.steady) throw InputError("solver.steady", "must be false for motion.kind = \"free-roll\"");
+  }
+  time.validate(solver.steady);
+  if (!(reference.area > 0.0)) throw InputError("reference.area", "must be positive, got " + std::to_string(reference.area));
+  if (!(reference.length > 0.0))
+    throw InputError("reference.length", "must be positive, got " + std::to_string(reference.length));
+  const double t_end = solver.steady ? 0.0 : time.t_end;
+  if (disturbance.t >= 0.0) {
+    if (motion.kind != MotionKind::free_roll)
+      throw InputError("disturbance.t", "a disturbance needs motion.kind = \"free-roll\"");
+    if (disturbance.t > t_end) throw InputError("disturbance.t", "lies past time.t_end");
+  }
+  if (flaps.enabled) {
+    if (solver.steady) throw InputError("flaps.enabled", "flaps need a time-accurate study (solver.steady = false)");
+    if (motion.kind != MotionKind::free_roll && motion.kind != MotionKind::fixed)
+      throw InputError("flaps.enabled", "flaps go with motion.kind = \"free-roll\" or \"fixed\"");
+    if (geometry.body != Body::delta) throw InputError("flaps.enabled", "flaps need geometry.body = \"delta\"");
+    flaps.validate(time.t_end);
+  }
+  if (!(std::abs(perturbation) < 0.1))
+    throw InputError("solver.perturbation", "must lie in (-0.1, 0.1), got " + std::to_string(perturbation));
+}
+
+WingFlapProperties SimulationOptions::flap_mass() const {
+  return flaps.mass_set ? flaps.mass
+                        : WingFlapProperties::uniform_plate(dynamics.roll.inertia, geometry.semi_span(),
+                                                            flaps.deformation.hinge_fraction);
+}
+
+// ---------------------------------------------------------------------------
+// The simulation.
+
+namespace {
+
+// The flow's pressure at the section's grid points (the average of the cells
+// around each point; wrap-around in i), in the deformer's layout i + ni j.
+std::vector<double> point_pressure(const FlowSolver& solver) {
+  const int ni = solver.grid().ni(), nj = solver.grid().nj();
+  std::vector<double> p(static_cast<size_t>(ni) * static_cast<size_t>(nj + 1), 0.0);
+  for (int j = 0; j <= nj; ++j)
+    for (int i = 0; i < ni; ++i) {
+      double sum = 0.0;
+      int n = 0;
+      for (int jc : {j - 1, j})
+        for (int ic : {i - 1, i}) {
+          if (jc < 0 || jc >= nj) continue;
+          sum += solver.pressure((ic + ni) % ni, jc, 0);
+          ++n;
+        }
+      p[static_cast<size_t>(i) + static_cast<size_t>(ni) * static_cast<size_t>(j)] = sum / n;
+    }
+  return p;
+}
+
+long step_of(double t, double dt) { return std::lround(t / dt); }
+
+// The flaps join the march after its start (a fresh run's first row is that of
+// the wing alone: with the flaps at rest Eq. 15 is Eq. 16).
+void attach_flaps(CoupledMarch& march, const SimulationOptions& o, const WingFlapProperties& mass, FlowSolver& solver,
+                  FlapDeformer& deformer, DeformationReport& last) {
+  march.set_flaps(o.flaps.law, mass, o.flaps.model, [&o, &solver, &deformer, &last](double, const FlapMotion& f) {
+    if (o.flaps.deformation.pressure_coefficient > 0.0) deformer.set_pressure(point_pressure(solver));
+    last = deformer.advance(f.angle, o.time.dt);
+    solver.move_grid(deformer.points());
+  });
+  if (o.flaps.trigger_after >= 0.0) march.set_flap_trigger(o.flaps.trigger_after);
+}
+
+}  // namespace
+
+CoupledSimulation::CoupledSimulation(const SimulationOptions& options)
+    : options_(options), base_(Grid::conical(options.geometry, options.grid)) {
+  build();
+}
+
+CoupledSimulation::CoupledSimulation(const SimulationOptions& options, const std::filesystem::path& checkpoint)
+    : options_(options), base_(Grid::conical(options.geometry, options.grid)) {
+  if (options.solver.steady) throw InputError("--restart", "needs a time-accurate study (solver.steady = false)");
+  build();
+  restore(read_checkpoint(checkpoint, base_));
+}
+
+CoupledSimulation::CoupledSimulation(const SimulationOptions& options, const Checkpoint& checkpoint)
+    : options_(options), base_(Grid::conical(options.geometry, options.grid)) {
+  if (options.solver.steady) throw InputError("--restart", "needs a time-accurate study (solver.steady = false)");
+  build();
+  if (checkpoint.ni != base_.ni() || checkpoint.nj != base_.nj() || checkpoint.nk != base_.nk() ||
+      checkpoint.grid_signature != base_signature_)
+    throw CheckpointError("the checkpoint was written on a different grid");
+  restore(checkpoint);
+}
+
+void CoupledSimulation::restore(const Checkpoint& c) {
+  if (c.flaps && !options_.flaps.enabled)
+    throw InputError("--restart", "the checkpoint has moving flaps; the study has none (flaps.enabled)");
+  solver_->restore(c.flow);
+  march_->restore(c.march);
+  history_ = c.history;
+  if (options_.flaps.enabled) {
+    history_.enable_flaps();
+    solver_->begin_grid_motion();
+    attach_flaps(*march_, options_, flap_mass_, *solver_, *deformer_, last_nd_);
+    if (c.flaps) {
+      // Continue a controlled run: the deformed grid, the deformation, the law's start.
+      solver_->restore_grid(c.points);
+      deformer_->restore(c.deformation);
+      march_->restore(c.march);
+    }
+  }
+  continued_ = true;
+  started_ = true;
+  first_step_ = march_->state().step;
+}
+
+CoupledSimulation::~CoupledSimulation() = default;
+
+void CoupledSimulation::build() {
+  options_.validate();
+  t_built_ = std::chrono::steady_clock::now();
+  last_periodic_ = t_built_;
+  base_signature_ = grid_signature(base_);
+  solver_ = std::make_unique<FlowSolver>(base_, options_.flow, options_.solver);
+  const SimulationOptions& o = options_;
+  if (o.flaps.enabled) {
+    flap_mass_ = o.flap_mass();
+    // Before any step: the largest deflection must not fold the grid (the flap
+    // swung out over a quarter period).
+    FlapDeformer probe(base_, o.geometry.semi_span(), o.flow.mach, o.flaps.deformation);
+    const int ramp = 200;
+    for (int n = 1; n <= ramp; ++n) probe.advance(o.flaps.law.amplitude * std::sin(0.5 * kPi * n / ramp), o.time.dt);
+    Grid trial = base_;
+    try {
+      trial.move_points(probe.points());
+    } catch (const std::runtime_error& e) {
+      throw InputError("flaps.amplitude_deg", "a deflection of " + std::to_string(rad2deg(o.flaps.law.amplitude)) +
+                                                  " degrees folds the grid (" + e.what() + ")");
+    }
+    deformer_ = std::make_unique<FlapDeformer>(base_, o.geometry.semi_span(), o.flow.mach, o.flaps.deformation);
+    history_.enable_flaps();
+  }
+  if (o.solver.steady) return;
+  march_ = std::make_unique<CoupledMarch>(*solver_, o.reference, o.time.dt);
+  if (o.motion.kind == MotionKind::free_roll)
+    march_->set_free_roll(o.dynamics.roll, o.dynamics.coupling);
+  else
+    march_->set_prescribed([m = o.motion](double t) {
+      double acc = 0.0;
+      const RollState s = m.at(t, &acc);
+      return RollMotion{s.theta, s.rate, acc};
+    });
+}
+
+const SteadyReport& CoupledSimulation::start() {
+  if (started_) return steady_;
+  started_ = true;
+  const SimulationOptions& o = options_;
+  const bool free_roll = o.motion.kind == MotionKind::free_roll;
+  const RollMotion body0{deg2rad(o.dynamics.theta0_deg), deg2rad(o.dynamics.theta_dot0_deg), 0.0};
+  // The steady start holds the wing still at its initial angle (released at t = 0).
+  const RollState s0 = free_roll ? RollState{body0.theta, 0.0} : o.motion.at(0.0);
+  solver_->set_uniform(o.flow.state(s0.theta));
+  if (o.perturbation != 0.0) solver_->perturb_antisymmetric(o.perturbation);
+  steady_ = solver_->solve_steady(s0, [&](int it, double r) {
+    if (observers_.steady_iteration) observers_.steady_iteration(it + 1, o.solver.max_iters, r);
+    if (o.solver.steady) {
+      const Loads L = solver_->loads(s0, o.reference);
+      steady_cn_.push_back(L.CN);
+      steady_cr_.push_back(L.Cr);
+    }
+  });
+  const double asym0 = analysis::wall_asymmetry(*solver_);
+  start_symmetric_ = asym0 < 1e-6;
+  if (free_roll && !o.solver.steady) {
+    const Loads L0 = solver_->loads(s0, o.reference);
+    start_cr_ = L0.Cr;
+    if (asym0 < 1e-6 && body0.theta == 0.0 && body0.rate == 0.0) {
+      char line[300];
+      std::snprintf(line, sizeof line,
+                    "the steady flow at theta = 0 is symmetric (C_r = %.2e) and the wing starts at rest: nothing "
+                    "will set it rolling; set dynamics.theta0_deg or theta_dot0_deg",
+                    L0.Cr);
+      warnings_.emplace_back(line);
+      if (observers_.warning) observers_.warning(line);
+    }
+  }
+  if (o.solver.steady) return steady_;
+  march_->start(body0);
+  record_row();
+  if (o.flaps.enabled) {
+    solver_->begin_grid_motion();
+    attach_flaps(*march_, o, flap_mass_, *solver_, *deformer_, last_nd_);
+  }
+  first_step_ = march_->state().step;
+  return steady_;
+}
+
+void CoupledSimulation::record_row() {
+  const MarchState& m = march_->state();
+  history_.append({m.t, m.body.theta, m.body.rate, m.body.acceleration, m.cr, m.cn, m.last_drop, m.flap.angle,
+                   m.flap.rate, m.flap.acceleration});
+}
+
+void CoupledSimulation::advance() {
+  start();
+  if (!march_) throw std::logic_error("advance: a steady study has no time march");
+  const SimulationOptions& o = options_;
+  const long m = march_->state().step + 1;
+  if (o.disturbance.t >= 0.0 && m - 1 == step_of(o.disturbance.t, o.time.dt))
+    march_->disturb(deg2rad(o.disturbance.theta_deg), deg2rad(o.disturbance.theta_dot_deg));
+  march_->advance();
+  record_row();
+  const MarchState& ms = march_->state();
+  if (o.flaps.enabled) {
+    flap_effort_ += ms.flap.angle * ms.flap.angle * o.time.dt;
+    flap_max_ = std::max(flap_max_, std::abs(ms.flap.angle));
+    nd_worst_ = std::max(nd_worst_, last_nd_.residual_last);
+  }
+}
+
+RunStatus CoupledSimulation::run_until(double t, const std::atomic<bool>* stop) {
+  start();
+  if (options_.solver.steady) return RunStatus::finished;
+  const double dt = options_.time.dt;
+  const long n = std::min(step_of(t, dt), step_of(options_.time.t_end, dt));
+  const auto t_march = std::chrono::steady_clock::now();
+  const std::clock_t cpu_march = std::clock();
+  auto account = [&] {
+    march_wall_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t_march).count();
+    // CPU time of the march (all threads): steadier than wall time on a shared machine.
+    march_cpu_s_ += static_cast<double>(std::clock() - cpu_march) / CLOCKS_PER_SEC;
+    marched_ = true;
+  };
+  for (long m = march_->state().step + 1; m <= n; ++m) {
+    advance();
+    const double tm = march_->state().t;
+    if (observers_.step) observers_.step(m, n, march_->state());
+    if (observers_.checkpoint)
+      for (double tc : schedule_.checkpoints)
+        if (step_of(tc, dt) == m) observers_.checkpoint(*this, CheckpointReason::scheduled, tm);
+    if (observers_.snapshot)
+      for (double ts : schedule_.snapshots)
+        if (step_of(ts, dt) == m) observers_.snapshot(*this, tm);
+    if (observers_.checkpoint && (schedule_.checkpoint_every_steps > 0 || schedule_.checkpoint_every_s > 0.0)) {
+      const auto now = std::chrono::steady_clock::now();
+      const bool by_steps = schedule_.checkpoint_every_steps > 0 && (m - first_step_) % schedule_.checkpoint_every_steps == 0;
+      const bool by_time = schedule_.checkpoint_every_s > 0.0 &&
+                           std::chrono::duration<double>(now - last_periodic_).count() >= schedule_.checkpoint_every_s;
+      if (by_steps || by_time) {
+        observers_.checkpoint(*this, CheckpointReason::periodic, tm);
+        last_periodic_ = std::chrono::steady_clock::now();
+      }
+    }
+    if (stop && stop->load()) {
+      account();
+      if (observers_.checkpoint) observers_.checkpoint(*this, CheckpointReason::interrupted, tm);
+      return RunStatus::interrupted;
+    }
+  }
+  account();
+  if (observers_.checkpoint) observers_.checkpoint(*this, CheckpointReason::final, march_->state().t);
+  return RunStatus::finished;
+}
+
+RollState CoupledSimulation::frame() const {
+  if (march_ && started_) return march_->frame();
+  const SimulationOptions& o = options_;
+  if (o.motion.kind == MotionKind::free_roll) return RollState{deg2rad(o.dynamics.theta0_deg), 0.0};
+  return o.motion.at(0.0);
+}
+
+double CoupledSimulation::time() const { return march_ ? march_->state().t : 0.0; }
+long CoupledSimulation::step() const { return march_ ? march_->state().step : 0; }
+
+Checkpoint CoupledSimulation::checkpoint() const {
+  if (!march_) throw std::logic_error("checkpoint: a steady study has no time march");
+  Checkpoint c;
+  if (deformer_) {
+    c.flaps = true;
+    c.points = solver_->grid().points();
+    c.deformation = deformer_->snapshot();
+  }
+  c.march = march_->state();
+  c.flow = solver_->snapshot();
+  c.ni = base_.ni();
+  c.nj = base_.nj();
+  c.nk = base_.nk();
+  // The signature is that of the undeformed grid, which a restarted study rebuilds.
+  c.grid_signature = base_signature_;
+  c.history = history_;
+  return c;
+}
+
+RunSummary CoupledSimulation::summary() const {
+  const SimulationOptions& o = options_;
+  RunSummary r;
+  r.cells = base_.cells();
+  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_built_).count();
+  if (!continued_) {
+    r.residual_drop = steady_.drop();
+    r.iterations = steady_.iterations;
+    r.steady_start_symmetric = start_symmetric_;
+    r.steady_start_Cr = start_cr_;
+    r.steps = steady_.iterations;
+  }
+  if (march_) {
+    r.steps = march_->state().step - first_step_;
+    if (marched_) {
+      r.march_wall_s = march_wall_s_;
+      r.march_cpu_s = march_cpu_s_;
+    }
+    r.limit_cycle = analyse_limit_cycle(history_.t, history_.theta_deg());
+    if (!history_.empty()) r.theta_final_deg = rad2deg(history_.theta.back());
+    if (o.flaps.enabled) {
+      r.flap_effort = flap_effort_;
+      r.flap_t0 = march_->flap_start();
+      r.flap_max_deg = rad2deg(flap_max_);
+      r.nd_residual_max = nd_worst_;
+      r.grid_min_volume_ratio = grid_quality(solver_->grid(), base_).min_volume_ratio;
+    }
+  }
+  const double sweeps = o.solver.steady ? 1.0 : o.solver.subiterations;
+  r.cell_steps_per_s = static_cast<double>(r.cells) * static_cast<double>(r.steps) * sweeps / r.wall_s;
+  const Loads L = solver_->loads(frame(), o.reference);
+  r.CN = L.CN;
+  r.Cr = L.Cr;
+  r.CY = L.CY;
+  r.wall_cp_asymmetry = analysis::wall_asymmetry(*solver_);
+  r.warnings = warnings_;
+  // A shock at the far field: measured from the outer cells; for a cone at zero
+  // incidence also from Taylor-Maccoll against the outer radius.
+  r.outer_pressure_sensor = analysis::outer_pressure_sensor(*solver_);
+  r.shock_at_far_field = r.outer_pressure_sensor > analysis::kOuterShockSensor;
+  if (o.geometry.body == Body::cone && std::abs(o.flow.alpha_deg) < 1e-12) {
+    r.cone_surface_cp = analysis::mean_surface_cp(*solver_);
+    r.shock_angle_deg = rad2deg(analysis::conical_shock_angle(*solver_));
+    const auto tm = theory::taylor_maccoll(o.flow.mach, deg2rad(o.geometry.cone_half_angle_deg), o.flow.gamma);
+    if (tm.ok) {
+      r.tm_surface_cp = tm.surface_cp;
+      r.tm_shock_angle_deg = rad2deg(tm.shock_angle);
+      if (std::tan(tm.shock_angle) >= o.grid.outer_radius) r.shock_at_far_field = true;
+    }
+  }
+  if (r.shock_at_far_field) {
+    char line[300];
+    std::snprintf(line, sizeof line,
+                  "the shock reaches the far field (outer pressure sensor %.2e%s): the outer boundary disturbs the "
+                  "solution; increase grid.outer_radius",
+                  r.outer_pressure_sensor,
+                  r.tm_shock_angle_deg ? (", Taylor-Maccoll shock at radius " +
+                                          std::to_string(std::tan(deg2rad(*r.tm_shock_angle_deg))))
+                                             .c_str()
+                                       : "");
+    r.warnings.emplace_back(line);
+  }
+  return r;
+}
+
+}  // namespace wr

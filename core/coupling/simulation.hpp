@@ -1,0 +1,225 @@
+// A coupled simulation: the flow, the roll of the body, the flaps and the grid
+// they deform, built from typed options and marched in time.
+//
+//   CoupledSimulation sim(options);            // or (options, checkpoint) to continue
+//   sim.set_observers({...});                  // progress, snapshots, checkpoints
+//   RunStatus s = sim.run_until(t_end, &stop); // steady start first, then the march
+//   const RollHistory& h = sim.history();      // typed columns (core/io/history.hpp)
+//   RunSummary r = sim.summary();              // loads, limit cycle, costs
+//
+// A steady study (solver.steady) is the steady start alone.  The start of a
+// time-accurate run converges the flow with the body held at its initial angle
+// (free roll releases it at t = 0).  The simulation does no I/O of its own:
+// observers receive the moments at which a caller may write snapshots or
+// checkpoints (`checkpoint()` gives the whole state).  Options are validated once,
+// at construction (InputError naming the key); a diverging flow throws
+// DivergenceError with the step.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/coupling/checkpoint.hpp"
+#include "core/coupling/march.hpp"
+#include "core/dynamics/limit_cycle.hpp"
+#include "core/io/history.hpp"
+
+namespace wr {
+
+enum class MotionKind { fixed, roll_rate, forced_roll, free_roll };
+
+/// Prescribed motions (fixed, roll-rate, forced-roll); free roll leaves it to the dynamics.
+struct MotionOptions {
+  MotionKind kind = MotionKind::fixed;
+  double theta_deg = 0.0;     // fixed roll angle (and the offset of the others)
+  double roll_rate = 0.0;     // rad per unit time (roll-rate)
+  double amplitude_deg = 0.0; // forced-roll: theta = theta_deg + A sin(frequency t)
+  double frequency = 0.0;     // rad per unit time
+  void validate() const;
+  /// Prescribed roll state and acceleration at time t.
+  RollState at(double t, double* acceleration = nullptr) const;
+};
+
+/// Free-to-roll dynamics (Eq. 16) and its coupling with the flow.
+struct DynamicsOptions {
+  RollDynamics roll;
+  double theta0_deg = 0.0;
+  double theta_dot0_deg = 0.0;  // degrees per unit time
+  Coupling coupling = Coupling::paper;
+  void validate() const;
+};
+
+struct TimeOptions {
+  double dt = 0.0025;
+  double t_end = 1.0;
+  void validate(bool steady) const;
+};
+
+/// Leading-edge flaps (Eqs. 12-15).
+struct FlapOptions {
+  bool enabled = false;
+  DeformationOptions deformation;  // hinge_fraction, mesh_reynolds, ND tolerance and iterations
+  FlapLaw law;                     // amplitude (rad), frequency, t0, tau, decay
+  FlapModel model = FlapModel::linear;
+  double trigger_after = -1.0;     // >= 0: start at the first C_r sign change after this time
+  bool mass_set = false;
+  WingFlapProperties mass;         // settable; else the uniform plate
+  void validate(double t_end) const;
+};
+
+/// A kick of the free-rolling body at time t (Fig. 5's check of stability).
+struct DisturbanceOptions {
+  double t = -1.0;  // < 0: none
+  double theta_deg = 0.0;
+  double theta_dot_deg = 0.0;
+};
+
+struct SimulationOptions {
+  GeometryOptions geometry;
+  FlowConditions flow;
+  GridOptions grid;
+  SolverOptions solver;
+  MotionOptions motion;
+  DynamicsOptions dynamics;
+  TimeOptions time;
+  ReferenceValues reference;
+  double perturbation = 0.0;  // antisymmetric seed of the initial field
+  DisturbanceOptions disturbance;
+  FlapOptions flaps;
+  /// Throws InputError naming the key and the value.
+  void validate() const;
+  /// The flap mass properties in use (the given ones or the uniform plate).
+  WingFlapProperties flap_mass() const;
+};
+
+/// When observers hear of snapshots and checkpoints (times land on the nearest step).
+struct Schedule {
+  std::vector<double> checkpoints;  // times
+  std::vector<double> snapshots;    // times
+  long checkpoint_every_steps = 0;  // > 0: a periodic checkpoint every so many steps
+  double checkpoint_every_s = 0.0;  // > 0: ... or after so many seconds of wall time
+};
+
+enum class CheckpointReason { scheduled, periodic, interrupted, final };
+
+struct SimulationObservers {
+  /// Steady start: (iteration from 1, the iteration limit, residual).
+  std::function<void(int, int, double)> steady_iteration;
+  /// After each physical step: (step, last step of the run, state).
+  std::function<void(long, long, const MarchState&)> step;
+  /// At a snapshot time, with the simulation at that step.
+  std::function<void(const class CoupledSimulation&, double t)> snapshot;
+  /// At a checkpoint moment; `checkpoint()` gives the state to write.
+  std::function<void(const class CoupledSimulation&, CheckpointReason, double t)> checkpoint;
+  /// A warning line (also kept in the summary).
+  std::function<void(const std::string&)> warning;
+};
+
+enum class RunStatus { finished, interrupted };
+
+/// What a run measured (summary.json in the CLI).  Optional parts apply to some
+/// runs only.
+struct RunSummary {
+  long cells = 0;
+  long steps = 0;               // steady iterations, or physical steps of this run
+  double wall_s = 0.0;
+  double cell_steps_per_s = 0.0;  // cells x steps x subiterations / wall
+  std::optional<double> residual_drop;  // steady start (orders)
+  std::optional<int> iterations;
+  std::optional<bool> steady_start_symmetric;
+  std::optional<double> steady_start_Cr;  // free roll
+  std::optional<double> march_wall_s, march_cpu_s;
+  std::optional<LimitCycle> limit_cycle;  // time-accurate runs (theta in degrees)
+  std::optional<double> theta_final_deg;
+  // Flaps.
+  std::optional<double> flap_effort, flap_t0, flap_max_deg, nd_residual_max, grid_min_volume_ratio;
+  // Loads at the end.
+  double CN = 0.0, Cr = 0.0, CY = 0.0;
+  double wall_cp_asymmetry = 0.0;
+  // Circular cone at zero incidence: measured and Taylor-Maccoll.
+  std::optional<double> cone_surface_cp, shock_angle_deg, tm_surface_cp, tm_shock_angle_deg;
+  /// The far field: the largest pressure sensor over the outer cells (a shock that
+  /// reaches the boundary gives ~1e-2 or more) and whether a shock reaches it.
+  double outer_pressure_sensor = 0.0;
+  bool shock_at_far_field = false;
+  std::vector<std::string> warnings;  // one line each
+};
+
+class CoupledSimulation {
+ public:
+  /// A fresh run.  Validates the options; builds the grid, the solver and the flaps.
+  explicit CoupledSimulation(const SimulationOptions& options);
+  /// A run continued from a checkpoint (read and checked against this run's grid:
+  /// CheckpointError).  The checkpoint's history rows become this run's first rows.
+  CoupledSimulation(const SimulationOptions& options, const std::filesystem::path& checkpoint);
+  /// The same from a checkpoint in memory (checked against this run's grid).
+  CoupledSimulation(const SimulationOptions& options, const Checkpoint& checkpoint);
+  ~CoupledSimulation();
+  CoupledSimulation(const CoupledSimulation&) = delete;
+  CoupledSimulation& operator=(const CoupledSimulation&) = delete;
+
+  void set_observers(SimulationObservers o) { observers_ = std::move(o); }
+  void set_schedule(Schedule s) { schedule_ = std::move(s); }
+
+  /// The steady start (a fresh run; nothing for a continued one).  Idempotent.
+  const SteadyReport& start();
+  /// One physical step of dt (start() first if needed).
+  void advance();
+  /// Steps until t (time.t_end at most) or until `stop` is set (then the observers
+  /// hear of an `interrupted` checkpoint and the run returns `interrupted`).
+  RunStatus run_until(double t, const std::atomic<bool>* stop = nullptr);
+  RunStatus run(const std::atomic<bool>* stop = nullptr) { return run_until(options_.time.t_end, stop); }
+
+  const SimulationOptions& options() const { return options_; }
+  const FlowSolver& solver() const { return *solver_; }
+  const Grid& grid() const { return solver_->grid(); }
+  RollState frame() const;
+  double time() const;
+  long step() const;
+  bool continued() const { return continued_; }
+  const RollHistory& history() const { return history_; }
+  /// Steady runs: the convergence history (residual, C_N, C_r per iteration).
+  const SteadyReport& steady_report() const { return steady_; }
+  const std::vector<double>& steady_cn() const { return steady_cn_; }
+  const std::vector<double>& steady_cr() const { return steady_cr_; }
+  /// The whole state now (restart bit for bit).
+  Checkpoint checkpoint() const;
+  RunSummary summary() const;
+
+ private:
+  void build();
+  void restore(const Checkpoint& c);
+  void record_row();
+
+  SimulationOptions options_;
+  Grid base_;  // the undeformed grid (checkpoint signature, grid quality, the flaps' reference)
+  std::uint64_t base_signature_ = 0;
+  std::unique_ptr<FlowSolver> solver_;
+  std::unique_ptr<FlapDeformer> deformer_;
+  std::unique_ptr<CoupledMarch> march_;
+  WingFlapProperties flap_mass_;
+  SimulationObservers observers_;
+  Schedule schedule_;
+  RollHistory history_;
+  SteadyReport steady_;
+  std::vector<double> steady_cn_, steady_cr_;
+  bool started_ = false, continued_ = false;
+  std::optional<bool> start_symmetric_;
+  std::optional<double> start_cr_;
+  std::vector<std::string> warnings_;
+  long first_step_ = 0;
+  // Costs and flap measures of this run.
+  std::chrono::steady_clock::time_point t_built_;
+  double march_wall_s_ = 0.0, march_cpu_s_ = 0.0;
+  bool marched_ = false;
+  double flap_effort_ = 0.0, flap_max_ = 0.0, nd_worst_ = 0.0;
+  DeformationReport last_nd_;
+  std::chrono::steady_clock::time_point last_periodic_;
+};
+
+}  // namespace wr
