@@ -1,8 +1,14 @@
 wingrock_library(core
   grid/grid.cpp
   grid/deformation.cpp
+  grid/flap_geometry.cpp
+  grid/nd_smoother.cpp
   grid/swept_volumes.cpp
+  flow/solver_options.cpp
   flow/solver.cpp
+  flow/central_residual.cpp
+  flow/block_factorization.cpp
+  flow/time_levels.cpp
   flow/analysis.cpp
   dynamics/limit_cycle.cpp
   dynamics/flap_law.cpp

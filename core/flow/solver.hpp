@@ -1,4 +1,11 @@
-// The finite-volume Euler solver in the rolling body frame.
+// The finite-volume Euler solver in the rolling body frame: the driver of the
+// method's parts, each a class of its own (siblings can replace them):
+//   FlowField, GridFluxes (field.hpp)   the state with ghosts, the faces' grid fluxes
+//   CentralResidual (central_residual)  fluxes and dissipation
+//   BlockFactorization                  the approximately factored implicit sweeps
+//   DualTime, local_time_steps          BDF2 dual time, steady local stepping
+// and the boundary conditions (slip wall, characteristic far field, periodic
+// seam, conical similarity), loads and checks here.
 //
 // Cell-centred finite volumes on a Grid; central fluxes with Jameson-type
 // 2nd/4th-difference dissipation (pressure sensor, direction-scaled spectral
@@ -17,27 +24,16 @@
 #include <functional>
 #include <vector>
 
-#include "core/flow/block_tridiagonal.hpp"
+#include "core/flow/block_factorization.hpp"
+#include "core/flow/central_residual.hpp"
+#include "core/flow/field.hpp"
+#include "core/flow/solver_options.hpp"
+#include "core/flow/time_levels.hpp"
 #include "core/flow/freestream.hpp"
 #include "core/grid/deformation.hpp"
 #include "core/grid/grid.hpp"
 
 namespace wr {
-
-struct SolverOptions {
-  bool steady = true;
-  int max_iters = 3000;            // steady iterations
-  double cfl = 20.0;               // local pseudo-time CFL
-  double k2 = 0.5;                 // 2nd-difference dissipation (shock)
-  double k4 = 0.02;                // 4th-difference dissipation (background)
-  double implicit_dissipation = 1.0;  // multiplies lambda/2 in the implicit operator
-  double martinelli_exponent = 0.5;   // spectral-radius scaling by direction
-  int cfl_ramp = 50;               // steady: iterations to ramp the CFL from 1
-  int subiterations = 6;           // pseudo-time iterations per physical step
-  double residual_drop = 10.0;     // steady: stop after this many orders
-  bool far_field_wall = false;     // verification: replace the wall by far field
-  void validate() const;
-};
 
 /// Loads on the body (the wing from the apex to x = 1 in conical mode).
 struct Loads {
@@ -72,11 +68,11 @@ class FlowSolver {
   /// Adds a small antisymmetric (in y) disturbance of the crossflow, relative size eps.
   void perturb_antisymmetric(double eps);
 
-  State& q(int i, int j, int k) { return q_[idx(i, j, k)]; }
-  const State& q(int i, int j, int k) const { return q_[idx(i, j, k)]; }
+  State& q(int i, int j, int k) { return field_.q(i, j, k); }
+  const State& q(int i, int j, int k) const { return field_.q(i, j, k); }
 
   /// Finite-volume residual  R = sum of outward face fluxes - V * source, per cell
-  /// (so dQ/dt = -R / V).  Fills the ghost cells first.
+  /// (so dQ/dt = -R / V; CentralResidual).  Fills the ghost cells first.
   void residual(const RollState& s, std::vector<State>& R);
 
   /// One implicit pseudo-time iteration; returns the RMS density residual R/V.
@@ -102,7 +98,7 @@ class FlowSolver {
   void move_grid(std::vector<Vec3> points);
   /// Places the grid at `points` with no motion (a restart of a deformed grid).
   void restore_grid(std::vector<Vec3> points) { grid_.move_points(std::move(points)); }
-  bool grid_moving() const { return moving_; }
+  bool grid_moving() const { return time_.moving(); }
 
   /// Everything the time march needs to continue bit for bit.
   struct Snapshot {
@@ -115,12 +111,12 @@ class FlowSolver {
     std::vector<double> vol_pending, vol_n, vol_nm1, sweep_i, sweep_j, sweep_k;
   };
   Snapshot snapshot() const {
-    return {q_, qn_, qnm1_, have_history_, steps_, moving_, vol_now_prev_, vol_n_, vol_nm1_,
-            sweep_prev_.i, sweep_prev_.j, sweep_prev_.k};
+    return {field_.data(), time_.qn, time_.qnm1, time_.have_history, steps_, time_.moving(), time_.vol_pending,
+            time_.vol_n, time_.vol_nm1, time_.sweep_prev.i, time_.sweep_prev.j, time_.sweep_prev.k};
   }
   /// Throws std::invalid_argument when the sizes do not fit this grid.
   void restore(const Snapshot& s);
-  void reset_time_history() { have_history_ = false; }
+  void reset_time_history() { time_.have_history = false; }
   long steps_taken() const { return steps_; }
 
   Loads loads(const RollState& s, const ReferenceValues& ref) const;
@@ -131,52 +127,27 @@ class FlowSolver {
   void check_physical(long step, double residual) const;
 
  private:
-  long idx(int i, int j, int k) const { return (i + 2) + NI_ * ((j + 2) + NJ_ * static_cast<long>(k)); }
-  long cell(int i, int j, int k) const { return i + grid_.ni() * (j + static_cast<long>(grid_.nj()) * k); }
+  long idx(int i, int j, int k) const { return field_.idx(i, j, k); }
+  long cell(int i, int j, int k) const { return field_.cell(i, j, k); }
   void fill_ghosts(const RollState& s);
   State mirror(const State& q, const Vec3& S, double sg) const;
   State far_field_state(const State& qi, const Vec3& S, double sg, const State& qinf) const;
-  double wall_pressure(int i, int k) const;
-  void implicit_solve(const RollState& s, const std::vector<double>& a, std::vector<State>& rhs);
-  void local_time_steps(const RollState& s, std::vector<double>& dtau);
-
-  // Grid flux of a face: rigid rotation of the frame plus deformation.
-  double gfi(const Vec3& w, int i, int j, int k) const {
-    return w.dot(grid_.moment_i(i, j, k)) + (moving_ && !gi_.empty() ? gi_[cell(grid_.wrap(i), j, k)] : 0.0);
-  }
-  double gfj(const Vec3& w, int i, int j, int k) const {
-    return w.dot(grid_.moment_j(i, j, k)) +
-           (moving_ && !gj_.empty() ? gj_[grid_.wrap(i) + grid_.ni() * (j + (grid_.nj() + 1L) * k)] : 0.0);
-  }
-  double gfk(const Vec3& w, int i, int j, int k) const {
-    return w.dot(grid_.moment_k(i, j, k)) +
-           (moving_ && !gk_.empty() ? gk_[grid_.wrap(i) + grid_.ni() * (j + static_cast<long>(grid_.nj()) * k)] : 0.0);
-  }
+  double wall_pressure(int i, int k) const { return wr::wall_pressure(field_, i, k, flow_.gamma); }
+  double gfj(const Vec3& w, int i, int j, int k) const { return gf_.j(grid_, w, i, j, k); }
 
   Grid grid_;
   FlowConditions flow_;
   SolverOptions options_;
-  int NI_, NJ_;
-  std::vector<State> q_;  // padded: 2 ghost layers in i and j
-  std::vector<double> p_, lam_i_, lam_j_;  // padded, per cell
-  std::vector<State> qn_, qnm1_;           // time levels (interior cells)
-  bool have_history_ = false;
+  FlowField field_;
+  GridFluxes gf_;
+  CentralResidual residual_;
+  BlockFactorization factorization_;
+  DualTime time_;
   long steps_ = 0;
   double cfl_now_ = 1.0;
-  std::vector<State> R_, dq_;
+  std::vector<State> R_, dq_;  // per interior cell
   std::vector<double> dtau_, diag_;
-  bool moving_ = false;
-  std::vector<double> vol_now_prev_, vol_n_, vol_nm1_;  // volumes of levels n (pending), n, n-1
-  SweptVolumes sweep_now_, sweep_prev_;
   std::vector<Vec3> prev_points_;  // move_grid's level-n points (storage reused)
-  std::vector<double> gi_, gj_, gk_;
-  // Per-thread line buffers of the implicit sweeps, allocated once per thread count.
-  struct LineBuffers {
-    std::vector<Block> lo, di, up;
-    std::vector<State> r;
-    BlockLineScratch periodic;
-  };
-  std::vector<LineBuffers> line_buffers_;
 };
 
 }  // namespace wr
