@@ -1,4 +1,4 @@
-// The reduced roll model with flap input (multi-fidelity tuning, design.md 3.9):
+// The reduced roll model with flap input (multi-fidelity tuning, docs/theory.md section 8):
 //   C_r = sum a_k r_k(th, th') + f1 theta21 + f2 theta21' + f3 theta21''
 // with the wing-flap dynamics of Eq. 15 (or 14) and theta21(t) from the flap law,
 // integrated by the same RK4 step as the coupled simulation's body.

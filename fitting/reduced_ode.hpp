@@ -1,5 +1,5 @@
 // The reduced roll ODE  I th'' + L th' + K th = C_r,fit(th, th')  and its phase
-// plane (design.md 3.8): trajectories by CVODE, limit cycles on the Poincare
+// plane (docs/theory.md section 7): trajectories by CVODE, limit cycles on the Poincare
 // section th' = 0 (maxima of th), equilibria by KINSOL with the Jacobian's
 // eigenvalues.  th in rad, time in L / a_inf.
 #pragma once

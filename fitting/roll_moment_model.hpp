@@ -1,5 +1,5 @@
 // The 12-term rolling-moment model (Eq. 17) and its split into restoring and
-// damping moments (design.md 3.7; the consistent form, not the misprinted Eq. 18).
+// damping moments (docs/theory.md section 6; the consistent form, not the misprinted Eq. 18).
 //
 //   C_r = a1 th + a2 th' + a3 th^3 + a4 th^2 th' + a5 th th'^2 + a6 th'^3
 //       + a7 th^5 + a8 th^4 th' + a9 th^2 th'^3 + a10 th^3 th'^2 + a11 th th'^4 + a12 th'^5

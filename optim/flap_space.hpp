@@ -1,4 +1,4 @@
-// The tuned flap law (design.md 3.9): amplitude, reduced frequency, the decay
+// The tuned flap law (docs/theory.md section 8): amplitude, reduced frequency, the decay
 // law's rate and a start delay after the control start t0, each between bounds.
 // A parameter whose bounds coincide is held fixed and is not a free variable.
 //   none:        theta21 = A sin(k (t - ts))

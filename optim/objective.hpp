@@ -1,4 +1,4 @@
-// Objectives built from a controlled roll history (design.md 3.9), measured on
+// Objectives built from a controlled roll history (docs/theory.md section 8), measured on
 // the window [start, end] (absolute times) after the control start t0:
 //   amplitude_deg  half the peak-to-peak of theta over the window (the residual rock)
 //   rms_deg        the root mean square of theta over the window (smooth; quadratic

@@ -1,4 +1,4 @@
-// NLopt around a flap-law evaluator (design.md 3.9).  One optimisation tunes one
+// NLopt around a flap-law evaluator (docs/theory.md section 8).  One optimisation tunes one
 // decay law over its LawSpace; each evaluation is looked up in the journal first
 // (resume) and appended to it after.  A failed evaluation (diverged flow, any
 // error) scores `failure_penalty` and the optimisation goes on.  Constraints on

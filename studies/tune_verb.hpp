@@ -1,5 +1,5 @@
 // `wingrock tune STUDY.toml [--out DIR] [--resume] [--set ...]`: NLopt tunes the
-// flap law around the coupled simulation (design.md 3.9, docs/studies.md "Tuning").
+// flap law around the coupled simulation (docs/theory.md section 8, docs/studies.md "Tuning").
 // The study file is a controlled study (all the run sections) plus a [tune]
 // section; evaluations restart from one checkpoint at the control start t0.
 #pragma once

@@ -2,7 +2,7 @@
 //
 // Free roll (Eq. 16) has two couplings:
 //  - paper:       RK4 over dt with the latest C_r held constant, then the flow step
-//                 with that motion (first order in the coupling; design.md 3.5);
+//                 with that motion (first order in the coupling; docs/theory.md section 4);
 //  - subiterated: before every flow subiteration the body is re-integrated by RK4
 //                 with C_r interpolated linearly between C_r(t_n) and the current
 //                 iterate's C_r (the first subiteration extrapolates from the last

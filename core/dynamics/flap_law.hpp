@@ -1,4 +1,4 @@
-// Leading-edge flap laws (design.md 3.9): theta21(t) with analytic derivatives.
+// Leading-edge flap laws (docs/theory.md section 8): theta21(t) with analytic derivatives.
 //   sine:        A sin(k (t - t0))
 //   decaying:    A / (1 + r (t - t0)) sin(k (t - t0))   (the paper's r = 1)
 //   exponential: A exp(-(t - t0) / tau) sin(k (t - t0))
@@ -28,7 +28,7 @@ struct FlapMotion {
 
 FlapMotion evaluate(const FlapLaw& law, double t);
 
-/// Wing and flap mass properties of Eqs. 14-15 (design.md 3.5).
+/// Wing and flap mass properties of Eqs. 14-15 (docs/theory.md section 4).
 struct WingFlapProperties {
   double ixx1 = 0.0, ixx2 = 0.0, m2 = 0.0, l1 = 0.0, l2 = 0.0;
   /// A uniform thin plate of the delta planform (semi-span s at x = 1), flaps
