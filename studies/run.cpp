@@ -157,7 +157,7 @@ std::string summary_json(const Study& st, const RunSummary& r) {
   if (r.cone_surface_cp) sum["cone_surface_cp"] = *r.cone_surface_cp;
   if (r.shock_angle_deg) sum["shock_angle_deg"] = *r.shock_angle_deg;
   if (r.tm_surface_cp) sum["taylor_maccoll"] = {{"surface_cp", *r.tm_surface_cp}, {"shock_angle_deg", *r.tm_shock_angle_deg}};
-  sum["outer_pressure_sensor"] = r.outer_pressure_sensor;
+  sum["outer_pressure_deviation"] = r.outer_pressure_deviation;
   sum["shock_at_far_field"] = r.shock_at_far_field;
   sum["warnings"] = r.warnings;
   return sum.dump(2) + "\n";

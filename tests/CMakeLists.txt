@@ -18,6 +18,10 @@ endfunction()
 wingrock_test(NAME test_numerics LINK wingrock::core LABELS unit
   SOURCES test_gas.cpp test_block_tridiagonal.cpp test_grid.cpp test_theory.cpp)
 wingrock_test(NAME test_dynamics LINK wingrock::core LABELS unit SOURCES test_dynamics.cpp test_limit_cycle.cpp)
+wingrock_test(NAME test_history LINK wingrock::core LABELS unit SOURCES test_history.cpp)
+wingrock_test(NAME test_simulation LINK wingrock::core LABELS verification SOURCES test_simulation.cpp)
+wingrock_test(NAME test_study_fuzz LINK wingrock::studies LABELS unit SOURCES test_study_fuzz.cpp)
+target_compile_definitions(test_study_fuzz PRIVATE WINGROCK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 wingrock_test(NAME test_fitting LINK wingrock::fitting LABELS unit
   SOURCES test_fitting.cpp test_reduced_ode.cpp test_output_error.cpp test_models.cpp)
 wingrock_test(NAME test_tuner LINK wingrock::optim LABELS unit SOURCES test_tuner.cpp)

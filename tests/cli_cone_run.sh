@@ -20,5 +20,17 @@ for k in ("steps", "cells", "wall_s", "cell_steps_per_s", "CN", "Cr", "residual_
 assert abs(s["cone_surface_cp"] / tm["surface_cp"] - 1) < 0.01, (s["cone_surface_cp"], tm)
 assert abs(s["shock_angle_deg"] - tm["shock_angle_deg"]) < 0.5
 assert s["residual_drop"] > 7.9
+assert s["shock_at_far_field"] is False and s["warnings"] == [], s["warnings"]
 print("cone study ok:", s["cone_surface_cp"], tm["surface_cp"], s["shock_angle_deg"], tm["shock_angle_deg"])
 PY
+
+# A far field inside the shock (M 1.4, 20-degree cone, outer radius 1): a warning on
+# stderr and in summary.json; at radius 2 none.
+"$bin" run "$src/studies/cone.toml" --set flow.mach=1.4 --set geometry.cone_half_angle_deg=20 \
+  --set grid.outer_radius=1 --set solver.max_iters=300 --set output.plots=false --out "$work-near" > /dev/null 2> "$work-near.err"
+grep -q "warning: the shock reaches the far field" "$work-near.err" || { echo "no far-field warning: $(cat "$work-near.err")"; exit 1; }
+python3 -c "import json,sys; s=json.load(open(sys.argv[1])); assert s['shock_at_far_field'] and len(s['warnings'])==1" "$work-near/summary.json"
+"$bin" run "$src/studies/cone.toml" --set flow.mach=1.4 --set geometry.cone_half_angle_deg=20 \
+  --set grid.outer_radius=2 --set solver.max_iters=300 --set output.plots=false --out "$work-far" > /dev/null 2> "$work-far.err"
+grep -q "warning" "$work-far.err" && { echo "a warning at radius 2: $(cat "$work-far.err")"; exit 1; }
+echo "far-field warning ok"

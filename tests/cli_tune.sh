@@ -25,8 +25,14 @@ assert s["best"]["tag"].startswith("refine-"), s["best"]["tag"]
 lines = [json.loads(l) for l in open(os.path.join(d, "journal.jsonl"))]
 assert len(lines) == s["evaluations"]
 for e in lines:
-    for k in ("parameters", "objective", "parts", "wall_s", "status"):
+    for k in ("parameters", "objective", "parts", "wall_s", "status", "law"):
         assert k in e, k
+    assert e["law"] in ("none", "decaying", "exponential", "baseline", "uncontrolled", "training"), e["law"]
+    if e["tag"].startswith(("refine-", "reduced-")):
+        assert e["law"] == e["tag"].split("-")[1], (e["tag"], e["law"])
+# No optimisation starts where the frequency, rate and delay do nothing (A = 0).
+zero = [e for e in lines if e["tag"].startswith("refine-") and abs(e["parameters"].get("amplitude_deg", 1)) < 1e-9]
+assert not zero, "evaluations at zero flap amplitude: %s" % zero
 keys = [(e["tag"], tuple(e["x"])) for e in lines]
 assert len(keys) == len(set(keys)), "an evaluation appears twice"
 for m in s["multi_fidelity"]:

@@ -422,8 +422,8 @@ RunSummary CoupledSimulation::summary() const {
   r.warnings = warnings_;
   // A shock at the far field: measured from the outer cells; for a cone at zero
   // incidence also from Taylor-Maccoll against the outer radius.
-  r.outer_pressure_sensor = analysis::outer_pressure_sensor(*solver_);
-  r.shock_at_far_field = r.outer_pressure_sensor > analysis::kOuterShockSensor;
+  r.outer_pressure_deviation = analysis::outer_pressure_deviation(*solver_);
+  r.shock_at_far_field = r.outer_pressure_deviation > analysis::kOuterShockDeviation;
   if (o.geometry.body == Body::cone && std::abs(o.flow.alpha_deg) < 1e-12) {
     r.cone_surface_cp = analysis::mean_surface_cp(*solver_);
     r.shock_angle_deg = rad2deg(analysis::conical_shock_angle(*solver_));
@@ -437,9 +437,9 @@ RunSummary CoupledSimulation::summary() const {
   if (r.shock_at_far_field) {
     char line[300];
     std::snprintf(line, sizeof line,
-                  "the shock reaches the far field (outer pressure sensor %.2e%s): the outer boundary disturbs the "
+                  "the shock reaches the far field (outer |p - p_inf| / q %.3f%s): the outer boundary disturbs the "
                   "solution; increase grid.outer_radius",
-                  r.outer_pressure_sensor,
+                  r.outer_pressure_deviation,
                   r.tm_shock_angle_deg ? (", Taylor-Maccoll shock at radius " +
                                           std::to_string(std::tan(deg2rad(*r.tm_shock_angle_deg))))
                                              .c_str()

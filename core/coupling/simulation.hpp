@@ -143,9 +143,9 @@ struct RunSummary {
   double wall_cp_asymmetry = 0.0;
   // Circular cone at zero incidence: measured and Taylor-Maccoll.
   std::optional<double> cone_surface_cp, shock_angle_deg, tm_surface_cp, tm_shock_angle_deg;
-  /// The far field: the largest pressure sensor over the outer cells (a shock that
-  /// reaches the boundary gives ~1e-2 or more) and whether a shock reaches it.
-  double outer_pressure_sensor = 0.0;
+  /// The far field: max |p - p_inf| / q over the outermost cells (a shock that meets
+  /// the boundary gives 0.1 or more) and whether a shock reaches it.
+  double outer_pressure_deviation = 0.0;
   bool shock_at_far_field = false;
   std::vector<std::string> warnings;  // one line each
 };

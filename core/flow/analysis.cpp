@@ -63,15 +63,11 @@ double wall_asymmetry(const FlowSolver& s) {
   return worst;
 }
 
-double outer_pressure_sensor(const FlowSolver& solver) {
+double outer_pressure_deviation(const FlowSolver& solver) {
   const Grid& g = solver.grid();
-  const int nj = g.nj();
+  const double pinf = solver.flow().p_inf(), q = solver.flow().q_inf();
   double worst = 0.0;
-  for (int j = std::max(1, nj - 3); j <= nj - 2; ++j)
-    for (int i = 0; i < g.ni(); ++i) {
-      const double pm = solver.pressure(i, j - 1, 0), p0 = solver.pressure(i, j, 0), pp = solver.pressure(i, j + 1, 0);
-      worst = std::max(worst, std::abs(pp - 2.0 * p0 + pm) / (pp + 2.0 * p0 + pm));
-    }
+  for (int i = 0; i < g.ni(); ++i) worst = std::max(worst, std::abs(solver.pressure(i, g.nj() - 1, 0) - pinf) / q);
   return worst;
 }
 

@@ -16,14 +16,14 @@ double mean_surface_cp(const FlowSolver& solver);
 /// Antisymmetry of the wall pressure: max |Cp(y) - Cp(-y)| over mirrored faces.
 double wall_asymmetry(const FlowSolver& solver);
 
-/// The largest pressure sensor |p+ - 2p + p-| / (p+ + 2p + p-) along the normal
-/// grid lines over the outer cells (j = nj - 3 .. nj - 2): about 1e-4 in smooth
-/// flow, 1e-2 or more where a captured shock meets the far field (measured on the
-/// 80-degree delta at alpha 35, M 1.4: 2.7e-3 at outer radius 1.5, 5.8e-4 at 3,
-/// 2.2e-2 at 0.6 where C_N moves by 1.2 %; docs/validation.md section 4).
-double outer_pressure_sensor(const FlowSolver& solver);
+/// The largest departure of the pressure in the outermost cells from the free
+/// stream, max |p - p_inf| / q_inf.  Measured on the 80-degree delta at alpha 35,
+/// M 1.4 (steady, 5 orders): 0.04-0.05 at outer radius 1.5 on grids 16 x 12 to
+/// 128 x 128 (C_N within 0.03 % of radius 3's), 0.011 at radius 3, 0.15 at 0.8
+/// (C_N -0.5 %), 0.21-0.23 at 0.6 (C_N -1.2 %): the bow shock meets the boundary.
+double outer_pressure_deviation(const FlowSolver& solver);
 
-/// Above this outer sensor a shock is taken to reach the far field.
-inline constexpr double kOuterShockSensor = 1e-2;
+/// Above this outer deviation a shock is taken to reach the far field.
+inline constexpr double kOuterShockDeviation = 0.1;
 
 }  // namespace wr::analysis
