@@ -83,72 +83,117 @@ std::vector<double> informative_start(const LawSpace& sp, const FlapLaw& paper) 
 
 }  // namespace
 
-TuningOutcome run_tuning_study(const TuningSettings& ts, const TuningContext& cx) {
-  const SimulationOptions& st = cx.simulation;
-  Journal& journal = *cx.journal;
-  const std::atomic<bool>* stop = cx.stop;
-  auto stopped = [&] { return stop && stop->load(); };
-  TuningOutcome out;
-  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  const int parallel = ts.parallel > 0 ? ts.parallel : cores;
-  const int threads_per_eval = std::max(1, cores / parallel);
-  out.parallel = parallel;
-  out.threads_per_evaluation = threads_per_eval;
-  // Jobs running at once; when fewer than `parallel` remain, each evaluation takes more threads.
-  std::atomic<int> active{0};
-  auto counted = [&](std::function<void()> f) {
-    return [&active, f] {
-      ++active;
+namespace {
+
+// One tuning study: its evaluators and its stages, run in order by run().
+class TuningStudy {
+ public:
+  TuningStudy(const TuningSettings& ts, const TuningContext& cx)
+      : ts_(ts), cx_(cx), st_(cx.simulation), journal_(*cx.journal) {
+    cores_ = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    parallel_ = ts.parallel > 0 ? ts.parallel : cores_;
+    out_.parallel = parallel_;
+    out_.threads_per_evaluation = std::max(1, cores_ / parallel_);
+    // Progress over the coupled evaluations (the expensive ones).
+    const int nlaws = static_cast<int>(ts.laws.size());
+    expected_ = 2;
+    if (ts.fidelity == Fidelity::coupled) expected_ += nlaws * (ts.coupled.max_evaluations * ts.starts + ts.doe_points);
+    if (ts.fidelity == Fidelity::multi) expected_ += nlaws * (ts.refine_evaluations + 1);
+    if (ts.fidelity != Fidelity::coupled && !cx.model) expected_ += static_cast<int>(ts.training_frequencies.size());
+    coupled_ = [this](const FlapLaw& law, const std::string& id) { return coupled(law, id); };
+    reduced_ = [this](const FlapLaw& law, const std::string&) { return reduced(law); };
+    paper_ = st_.flaps.law;
+    paper_.t0 = ts.t0;
+    out_.paper = paper_;
+  }
+
+  TuningOutcome run() {
+    const bool need_model = ts_.fidelity != Fidelity::coupled;
+    baselines_and_training(need_model);
+    if (need_model) identify_model();
+    out_.verify.assign(ts_.laws.size(), Evaluation{});
+    if (need_model)
+      out_.reduced = run_stage("reduced-", reduced_, ts_.reduced, ts_.reduced_doe, ts_.reduced_starts, false);
+    if (ts_.fidelity == Fidelity::coupled)
+      out_.coupled = run_stage("coupled-", coupled_, ts_.coupled, ts_.doe_points, ts_.starts, true);
+    if (ts_.fidelity == Fidelity::multi) verify_and_refine();
+    if (stopped()) throw Interrupted(kInterrupted);
+    // Baselines by the reduced model too (the reduced study's reference, and the model's fidelity).
+    if (need_model) {
+      out_.baseline_reduced = reduced(paper_).parts;
+      out_.uncontrolled_reduced = reduced(FlapLaw{}).parts;
+    }
+    if (!out_.best()) throw InputError("tune", "no evaluation succeeded (see journal.jsonl)");
+    return out_;
+  }
+
+ private:
+  bool stopped() const { return cx_.stop && cx_.stop->load(); }
+
+  // A job counted among the running ones (their number sets each evaluation's threads).
+  std::function<void()> counted(std::function<void()> f) {
+    return [this, f] {
+      ++active_;
       struct Done {
         std::atomic<int>& a;
         ~Done() { --a; }
-      } done{active};
+      } done{active_};
       f();
     };
-  };
+  }
 
-  // Progress over the coupled evaluations (the expensive ones).
-  int expected = 2;
-  const int nlaws = static_cast<int>(ts.laws.size());
-  if (ts.fidelity == Fidelity::coupled) expected += nlaws * (ts.coupled.max_evaluations * ts.starts + ts.doe_points);
-  if (ts.fidelity == Fidelity::multi) expected += nlaws * (ts.refine_evaluations + 1);
-  if (ts.fidelity != Fidelity::coupled && !cx.model) expected += static_cast<int>(ts.training_frequencies.size());
-  std::mutex progress_mutex;
-  int coupled_done = 0;
+  static std::string history_of(const std::string& id) {
+    return (fs::path("evaluations") / id / "history.csv").string();
+  }
 
-  const fs::path evals = cx.out / "evaluations";
-  // A coupled evaluation: the controlled run continued from the checkpoint, in-process.
-  auto coupled_run = [&](const FlapLaw& law, const std::string& id, bool flaps) -> RollHistory {
-    omp_set_num_threads(std::max(threads_per_eval, cores / std::max(1, active.load())));
-    SimulationOptions s = st;
+  // A coupled evaluation: the controlled run continued from the checkpoint, in-process;
+  // its history is written for the plots, never read back.
+  RollHistory coupled_run(const FlapLaw& law, const std::string& id, bool flaps) {
+    omp_set_num_threads(std::max(out_.threads_per_evaluation, cores_ / std::max(1, active_.load())));
+    SimulationOptions s = st_;
     s.flaps.enabled = flaps;
     s.flaps.law = law;
     s.flaps.trigger_after = -1.0;
-    CoupledSimulation sim(s, cx.start);
-    if (sim.run(stop) == RunStatus::interrupted) throw Interrupted("evaluation " + id + " abandoned");
-    fs::create_directories(evals / id);
-    io::write_atomic(evals / id / "history.csv", history_csv(sim.history()));  // for plots
+    CoupledSimulation sim(s, cx_.start);
+    if (sim.run(cx_.stop) == RunStatus::interrupted) throw Interrupted("evaluation " + id + " abandoned");
+    const fs::path dir = cx_.out / "evaluations" / id;
+    fs::create_directories(dir);
+    io::write_atomic(dir / "history.csv", history_csv(sim.history()));
     {
-      std::lock_guard<std::mutex> lock(progress_mutex);
-      ++coupled_done;
-      if (cx.progress) cx.progress(coupled_done, expected, id);
+      std::lock_guard<std::mutex> lock(progress_mutex_);
+      ++coupled_done_;
+      if (cx_.progress) cx_.progress(coupled_done_, expected_, id);
     }
     return sim.history();
-  };
-  auto history_of = [](const std::string& id) { return (fs::path("evaluations") / id / "history.csv").string(); };
-  // Training histories are kept in memory for the model fit.
-  std::mutex training_mutex;
-  std::vector<RollHistory> training_histories(ts.training_frequencies.size());
-  const Evaluator coupled = [&](const FlapLaw& law, const std::string& id) {
+  }
+
+  Outcome coupled(const FlapLaw& law, const std::string& id) {
     Outcome o;
-    o.parts = ts.objective.measure(trace_of(coupled_run(law, id, true)));
+    o.parts = ts_.objective.measure(trace_of(coupled_run(law, id, true)));
     o.history = history_of(id);
     return o;
-  };
+  }
+
+  Outcome reduced(const FlapLaw& law) const {
+    const auto r = fitting::simulate(rm_, law, cx_.start.march.body, ts_.t0, st_.time.t_end, st_.time.dt);
+    Outcome o;
+    if (r.diverged) {
+      o.status = Status::failed;
+      o.message = "the reduced model diverged";
+      return o;
+    }
+    Trace tr;
+    tr.t = r.t;
+    for (double th : r.theta) tr.theta_deg.push_back(rad2deg(th));
+    tr.flap_rad = r.flap;
+    o.parts = ts_.objective.measure(tr);
+    return o;
+  }
+
   // A single journalled evaluation (baselines, training runs, verifications).
-  auto single = [&](const std::string& tag, const std::string& law, const std::vector<double>& x,
+  Evaluation single(const std::string& tag, const std::string& law, const std::vector<double>& x,
                     const std::function<Outcome()>& f, const std::vector<std::string>& names = {}) {
-    if (auto e = journal.find(tag, x)) return *e;
+    if (auto e = journal_.find(tag, x)) return *e;
     Evaluation e;
     e.tag = tag;
     e.law = law;
@@ -165,78 +210,83 @@ TuningOutcome run_tuning_study(const TuningSettings& ts, const TuningContext& cx
       if (stopped()) throw Interrupted(kInterrupted);
       e.status = Status::failed;
       e.message = ex.what();
-      e.parts.objective = ts.coupled.failure_penalty;
+      e.parts.objective = ts_.coupled.failure_penalty;
     }
     e.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
-    journal.append(e);
+    journal_.append(e);
     return e;
-  };
-
-  // The paper's law (the study's [flaps]) and no control, by the same objective.
-  FlapLaw paper = st.flaps.law;
-  paper.t0 = ts.t0;
-  out.paper = paper;
-  std::vector<Evaluation> training(ts.training_frequencies.size());
-  std::vector<std::function<void()>> first_jobs;
-  if (ts.fidelity != Fidelity::reduced) {
-    first_jobs.emplace_back(counted([&] {
-      out.baseline = single("baseline", "baseline", {rad2deg(paper.amplitude), paper.frequency},
-                            [&] { return coupled(paper, "baseline"); }, {"amplitude_deg", "frequency"});
-    }));
-    first_jobs.emplace_back(counted([&] {
-      out.uncontrolled = single("uncontrolled", "uncontrolled", {}, [&] {
-        Outcome o;
-        o.parts = ts.objective.measure(trace_of(coupled_run(FlapLaw{}, "uncontrolled", false)));
-        o.history = history_of("uncontrolled");
-        return o;
-      });
-    }));
   }
-  const bool need_model = ts.fidelity != Fidelity::coupled;
-  if (need_model && !cx.model)
-    for (size_t i = 0; i < ts.training_frequencies.size(); ++i)
-      first_jobs.emplace_back(counted([&, i] {
-        FlapLaw law;
-        law.amplitude = deg2rad(ts.training_amplitude_deg);
-        law.frequency = ts.training_frequencies[i];
-        law.t0 = ts.t0;
-        const std::string id = "training-" + std::to_string(i);
-        training[i] = single("training", "training", {ts.training_amplitude_deg, law.frequency}, [&] {
-          const RollHistory h = coupled_run(law, id, true);
-          {
-            std::lock_guard<std::mutex> lock(training_mutex);
-            training_histories[i] = h;
-          }
-          Outcome o;
-          o.parts = ts.objective.measure(trace_of(h));
-          o.history = history_of(id);
-          return o;
-        }, {"amplitude_deg", "frequency"});
-      }));
-  run_parallel(first_jobs, parallel);
-  if (stopped()) throw Interrupted(kInterrupted);
 
-  // The reduced model with flap input.
-  fitting::FlapReducedModel rm;
-  if (need_model) {
-    if (cx.model) {
-      out.model = cx.model;
+  LawSpace space_of(FlapDecay d) const {
+    LawSpace s = ts_.bounds;
+    s.t0 = ts_.t0;
+    s.decay = d;
+    return s;
+  }
+
+  // The paper's law and no control by the coupled simulation; the training runs.
+  void baselines_and_training(bool need_model) {
+    training_.assign(ts_.training_frequencies.size(), Evaluation{});
+    training_histories_.assign(ts_.training_frequencies.size(), RollHistory{});
+    std::vector<std::function<void()>> jobs;
+    if (ts_.fidelity != Fidelity::reduced) {
+      jobs.emplace_back(counted([this] {
+        out_.baseline = single("baseline", "baseline", {rad2deg(paper_.amplitude), paper_.frequency},
+                               [this] { return coupled(paper_, "baseline"); }, {"amplitude_deg", "frequency"});
+      }));
+      jobs.emplace_back(counted([this] {
+        out_.uncontrolled = single("uncontrolled", "uncontrolled", {}, [this] {
+          Outcome o;
+          o.parts = ts_.objective.measure(trace_of(coupled_run(FlapLaw{}, "uncontrolled", false)));
+          o.history = history_of("uncontrolled");
+          return o;
+        });
+      }));
+    }
+    if (need_model && !cx_.model)
+      for (size_t i = 0; i < ts_.training_frequencies.size(); ++i)
+        jobs.emplace_back(counted([this, i] {
+          FlapLaw law;
+          law.amplitude = deg2rad(ts_.training_amplitude_deg);
+          law.frequency = ts_.training_frequencies[i];
+          law.t0 = ts_.t0;
+          const std::string id = "training-" + std::to_string(i);
+          training_[i] = single("training", "training", {ts_.training_amplitude_deg, law.frequency}, [&] {
+            const RollHistory h = coupled_run(law, id, true);
+            {
+              std::lock_guard<std::mutex> lock(training_mutex_);
+              training_histories_[i] = h;
+            }
+            Outcome o;
+            o.parts = ts_.objective.measure(trace_of(h));
+            o.history = history_of(id);
+            return o;
+          }, {"amplitude_deg", "frequency"});
+        }));
+    run_parallel(jobs, parallel_);
+    if (stopped()) throw Interrupted(kInterrupted);
+  }
+
+  // The reduced model with flap input: given, or fitted to the training runs.
+  void identify_model() {
+    if (cx_.model) {
+      out_.model = cx_.model;
     } else {
       RollHistory all;
       all.enable_flaps();
-      for (size_t i = 0; i < training.size(); ++i) {
-        const Evaluation& e = training[i];
+      for (size_t i = 0; i < training_.size(); ++i) {
+        const Evaluation& e = training_[i];
         if (e.status != Status::ok) throw InputError("tune.training_frequencies", "a training run failed: " + e.message);
-        // A training run found in the journal (resume) left its history on disk.
-        const RollHistory h = (training_histories[i].empty() ? read_history_csv(cx.out / e.history)
-                                                             : training_histories[i])
-                                  .window(ts.t0, st.time.t_end);
+        // A training run found in the journal (a resumed study) left its history on disk.
+        const RollHistory h = (training_histories_[i].empty() ? read_history_csv(cx_.out / e.history)
+                                                              : training_histories_[i])
+                                  .window(ts_.t0, st_.time.t_end);
         for (size_t k = 0; k < h.size(); ++k)
           all.append({h.t[k], h.theta[k], h.rate[k], h.acceleration[k], h.cr[k], h.cn[k], h.subiteration_drop[k],
                       h.flap[k], h.flap_rate[k], h.flap_acc[k]});
       }
       fitting::FitOptions fo;
-      fo.terms = ts.model_terms;
+      fo.terms = ts_.model_terms;
       const fitting::FitResult fr = fitting::fit_equation_error(all, fo);
       ReducedModelInfo m;
       m.method = "equation-error on the training runs";
@@ -246,65 +296,42 @@ TuningOutcome run_tuning_study(const TuningSettings& ts, const TuningContext& cx
       m.r2 = fr.r2;
       m.rms = fr.rms;
       m.samples = fr.samples;
-      out.model = m;
+      out_.model = m;
     }
-    rm.a = out.model->a;
-    rm.f = out.model->f;
-    rm.roll = st.dynamics.roll;
-    rm.props = st.flap_mass();
-    rm.model = st.flaps.model;
+    rm_.a = out_.model->a;
+    rm_.f = out_.model->f;
+    rm_.roll = st_.dynamics.roll;
+    rm_.props = st_.flap_mass();
+    rm_.model = st_.flaps.model;
   }
-  const RollMotion start = cx.start.march.body;
-  const Evaluator reduced = [&](const FlapLaw& law, const std::string&) {
-    const auto r = fitting::simulate(rm, law, start, ts.t0, st.time.t_end, st.time.dt);
-    Outcome o;
-    if (r.diverged) {
-      o.status = Status::failed;
-      o.message = "the reduced model diverged";
-      return o;
-    }
-    Trace tr;
-    tr.t = r.t;
-    for (double th : r.theta) tr.theta_deg.push_back(rad2deg(th));
-    tr.flap_rad = r.flap;
-    o.parts = ts.objective.measure(tr);
-    return o;
-  };
 
-  // The optimisations, one per decay law, the laws in parallel.
-  out.verify.assign(ts.laws.size(), Evaluation{});
-  auto space_of = [&](FlapDecay d) {
-    LawSpace s = ts.bounds;
-    s.t0 = ts.t0;
-    s.decay = d;
-    return s;
-  };
   // One stage: per law an optional design-of-experiments sweep (Halton points), then
   // `starts` optimisations from the best points (the first from the paper's law when
   // there is no DOE); every independent evaluation or optimisation runs in parallel.
-  auto run_stage = [&](const std::string& prefix, const Evaluator& ev, const TunerOptions& opts, int doe_points,
-                       int starts, bool count_jobs) {
-    const size_t nl = ts.laws.size();
+  // Returns the best per law.
+  std::vector<TuneResult> run_stage(const std::string& prefix, const Evaluator& ev, const TunerOptions& opts,
+                                    int doe_points, int starts, bool count_jobs) {
+    const size_t nl = ts_.laws.size();
     std::vector<std::vector<Evaluation>> doe(nl, std::vector<Evaluation>(static_cast<size_t>(doe_points)));
     std::vector<std::function<void()>> jobs;
     auto wrap = [&](std::function<void()> f) { return count_jobs ? counted(std::move(f)) : f; };
     for (size_t i = 0; i < nl; ++i)
       for (int k = 0; k < doe_points; ++k)
         jobs.emplace_back(wrap([&, i, k] {
-          const LawSpace sp = space_of(ts.laws[i]);
+          const LawSpace sp = space_of(ts_.laws[i]);
           const std::vector<double> x = halton_point(sp, k + 1);
-          const std::string tag = prefix + "doe-" + decay_name(ts.laws[i]);
-          doe[i][static_cast<size_t>(k)] = single(tag, decay_name(ts.laws[i]), x,
+          const std::string tag = prefix + "doe-" + decay_name(ts_.laws[i]);
+          doe[i][static_cast<size_t>(k)] = single(tag, decay_name(ts_.laws[i]), x,
                                                   [&] { return ev(sp.law(x), tag + "-" + std::to_string(k)); },
                                                   sp.names());
         }));
-    run_parallel(jobs, parallel);
+    run_parallel(jobs, parallel_);
     jobs.clear();
     std::vector<std::vector<TuneResult>> runs(nl, std::vector<TuneResult>(static_cast<size_t>(starts)));
     for (size_t i = 0; i < nl; ++i)
       for (int s_i = 0; s_i < starts; ++s_i)
         jobs.emplace_back(wrap([&, i, s_i] {
-          const LawSpace sp = space_of(ts.laws[i]);
+          const LawSpace sp = space_of(ts_.laws[i]);
           TunerOptions o = opts;
           // Starts: the best DOE points in order, else the paper's law and then Halton points.
           std::vector<Evaluation> ranked = doe[i];
@@ -315,75 +342,78 @@ TuningOutcome run_tuning_study(const TuningSettings& ts, const TuningContext& cx
           else if (s_i > 0)
             o.start = halton_point(sp, 1000 + s_i);
           else
-            o.start = informative_start(sp, paper);
+            o.start = informative_start(sp, paper_);
           o.seed = opts.seed + static_cast<unsigned>(s_i);
-          std::string tag = prefix + decay_name(ts.laws[i]);
+          std::string tag = prefix + decay_name(ts_.laws[i]);
           if (starts > 1) tag += "-s" + std::to_string(s_i);
-          runs[i][static_cast<size_t>(s_i)] = tune(tag, sp, ts.objective, o, ev, journal, stop);
+          runs[i][static_cast<size_t>(s_i)] = tune(tag, sp, ts_.objective, o, ev, journal_, cx_.stop);
         }));
-    run_parallel(jobs, parallel);
+    run_parallel(jobs, parallel_);
     std::vector<TuneResult> best(nl);
-    for (size_t i = 0; i < nl; ++i) {
-      int b = -1;
-      int n_evals = 0, reused = 0, failed = 0;
-      std::vector<double> objectives;
-      for (int s_i = 0; s_i < starts; ++s_i) {
-        const auto& r = runs[i][static_cast<size_t>(s_i)];
-        n_evals += r.evaluations;
-        reused += r.reused;
-        failed += r.failed;
-        objectives.insert(objectives.end(), r.objectives.begin(), r.objectives.end());
-        if (!r.best_x.empty() &&
-            (b < 0 || r.best.parts.objective < runs[i][static_cast<size_t>(b)].best.parts.objective))
-          b = s_i;
-      }
-      best[i] = runs[i][static_cast<size_t>(std::max(b, 0))];
-      if (starts > 1) best[i].tag = prefix + decay_name(ts.laws[i]);
-      // A DOE point may beat every optimisation.
-      for (const auto& e : doe[i])
-        if (e.status == Status::ok && (best[i].best_x.empty() || e.parts.objective < best[i].best.parts.objective)) {
-          best[i].best = e;
-          best[i].best_x = e.x;
-          best[i].best_law = space_of(ts.laws[i]).law(e.x);
-        }
-      std::vector<double> all;
-      for (const auto& e : doe[i]) all.push_back(e.parts.objective);
-      all.insert(all.end(), objectives.begin(), objectives.end());
-      best[i].objectives = all;
-      best[i].evaluations = n_evals + doe_points;
-      best[i].reused = reused;
-      best[i].failed = failed;
-    }
+    for (size_t i = 0; i < nl; ++i) best[i] = best_of(runs[i], doe[i], prefix, i, starts, doe_points);
     return best;
-  };
-  if (need_model) out.reduced = run_stage("reduced-", reduced, ts.reduced, ts.reduced_doe, ts.reduced_starts, false);
-  if (ts.fidelity == Fidelity::coupled)
-    out.coupled = run_stage("coupled-", coupled, ts.coupled, ts.doe_points, ts.starts, true);
-  if (ts.fidelity == Fidelity::multi) {
-    out.coupled.assign(ts.laws.size(), TuneResult{});
+  }
+
+  // The best of a law's optimisations and DOE points, with their evaluation counts.
+  TuneResult best_of(const std::vector<TuneResult>& runs, const std::vector<Evaluation>& doe,
+                     const std::string& prefix, size_t i, int starts, int doe_points) const {
+    int b = -1;
+    int n_evals = 0, reused = 0, failed = 0;
+    std::vector<double> objectives;
+    for (int s_i = 0; s_i < starts; ++s_i) {
+      const auto& r = runs[static_cast<size_t>(s_i)];
+      n_evals += r.evaluations;
+      reused += r.reused;
+      failed += r.failed;
+      objectives.insert(objectives.end(), r.objectives.begin(), r.objectives.end());
+      if (!r.best_x.empty() && (b < 0 || r.best.parts.objective < runs[static_cast<size_t>(b)].best.parts.objective))
+        b = s_i;
+    }
+    TuneResult best = runs[static_cast<size_t>(std::max(b, 0))];
+    if (starts > 1) best.tag = prefix + decay_name(ts_.laws[i]);
+    // A DOE point may beat every optimisation.
+    for (const auto& e : doe)
+      if (e.status == Status::ok && (best.best_x.empty() || e.parts.objective < best.best.parts.objective)) {
+        best.best = e;
+        best.best_x = e.x;
+        best.best_law = space_of(ts_.laws[i]).law(e.x);
+      }
+    std::vector<double> all;
+    for (const auto& e : doe) all.push_back(e.parts.objective);
+    all.insert(all.end(), objectives.begin(), objectives.end());
+    best.objectives = all;
+    best.evaluations = n_evals + doe_points;
+    best.reused = reused;
+    best.failed = failed;
+    return best;
+  }
+
+  // Multi-fidelity: each law's reduced optimum measured by the coupled simulation,
+  // then refined there.
+  void verify_and_refine() {
+    out_.coupled.assign(ts_.laws.size(), TuneResult{});
     std::vector<std::function<void()>> jobs;
-    for (size_t i = 0; i < ts.laws.size(); ++i)
-      jobs.emplace_back(counted([&, i] {
-        const LawSpace sp = space_of(ts.laws[i]);
-        const TuneResult& red = out.reduced[i];
-        const std::string tag = std::string("refine-") + decay_name(ts.laws[i]);
-        // The reduced optimum measured by the coupled simulation, then refined from there.
+    for (size_t i = 0; i < ts_.laws.size(); ++i)
+      jobs.emplace_back(counted([this, i] {
+        const LawSpace sp = space_of(ts_.laws[i]);
+        const TuneResult& red = out_.reduced[i];
+        const std::string tag = std::string("refine-") + decay_name(ts_.laws[i]);
         // Journalled under the refinement's tag: when the refinement starts at this very
         // point (BOBYQA moves a start that lies on a bound), it is looked up, not redone.
         if (!red.best_x.empty()) {
           const std::vector<double> x = red.best_x;
-          out.verify[i] = single(tag, decay_name(ts.laws[i]), x, [&] { return coupled(sp.law(x), tag + "-verify"); },
-                                 sp.names());
+          out_.verify[i] = single(tag, decay_name(ts_.laws[i]), x,
+                                  [&] { return coupled(sp.law(x), tag + "-verify"); }, sp.names());
         }
-        TunerOptions o = ts.coupled;
-        o.algorithm = ts.refine_algorithm;
-        o.max_evaluations = ts.refine_evaluations;
-        o.initial_step = ts.refine_step;
-        o.start = red.best_x.empty() ? informative_start(sp, paper) : red.best_x;
-        TuneResult& cop = out.coupled[i];
-        cop = tune(tag, sp, ts.objective, o, coupled, journal, stop);
+        TunerOptions o = ts_.coupled;
+        o.algorithm = ts_.refine_algorithm;
+        o.max_evaluations = ts_.refine_evaluations;
+        o.initial_step = ts_.refine_step;
+        o.start = red.best_x.empty() ? informative_start(sp, paper_) : red.best_x;
+        TuneResult& cop = out_.coupled[i];
+        cop = tune(tag, sp, ts_.objective, o, coupled_, journal_, cx_.stop);
         // The verified point may stay the best.
-        const Evaluation& v = out.verify[i];
+        const Evaluation& v = out_.verify[i];
         if (v.status == Status::ok && !v.x.empty() &&
             (cop.best_x.empty() || v.parts.objective < cop.best.parts.objective)) {
           cop.best = v;
@@ -391,17 +421,29 @@ TuningOutcome run_tuning_study(const TuningSettings& ts, const TuningContext& cx
           cop.best_law = sp.law(v.x);
         }
       }));
-    run_parallel(jobs, parallel);
+    run_parallel(jobs, parallel_);
   }
-  if (stopped()) throw Interrupted(kInterrupted);
 
-  // Baselines by the reduced model too (the reduced study's reference, and the model's fidelity).
-  if (need_model) {
-    out.baseline_reduced = reduced(paper, "").parts;
-    out.uncontrolled_reduced = reduced(FlapLaw{}, "").parts;
-  }
-  if (!out.best()) throw InputError("tune", "no evaluation succeeded (see journal.jsonl)");
-  return out;
+  const TuningSettings& ts_;
+  const TuningContext& cx_;
+  const SimulationOptions& st_;
+  Journal& journal_;
+  TuningOutcome out_;
+  FlapLaw paper_;
+  int cores_ = 1, parallel_ = 1, expected_ = 0;
+  std::atomic<int> active_{0};
+  std::mutex progress_mutex_, training_mutex_;
+  int coupled_done_ = 0;
+  std::vector<Evaluation> training_;
+  std::vector<RollHistory> training_histories_;
+  fitting::FlapReducedModel rm_;
+  Evaluator coupled_, reduced_;
+};
+
+}  // namespace
+
+TuningOutcome run_tuning_study(const TuningSettings& ts, const TuningContext& cx) {
+  return TuningStudy(ts, cx).run();
 }
 
 }  // namespace wr::optim

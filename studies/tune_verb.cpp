@@ -171,29 +171,9 @@ std::string run_tune(const TuneCommand& c) {
 
 namespace {
 
-std::string run_tune_body(const TuneCommand& c) {
-  const auto wall0 = std::chrono::steady_clock::now();
-  // The study file: every run section plus [tune], by the one reader.
-  const std::string name = c.study.stem().string();
-  TomlReader reader(read_text(c.study, "study file"), c.study.string());
-  for (const auto& ov : c.overrides) reader.set(ov);
-  if (!reader.has_table("tune")) throw InputError(c.study.string(), "a tuning study needs a [tune] section");
-  Study st = parse(reader, name, /*tune_allowed=*/true);
-  if (!st.flaps.enabled) throw InputError("flaps.enabled", "a tuning study tunes the flaps: set flaps.enabled = true");
-  if (st.motion.kind != MotionKind::free_roll)
-    throw InputError("motion.kind", "a tuning study needs the free-rolling wing (\"free-roll\")");
-  const TuneSettings ts = read_tune(reader, st);
-  st.output.plots = false;
-  st.output.vtk = false;
-  st.output.checkpoints.clear();
-  st.output.snapshots.clear();
-
-  const fs::path out = c.out.empty() ? fs::path("runs") / name : c.out;
-  fs::create_directories(out);
-  optim::Journal journal(out / "journal.jsonl", c.resume);  // refuses to overwrite without --resume
-  InterruptGuard guard;  // SIGINT or SIGTERM: stop after the running evaluations
-
-  // The shared checkpoint at t0: given, or computed once into OUT/base.
+// The uncontrolled checkpoint at t0: given by tune.checkpoint, or computed once
+// into OUT/base; checked against the study's grid and t0.
+Checkpoint start_checkpoint(const Study& st, const TuneSettings& ts, const fs::path& out, const std::string& name) {
   const Grid grid = Grid::conical(st.geometry, st.grid);
   fs::path ckpt = ts.checkpoint;
   if (!ckpt.empty()) {
@@ -217,31 +197,125 @@ std::string run_tune_body(const TuneCommand& c) {
       run(base, ro);
     }
   }
+  Checkpoint c = read_checkpoint(ckpt, grid);
+  if (std::abs(c.march.t - ts.t0) > 0.5 * st.time.dt)
+    throw InputError("tune.checkpoint", "the checkpoint is at t = " + std::to_string(c.march.t) +
+                                            ", not at the control start tune.t0 = " + std::to_string(ts.t0));
+  if (c.flaps) throw InputError("tune.checkpoint", "the checkpoint is of a controlled run; give an uncontrolled one");
+  return c;
+}
+
+// A reduced model from an earlier study's reduced_model.json.
+optim::ReducedModelInfo read_model(const fs::path& file) {
+  if (!fs::exists(file)) throw InputError("tune.model", "no reduced model " + file.string());
+  try {
+    const json mj = json::parse(read_text(file, "reduced model"));
+    optim::ReducedModelInfo m;
+    m.method = mj.value("method", std::string("from ") + file.string());
+    m.a = mj.at("a").get<fitting::Coefficients>();
+    m.f = mj.at("f").get<fitting::FlapCoefficients>();
+    if (mj.contains("terms")) m.terms = mj.at("terms").get<std::vector<int>>();
+    m.r2 = mj.value("r2", 0.0);
+    m.rms = mj.value("rms", 0.0);
+    m.samples = mj.value("samples", 0);
+    return m;
+  } catch (const std::exception& e) {
+    throw InputError("tune.model", std::string("the model needs arrays a (12) and f (3): ") + e.what());
+  }
+}
+
+// objective.png (objective against evaluation, per optimisation) and responses.png
+// (tuned, paper's and uncontrolled coupled responses).
+void write_plots(const fs::path& out, const std::string& name, const Study& st, const TuneSettings& ts,
+                 const optim::TuningOutcome& o, double uncontrolled_objective) {
+  const auto& red = o.reduced;
+  const auto& cop = o.coupled;
+  const auto& baseline = o.baseline;
+  const auto& uncontrolled = o.uncontrolled;
+  const FlapLaw& paper = o.paper;
+  const optim::TuneResult& best = *o.best();
+  const bool need_model = ts.fidelity != optim::Fidelity::coupled;
+  const bool coupled_ref = ts.fidelity != optim::Fidelity::reduced;
+  // Objective against evaluation, and the responses overlaid.
+  std::ostringstream trace;
+  trace.precision(10);
+  trace << "tag,index,objective,best_so_far\n";
+  for (const auto* rs : {&red, &cop})
+    for (const auto& r : *rs) {
+      double b = HUGE_VAL;
+      for (size_t k = 0; k < r.objectives.size(); ++k) {
+        b = std::min(b, r.objectives[k]);
+        trace << r.tag << ',' << k << ',' << r.objectives[k] << ',' << b << '\n';
+      }
+    }
+  io::write_atomic(out / "objective_trace.csv", trace.str());
+  {
+    std::ostringstream gp;
+    gp << "set terminal pngcairo size 900,650 font 'Sans,11'\nset grid\nset termoption noenhanced\n"
+       << "set datafile separator ','\nset output 'objective.png'\nset title '" << name
+       << ": objective against evaluation'\nset xlabel 'evaluation'\nset ylabel 'objective'\nset logscale y\n"
+       << "set yrange [*:" << 10.0 * std::max(1e-12, uncontrolled_objective) << "]\n"
+       << (need_model ? "set logscale x\nset xlabel 'evaluation (log scale)'\n" : "") << "plot ";
+    bool firstp = true;
+    int colour = 0;
+    for (const auto* rs : {&red, &cop})
+      for (const auto& r : *rs) {
+        if (r.objectives.empty()) continue;
+        ++colour;
+        gp << (firstp ? "" : ", ") << "'objective_trace.csv' skip 1 using ($2+1):(strcol(1) eq '" << r.tag
+           << "' ? $3 : 1/0) with points pt 7 ps 0.6 lc " << colour << " title '" << r.tag
+           << "', '' skip 1 using ($2+1):(strcol(1) eq '" << r.tag << "' ? $4 : 1/0) with lines lc " << colour
+           << " notitle";
+        firstp = false;
+      }
+
+    gp << "\n";
+    if (!firstp) gnuplot(out, gp.str());
+  }
+  if (coupled_ref && !best.best.history.empty()) {
+    std::ostringstream gp;
+    gp << "set terminal pngcairo size 900,800 font 'Sans,11'\nset grid\nset termoption noenhanced\n"
+       << "set datafile separator ','\nset output 'responses.png'\nset multiplot layout 2,1 title '" << name
+       << ": tuned, paper and uncontrolled (coupled simulation)'\nset ylabel 'theta (deg)'\n"
+       << "set xrange [" << std::max(0.0, ts.t0 - 0.5) << ":" << st.time.t_end << "]\n"
+       << "set arrow from " << ts.t0 << ", graph 0 to " << ts.t0 << ", graph 1 nohead dt 2\n"
+       << "plot '" << uncontrolled.history << "' skip 1 using 1:2 with lines lw 2 lc 1 title 'uncontrolled', '"
+       << baseline.history << "' skip 1 using 1:2 with lines lw 2 lc 2 title 'paper: " << law_text(paper, ts.t0)
+       << "', '" << best.best.history << "' skip 1 using 1:2 with lines lw 2 lc 3 title 'tuned: "
+       << law_text(best.best_law, ts.t0)
+       << "'\nset xlabel 't'\nset ylabel 'theta21 (deg)'\n"
+       << "plot '" << baseline.history << "' skip 1 using 1:8 with lines lw 2 lc 2 title 'paper', '"
+       << best.best.history << "' skip 1 using 1:8 with lines lw 2 lc 3 title 'tuned'\nunset multiplot\n";
+    gnuplot(out, gp.str());
+  }
+}
+
+std::string run_tune_body(const TuneCommand& c) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  // The study file: every run section plus [tune], by the one reader.
+  const std::string name = c.study.stem().string();
+  TomlReader reader(read_text(c.study, "study file"), c.study.string());
+  for (const auto& ov : c.overrides) reader.set(ov);
+  if (!reader.has_table("tune")) throw InputError(c.study.string(), "a tuning study needs a [tune] section");
+  Study st = parse(reader, name, /*tune_allowed=*/true);
+  if (!st.flaps.enabled) throw InputError("flaps.enabled", "a tuning study tunes the flaps: set flaps.enabled = true");
+  if (st.motion.kind != MotionKind::free_roll)
+    throw InputError("motion.kind", "a tuning study needs the free-rolling wing (\"free-roll\")");
+  const TuneSettings ts = read_tune(reader, st);
+  st.output.plots = false;
+  st.output.vtk = false;
+  st.output.checkpoints.clear();
+  st.output.snapshots.clear();
+
+  const fs::path out = c.out.empty() ? fs::path("runs") / name : c.out;
+  fs::create_directories(out);
+  optim::Journal journal(out / "journal.jsonl", c.resume);  // refuses to overwrite without --resume
+  InterruptGuard guard;  // SIGINT or SIGTERM: stop after the running evaluations
+
   optim::TuningContext cx;
   cx.simulation = st;
-  cx.start = read_checkpoint(ckpt, grid);
-  if (std::abs(cx.start.march.t - ts.t0) > 0.5 * st.time.dt)
-    throw InputError("tune.checkpoint", "the checkpoint is at t = " + std::to_string(cx.start.march.t) +
-                                            ", not at the control start tune.t0 = " + std::to_string(ts.t0));
-  if (cx.start.flaps) throw InputError("tune.checkpoint", "the checkpoint is of a controlled run; give an uncontrolled one");
-  if (!ts.model.empty()) {
-    if (!fs::exists(ts.model)) throw InputError("tune.model", "no reduced model " + ts.model.string());
-    json mj;
-    try {
-      mj = json::parse(read_text(ts.model, "reduced model"));
-      optim::ReducedModelInfo m;
-      m.method = mj.value("method", std::string("from ") + ts.model.string());
-      m.a = mj.at("a").get<fitting::Coefficients>();
-      m.f = mj.at("f").get<fitting::FlapCoefficients>();
-      if (mj.contains("terms")) m.terms = mj.at("terms").get<std::vector<int>>();
-      m.r2 = mj.value("r2", 0.0);
-      m.rms = mj.value("rms", 0.0);
-      m.samples = mj.value("samples", 0);
-      cx.model = m;
-    } catch (const std::exception& e) {
-      throw InputError("tune.model", std::string("the model needs arrays a (12) and f (3): ") + e.what());
-    }
-  }
+  cx.start = start_checkpoint(st, ts, out, name);
+  if (!ts.model.empty()) cx.model = read_model(ts.model);
   cx.out = out;
   cx.journal = &journal;
   cx.stop = InterruptGuard::flag();
@@ -384,60 +458,9 @@ std::string run_tune_body(const TuneCommand& c) {
   sum["parallel"] = parallel;
   sum["threads_per_evaluation"] = threads_per_eval;
 
-  // Objective against evaluation, and the responses overlaid.
-  std::ostringstream trace;
-  trace.precision(10);
-  trace << "tag,index,objective,best_so_far\n";
-  for (const auto* rs : {&red, &cop})
-    for (const auto& r : *rs) {
-      double b = HUGE_VAL;
-      for (size_t k = 0; k < r.objectives.size(); ++k) {
-        b = std::min(b, r.objectives[k]);
-        trace << r.tag << ',' << k << ',' << r.objectives[k] << ',' << b << '\n';
-      }
-    }
-  io::write_atomic(out / "objective_trace.csv", trace.str());
   io::write_atomic(out / "tune.csv", csv.str());
   io::write_atomic(out / "tune_table.md", table.str());
-  {
-    std::ostringstream gp;
-    gp << "set terminal pngcairo size 900,650 font 'Sans,11'\nset grid\nset termoption noenhanced\n"
-       << "set datafile separator ','\nset output 'objective.png'\nset title '" << name
-       << ": objective against evaluation'\nset xlabel 'evaluation'\nset ylabel 'objective'\nset logscale y\n"
-       << "set yrange [*:" << 10.0 * std::max(1e-12, sum["uncontrolled_objective"].get<double>()) << "]\n"
-       << (need_model ? "set logscale x\nset xlabel 'evaluation (log scale)'\n" : "") << "plot ";
-    bool firstp = true;
-    int colour = 0;
-    for (const auto* rs : {&red, &cop})
-      for (const auto& r : *rs) {
-        if (r.objectives.empty()) continue;
-        ++colour;
-        gp << (firstp ? "" : ", ") << "'objective_trace.csv' skip 1 using ($2+1):(strcol(1) eq '" << r.tag
-           << "' ? $3 : 1/0) with points pt 7 ps 0.6 lc " << colour << " title '" << r.tag
-           << "', '' skip 1 using ($2+1):(strcol(1) eq '" << r.tag << "' ? $4 : 1/0) with lines lc " << colour
-           << " notitle";
-        firstp = false;
-      }
-
-    gp << "\n";
-    if (!firstp) gnuplot(out, gp.str());
-  }
-  if (coupled_ref && !best.best.history.empty()) {
-    std::ostringstream gp;
-    gp << "set terminal pngcairo size 900,800 font 'Sans,11'\nset grid\nset termoption noenhanced\n"
-       << "set datafile separator ','\nset output 'responses.png'\nset multiplot layout 2,1 title '" << name
-       << ": tuned, paper and uncontrolled (coupled simulation)'\nset ylabel 'theta (deg)'\n"
-       << "set xrange [" << std::max(0.0, ts.t0 - 0.5) << ":" << st.time.t_end << "]\n"
-       << "set arrow from " << ts.t0 << ", graph 0 to " << ts.t0 << ", graph 1 nohead dt 2\n"
-       << "plot '" << uncontrolled.history << "' skip 1 using 1:2 with lines lw 2 lc 1 title 'uncontrolled', '"
-       << baseline.history << "' skip 1 using 1:2 with lines lw 2 lc 2 title 'paper: " << law_text(paper, ts.t0)
-       << "', '" << best.best.history << "' skip 1 using 1:2 with lines lw 2 lc 3 title 'tuned: "
-       << law_text(best.best_law, ts.t0)
-       << "'\nset xlabel 't'\nset ylabel 'theta21 (deg)'\n"
-       << "plot '" << baseline.history << "' skip 1 using 1:8 with lines lw 2 lc 2 title 'paper', '"
-       << best.best.history << "' skip 1 using 1:8 with lines lw 2 lc 3 title 'tuned'\nunset multiplot\n";
-    gnuplot(out, gp.str());
-  }
+  write_plots(out, name, st, ts, o, sum["uncontrolled_objective"].get<double>());
   const std::string text = sum.dump(2) + "\n";
   io::write_atomic(out / "summary.json", text);
   std::fprintf(stderr, "%s", table.str().c_str());
