@@ -12,6 +12,7 @@ wingrock_library(core
   flow/analysis.cpp
   dynamics/limit_cycle.cpp
   dynamics/flap_law.cpp
+  dynamics/forced_roll.cpp
   coupling/march.cpp
   coupling/checkpoint.cpp
   coupling/simulation.cpp

@@ -93,4 +93,22 @@ std::string phase_plane_script(const std::string& title) {
   return os.str();
 }
 
+std::string cr_loop_script(const std::string& title, double t0, double t1, double cr_theta, double cr_thetadot,
+                           double cr_mean, double theta0_deg) {
+  std::ostringstream os;
+  os.precision(10);
+  // theta and theta' in degrees in history.csv: the derivatives are per rad.
+  os << "set terminal pngcairo size 900,650 font 'Sans,11'\nset grid\nset termoption noenhanced\n"
+     << "set datafile separator ','\nset output 'loop.png'\nset title '" << title
+     << ": C_r against theta (forced roll)'\nset xlabel 'theta (deg)'\nset ylabel 'C_r'\nset key bottom right\n"
+     << "d2r = pi / 180\n"
+     << "plot 'history.csv' skip 1 using 2:($1 < " << t0 << " ? $5 : 1/0) with lines lc rgb '#bbbbbb' title 'transient', "
+     << "'' skip 1 using 2:($1 >= " << t0 << " && $1 <= " << t1 << " ? $5 : 1/0) with lines lw 2 lc 1 title "
+     << "'cycles analysed', '' skip 1 using 2:($1 >= " << t0 << " && $1 <= " << t1 << " ? " << cr_mean << " + "
+     << cr_theta << " * ($2 - " << theta0_deg << ") * d2r + " << cr_thetadot
+     << " * $3 * d2r : 1/0) with lines dt 2 lw 2 lc 3 title sprintf('harmonic fit: Cr_theta %.4f, Cr_thetadot %.4f', "
+     << cr_theta << ", " << cr_thetadot << ")\n";
+  return os.str();
+}
+
 }  // namespace wr::study

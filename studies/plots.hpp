@@ -20,6 +20,11 @@ std::string fit_script(const std::string& title);
 /// Fig. 2-style phase planes: theta' vs theta, C_r vs theta, C_n vs theta.
 std::string phase_plane_script(const std::string& title);
 std::string residual_script(const std::string& title);
+/// Forced roll: C_r against theta (loop.png), the analysed cycles [t0, t1] drawn
+/// over the whole run, with the fitted linear loop C_r = mean + Cr_theta (theta -
+/// theta0) + Cr_thetadot theta'.
+std::string cr_loop_script(const std::string& title, double t0, double t1, double cr_theta, double cr_thetadot,
+                           double cr_mean, double theta0_deg);
 std::string time_history_script(const std::string& title);
 
 }  // namespace wr::study

@@ -3,6 +3,7 @@
 #include <signal.h>
 
 #include <cerrno>
+#include <cmath>
 #include <cstdlib>
 #include <atomic>
 #include <chrono>
@@ -141,6 +142,19 @@ std::string summary_json(const Study& st, const RunSummary& r) {
   if (r.march_cpu_s) sum["march_cpu_s"] = *r.march_cpu_s;
   if (r.limit_cycle) limit_cycle_json(sum, *r.limit_cycle);
   if (r.theta_final_deg) sum["theta_final_deg"] = *r.theta_final_deg;
+  if (r.forced_roll) {
+    const ForcedRollDerivatives& d = *r.forced_roll;
+    if (d.ok) {
+      sum["Cr_theta"] = d.Cr_theta;
+      sum["Cr_thetadot"] = d.Cr_thetadot;
+      sum["Cr_mean"] = d.Cr_mean;
+      sum["energy_per_cycle"] = d.energy_per_cycle;
+      sum["cycle_change"] = std::isfinite(d.cycle_change) ? json(d.cycle_change) : json(nullptr);
+      sum["forced_roll_window"] = {d.t_start, d.t_end};
+      sum["cycle_Cr_thetadot"] = d.cycle_thetadot;
+    }
+    sum["cycles_used"] = d.cycles_used;
+  }
   if (r.flap_effort) sum["flap_effort"] = *r.flap_effort;
   if (r.flap_t0) sum["flap_t0"] = *r.flap_t0;
   if (r.flap_max_deg) sum["flap_max_deg"] = *r.flap_max_deg;
@@ -229,6 +243,10 @@ std::string run(const Study& st, const RunOptions& ro) {
     } else {
       gnuplot(stage.dir(), time_history_script(st.name));
       gnuplot(stage.dir(), phase_plane_script(st.name));
+      if (r.forced_roll && r.forced_roll->ok)
+        gnuplot(stage.dir(), cr_loop_script(st.name, r.forced_roll->t_start, r.forced_roll->t_end,
+                                            r.forced_roll->Cr_theta, r.forced_roll->Cr_thetadot,
+                                            r.forced_roll->Cr_mean, st.motion.theta_deg));
     }
   }
   const std::string text = summary_json(st, r);

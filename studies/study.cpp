@@ -69,6 +69,8 @@ Study parse(TomlReader& r, const std::string& name, bool tune_allowed) {
   r.number("motion.roll_rate", s.motion.roll_rate);
   r.number("motion.amplitude_deg", s.motion.amplitude_deg);
   r.number("motion.frequency", s.motion.frequency);
+  r.integer("motion.skip_cycles", s.motion.analysis.skip_cycles);
+  r.integer("motion.fit_cycles", s.motion.analysis.use_cycles);
   r.number("dynamics.inertia", s.dynamics.roll.inertia);
   r.number("dynamics.damping", s.dynamics.roll.damping);
   r.number("dynamics.stiffness", s.dynamics.roll.stiffness);

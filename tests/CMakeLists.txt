@@ -2,7 +2,8 @@ include(GoogleTest)
 
 # One helper registers every GoogleTest executable: each test case becomes a CTest
 # test (`ctest -R Suite.Case` selects one), labelled unit, verification or study
-# (plus slow), linked to the narrowest library it needs.
+# (verification-slow for the long verifications, which `-L verification` selects too
+# and the asan preset leaves out), linked to the narrowest library it needs.
 #   wingrock_test(NAME name LINK library LABELS labels [TIMEOUT s] SOURCES files...)
 function(wingrock_test)
   cmake_parse_arguments(T "" "NAME;LINK;TIMEOUT" "LABELS;SOURCES" ${ARGN})
@@ -11,8 +12,9 @@ function(wingrock_test)
   if(NOT T_TIMEOUT)
     set(T_TIMEOUT 1500)
   endif()
+  # One label a test: CMake 3.25's gtest_discover_tests splits list-valued properties.
   gtest_discover_tests(${T_NAME} DISCOVERY_MODE PRE_TEST
-    PROPERTIES LABELS "${T_LABELS}" TIMEOUT ${T_TIMEOUT})
+    PROPERTIES LABELS ${T_LABELS} TIMEOUT ${T_TIMEOUT})
 endfunction()
 
 wingrock_test(NAME test_numerics LINK wingrock::core LABELS unit
@@ -29,7 +31,7 @@ wingrock_test(NAME test_study LINK wingrock::studies LABELS unit SOURCES test_st
 wingrock_test(NAME test_freestream LINK wingrock::core LABELS verification SOURCES test_freestream.cpp)
 wingrock_test(NAME test_flaps LINK wingrock::core LABELS verification SOURCES test_flaps.cpp)
 foreach(t cone delta_theory far_field time_accuracy)
-  wingrock_test(NAME test_${t} LINK wingrock::core LABELS verification slow SOURCES test_${t}.cpp)
+  wingrock_test(NAME test_${t} LINK wingrock::core LABELS verification-slow SOURCES test_${t}.cpp)
 endforeach()
 wingrock_test(NAME study_conical_steady LINK wingrock::core LABELS study TIMEOUT 3600 SOURCES study_conical_steady.cpp)
 

@@ -3,6 +3,7 @@
 
 #include <cmath>
 
+#include "core/dynamics/forced_roll.hpp"
 #include "core/dynamics/roll_dynamics.hpp"
 
 namespace wr {
@@ -49,6 +50,84 @@ TEST(RollDynamics, UndampedEnergyDriftIsSmallAndFallsWithTheStep) {
   // RK4 on the harmonic oscillator: |g|^2 = 1 - (w h)^6 / 72 per step, so the drift over
   // a fixed time falls as h^5.
   EXPECT_NEAR(std::log2(a / b), 5.0, 0.3);
+}
+
+}  // namespace
+}  // namespace wr
+
+// Forced-roll derivatives recovered from analytic moment histories.
+
+namespace wr {
+namespace {
+
+struct Forced {
+  std::vector<double> t, theta, cr;
+};
+
+// theta = A sin(w t); C_r = m + a theta + b theta' (+ c theta^3), sampled every dt,
+// with a decaying transient e^{-t} in the first cycle.
+Forced forced(double A, double w, double m, double a, double b, double c, double t_end, double dt) {
+  Forced f;
+  for (int n = 0; n * dt <= t_end + 1e-12; ++n) {
+    const double t = n * dt, th = A * std::sin(w * t), om = A * w * std::cos(w * t);
+    f.t.push_back(t);
+    f.theta.push_back(th);
+    f.cr.push_back(m + a * th + b * om + c * th * th * th + 0.01 * std::exp(-3.0 * t));
+  }
+  return f;
+}
+
+TEST(ForcedRoll, RecoversTheInPhaseAndOutOfPhaseDerivatives) {
+  const double A = deg2rad(2.0), w = 3.0, T = 2 * kPi / w;
+  const Forced f = forced(A, w, 1e-3, 0.030, -0.028, 0.0, 5 * T, 0.0025);
+  ForcedRollAnalysisOptions o;
+  o.skip_cycles = 2;
+  const ForcedRollDerivatives d = analyse_forced_roll(f.t, f.cr, f.theta, A, w, o);
+  ASSERT_TRUE(d.ok);
+  EXPECT_EQ(d.cycles_used, 3);
+  EXPECT_NEAR(d.t_start, 2 * T, 1e-12);
+  EXPECT_NEAR(d.Cr_theta, 0.030, 1e-5);
+  EXPECT_NEAR(d.Cr_thetadot, -0.028, 1e-5);
+  EXPECT_NEAR(d.Cr_mean, 1e-3, 1e-6);
+  // The work over a cycle of the linear model: pi A^2 w b (negative: damping).
+  EXPECT_NEAR(d.energy_per_cycle, kPi * A * A * w * -0.028, 1e-3 * std::abs(kPi * A * A * w * 0.028));
+  EXPECT_LT(d.cycle_change, 1e-3);
+  ASSERT_EQ(d.cycle_thetadot.size(), 3u);
+}
+
+TEST(ForcedRoll, NegativeDampingFeedsTheMotionAndTheTransientShowsInTheCycleChange) {
+  const double A = deg2rad(2.0), w = 2.0, T = 2 * kPi / w;
+  const Forced f = forced(A, w, 0.0, -0.032, 0.016, 0.0, 4 * T, 0.0025);
+  ForcedRollAnalysisOptions o;
+  o.skip_cycles = 0;
+  o.use_cycles = 2;  // the last two of four
+  const ForcedRollDerivatives d = analyse_forced_roll(f.t, f.cr, f.theta, A, w, o);
+  EXPECT_EQ(d.cycles_used, 2);
+  EXPECT_NEAR(d.Cr_thetadot, 0.016, 1e-5);
+  EXPECT_GT(d.energy_per_cycle, 0.0);
+  ForcedRollAnalysisOptions all;
+  all.skip_cycles = 0;
+  const ForcedRollDerivatives first = analyse_forced_roll(f.t, f.cr, f.theta, A, w, all);
+  EXPECT_EQ(first.cycles_used, 4);
+  // With the transient in the first cycle the first-cycle value differs.
+  EXPECT_GT(std::abs(first.cycle_thetadot[0] - 0.016), 1e-3);
+}
+
+TEST(ForcedRoll, AtLargeAmplitudeTheEnergyCountsTheNonlinearMoment) {
+  // A cubic moment c theta^3 is in phase: it changes Cr_theta (by 3/4 c A^2) but does
+  // no work over a cycle.
+  const double A = deg2rad(40.0), w = 2.0, T = 2 * kPi / w;
+  const Forced f = forced(A, w, 0.0, 0.02, 0.01, 0.05, 3 * T, 0.001);
+  const ForcedRollDerivatives d = analyse_forced_roll(f.t, f.cr, f.theta, A, w);
+  EXPECT_NEAR(d.Cr_theta, 0.02 + 0.75 * 0.05 * A * A, 1e-5);
+  EXPECT_NEAR(d.Cr_thetadot, 0.01, 1e-5);
+  EXPECT_NEAR(d.energy_per_cycle, kPi * A * A * w * 0.01, 1e-3 * kPi * A * A * w * 0.01);
+}
+
+TEST(ForcedRoll, TooShortAHistoryIsNotAnalysed) {
+  const double A = deg2rad(2.0), w = 3.0, T = 2 * kPi / w;
+  const Forced f = forced(A, w, 0, 0.03, -0.03, 0, 1.5 * T, 0.0025);
+  EXPECT_FALSE(analyse_forced_roll(f.t, f.cr, f.theta, A, w).ok);  // one cycle, and it is skipped
 }
 
 }  // namespace

@@ -23,6 +23,10 @@ void MotionOptions::validate() const {
     throw InputError("motion.roll_rate", "must lie in (-10, 10), got " + std::to_string(roll_rate));
   if (!(std::abs(theta_deg) <= 180.0))
     throw InputError("motion.theta_deg", "must lie in [-180, 180], got " + std::to_string(theta_deg));
+  if (analysis.skip_cycles < 0 || analysis.skip_cycles > 10000)
+    throw InputError("motion.skip_cycles", "must lie in [0, 10000], got " + std::to_string(analysis.skip_cycles));
+  if (analysis.use_cycles < 0 || analysis.use_cycles > 10000)
+    throw InputError("motion.fit_cycles", "must lie in [0, 10000] (0: all), got " + std::to_string(analysis.use_cycles));
 }
 
 RollState MotionOptions::at(double t, double* acc) const {
@@ -404,6 +408,9 @@ RunSummary CoupledSimulation::summary() const {
     }
     r.limit_cycle = analyse_limit_cycle(history_.t, history_.theta_deg());
     if (!history_.empty()) r.theta_final_deg = rad2deg(history_.theta.back());
+    if (o.motion.kind == MotionKind::forced_roll)
+      r.forced_roll = analyse_forced_roll(history_.t, history_.cr, history_.theta, deg2rad(o.motion.amplitude_deg),
+                                          o.motion.frequency, o.motion.analysis);
     if (o.flaps.enabled) {
       r.flap_effort = flap_effort_;
       r.flap_t0 = march_->flap_start();

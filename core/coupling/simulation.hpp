@@ -26,6 +26,7 @@
 
 #include "core/coupling/checkpoint.hpp"
 #include "core/coupling/march.hpp"
+#include "core/dynamics/forced_roll.hpp"
 #include "core/dynamics/limit_cycle.hpp"
 #include "core/io/history.hpp"
 
@@ -40,6 +41,7 @@ struct MotionOptions {
   double roll_rate = 0.0;     // rad per unit time (roll-rate)
   double amplitude_deg = 0.0; // forced-roll: theta = theta_deg + A sin(frequency t)
   double frequency = 0.0;     // rad per unit time
+  ForcedRollAnalysisOptions analysis;  // forced roll: the cycles the derivatives come from
   void validate() const;
   /// Prescribed roll state and acceleration at time t.
   RollState at(double t, double* acceleration = nullptr) const;
@@ -136,6 +138,7 @@ struct RunSummary {
   std::optional<double> march_wall_s, march_cpu_s;
   std::optional<LimitCycle> limit_cycle;  // time-accurate runs (theta in degrees)
   std::optional<double> theta_final_deg;
+  std::optional<ForcedRollDerivatives> forced_roll;  // forced-roll runs
   // Flaps.
   std::optional<double> flap_effort, flap_t0, flap_max_deg, nd_residual_max, grid_min_volume_ratio;
   // Loads at the end.
