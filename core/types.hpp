@@ -19,11 +19,23 @@ inline constexpr double kPi = std::numbers::pi;
 inline double deg2rad(double deg) { return deg * kPi / 180.0; }
 inline double rad2deg(double rad) { return rad * 180.0 / kPi; }
 
-/// A user-facing input error: names the key and the offending value.
+/// A user-facing input error: names the key and the offending value, on one line
+/// (control characters of the value, such as a newline, are shown escaped).
 class InputError : public std::runtime_error {
  public:
   InputError(const std::string& key, const std::string& what)
-      : std::runtime_error(key + ": " + what), key_(key) {}
+      : std::runtime_error(one_line(key + ": " + what)), key_(key) {}
+  static std::string one_line(const std::string& s) {
+    std::string out;
+    for (char c : s) {
+      if (c == '\n') out += "\\n";
+      else if (c == '\r') out += "\\r";
+      else if (c == '\t') out += ' ';
+      else if (static_cast<unsigned char>(c) < 0x20) out += '?';
+      else out += c;
+    }
+    return out;
+  }
   const std::string& key() const { return key_; }
 
  private:

@@ -55,6 +55,11 @@ set_tests_properties(study_coupling PROPERTIES TIMEOUT 3600)
 
 # The installed package: install this build into a folder, then configure, build
 # and run a small project that finds it with find_package(wingrock).
+# (A sanitizer build's libraries need the sanitizer runtime in the consumer too.)
+set(consumer_link_flags "")
+if(WINGROCK_SANITIZE)
+  set(consumer_link_flags "-fsanitize=address,undefined")
+endif()
 wingrock_script_test(install_consumer unit install_consumer.sh ${CMAKE_COMMAND} ${PROJECT_BINARY_DIR}
-  ${CMAKE_CURRENT_SOURCE_DIR}/consumer ${BIN}/install_consumer)
+  ${CMAKE_CURRENT_SOURCE_DIR}/consumer ${BIN}/install_consumer "${consumer_link_flags}")
 set_tests_properties(install_consumer PROPERTIES TIMEOUT 900)

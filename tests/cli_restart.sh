@@ -36,7 +36,7 @@ ck="$work/long/checkpoints/interrupted.ckpt"
 t_last=$(tail -n 1 "$work/long/history.csv" | cut -d, -f1)
 t_more=$(python3 -c "print(round($t_last + 0.05, 6))")
 echo "interrupted at t = $t_last"
-"$bin" run "$study" --set time.t_end="$t_more" --restart "$ck" --out "$work/cont" > /dev/null || fail "restart after SIGINT"
+"$bin" run "$study" --set time.t_end="$t_more" --set "output.checkpoints=[]" --restart "$ck" --out "$work/cont" > /dev/null || fail "restart after SIGINT"
 "$bin" run "$study" --set time.t_end="$t_more" --set 'output.checkpoints=[]' --out "$work/ref" > /dev/null || fail "reference run"
 cmp -s "$work/cont/history.csv" "$work/ref/history.csv" || fail "history after SIGINT and restart differs"
 echo "ok: SIGINT checkpoint at t = $t_last continues bit for bit to t = $t_more"
