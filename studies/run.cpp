@@ -16,6 +16,7 @@
 
 #include <memory>
 #include <optional>
+#include <set>
 
 #include "core/coupling/checkpoint.hpp"
 #include "core/coupling/march.hpp"
@@ -129,6 +130,14 @@ std::string summary_json(const Study& st, const RunSummary& r) {
   sum["reference_length"] = st.reference.length;
   if (r.residual_drop) sum["residual_drop"] = *r.residual_drop;
   if (r.iterations) sum["iterations"] = *r.iterations;
+  if (r.residual_drop) {
+    json b = json::array();
+    for (const auto& e : r.steady_backoffs)
+      b.push_back({{"iteration", e.iteration}, {"restart_from", e.restart_from}, {"cfl", e.cfl}, {"ramp", e.ramp},
+                   {"reason", e.reason}});
+    sum["steady_backoffs"] = b;
+    sum["steady_final_cfl"] = r.steady_final_cfl;
+  }
   if (r.steady_start_symmetric) sum["steady_start_symmetric"] = *r.steady_start_symmetric;
   if (r.steady_start_Cr) sum["steady_start_Cr"] = *r.steady_start_Cr;
   if (st.motion.kind == MotionKind::free_roll)
@@ -203,7 +212,11 @@ std::string run(const Study& st, const RunOptions& ro) {
     }
     bar->update(m, "t " + fmt(ms.t) + " theta " + fmt(rad2deg(ms.body.theta)) + " deg");
   };
-  obs.warning = [](const std::string& line) { std::fprintf(stderr, "wingrock: note: %s\n", line.c_str()); };
+  std::set<std::string> printed;  // warnings shown as they arose
+  obs.warning = [&printed](const std::string& line) {
+    std::fprintf(stderr, "wingrock: note: %s\n", line.c_str());
+    printed.insert(line);
+  };
   obs.snapshot = [&](const CoupledSimulation& s, double t) {
     write_field_outputs(st, s.solver(), s.frame(), stage.dir(), time_tag("snapshot_t", t, "_"));
   };
@@ -229,8 +242,8 @@ std::string run(const Study& st, const RunOptions& ro) {
   }
   bar.reset();
   const RunSummary r = sim->summary();
-  // (The start's notes were printed when they arose; the far-field check comes now.)
-  if (r.shock_at_far_field) std::fprintf(stderr, "wingrock: warning: %s\n", r.warnings.back().c_str());
+  for (const std::string& w : r.warnings)
+    if (!printed.count(w)) std::fprintf(stderr, "wingrock: warning: %s\n", w.c_str());
   if (st.solver.steady)
     io::write_atomic(stage.dir() / "history.csv",
                      convergence_csv(sim->steady_report().history, sim->steady_cn(), sim->steady_cr()));

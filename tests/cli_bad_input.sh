@@ -33,7 +33,7 @@ check unknown_key "flow.speed: unknown key" "$good" --set flow.speed=3
 check negative_grid "grid.ni" "$good" --set grid.ni=-8
 check mach_zero "flow.mach" "$good" --set flow.mach=0
 check wrong_type "solver.cfl: expected a number" "$good" --set 'solver.cfl="big"'
-check diverging "diverged at step" "$good" --set solver.cfl=5000 --set solver.cfl_ramp=0 --set solver.k4=0 --set solver.implicit_dissipation=0 --set flow.mach=3 --set flow.alpha_deg=50
+check diverging "diverged at step" "$good" --set solver.max_iters=3000 --set solver.cfl=5000 --set solver.cfl_ramp=0 --set solver.k4=0 --set solver.implicit_dissipation=0 --set flow.mach=3 --set flow.alpha_deg=50
 check bad_coupling "dynamics.coupling" "$good" --set motion.kind=free-roll --set solver.steady=false --set dynamics.coupling=magic
 check free_roll_steady "solver.steady" "$good" --set motion.kind=free-roll
 "$bin" run "$work/missing.toml" --out "$work/out" 2> "$work/missing.stderr" && { echo "FAIL missing: exit 0"; fail=1; }

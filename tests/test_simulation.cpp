@@ -161,5 +161,30 @@ TEST(CoupledSimulation, BowShockAtANearFarFieldIsReported) {
   }
 }
 
+// The pseudo-time iteration looks after itself: a start at full CFL (no ramp)
+// produces a negative pressure at once; the iteration goes back to the last good
+// state, ramps the CFL from 1 and reaches the solution of a ramped start.
+TEST(CoupledSimulation, ImpulsiveStartBacksOffAndConvergesToTheRampedSolution) {
+  auto run = [](int ramp) {
+    SimulationOptions o;
+    o.grid.ni = 48;
+    o.grid.nj = 48;
+    o.solver.residual_drop = 5.0;
+    o.solver.cfl_ramp = ramp;
+    o.reference.area = o.geometry.planform_area();
+    CoupledSimulation sim(o);
+    sim.run();
+    return sim.summary();
+  };
+  const RunSummary impulsive = run(0), ramped = run(50);
+  ASSERT_EQ(impulsive.steady_backoffs.size(), 1u);
+  EXPECT_EQ(impulsive.steady_backoffs[0].iteration, 0);
+  EXPECT_NE(impulsive.steady_backoffs[0].reason.find("p = -"), std::string::npos);
+  EXPECT_TRUE(ramped.steady_backoffs.empty());
+  EXPECT_GT(*impulsive.residual_drop, 5.0);
+  EXPECT_NEAR(impulsive.CN, ramped.CN, 1e-8);
+  EXPECT_EQ(impulsive.warnings.size(), 1u);
+}
+
 }  // namespace
 }  // namespace wr

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <ctime>
+#include <sstream>
 
 #include "core/flow/analysis.hpp"
 #include "core/theory/theory.hpp"
@@ -266,6 +267,13 @@ const SteadyReport& CoupledSimulation::start() {
       steady_cr_.push_back(L.Cr);
     }
   });
+  if (!steady_.backoffs.empty()) {
+    std::ostringstream os;
+    os << "the steady iteration backed off " << steady_.backoffs.size() << " time(s) (first at iteration "
+       << steady_.backoffs.front().iteration << ": " << steady_.backoffs.front().reason << "); it ramped to CFL "
+       << steady_.final_cfl << " over " << steady_.backoffs.back().ramp << " iterations and went on";
+    warnings_.push_back(os.str());  // reported with the summary (a failing run ends on its error alone)
+  }
   const double asym0 = analysis::wall_asymmetry(*solver_);
   start_symmetric_ = asym0 < 1e-6;
   if (free_roll && !o.solver.steady) {
@@ -394,6 +402,8 @@ RunSummary CoupledSimulation::summary() const {
   r.cells = base_.cells();
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_built_).count();
   if (!continued_) {
+    r.steady_backoffs = steady_.backoffs;
+    r.steady_final_cfl = steady_.final_cfl;
     r.residual_drop = steady_.drop();
     r.iterations = steady_.iterations;
     r.steady_start_symmetric = start_symmetric_;

@@ -132,6 +132,8 @@ struct RunSummary {
   double wall_s = 0.0;
   double cell_steps_per_s = 0.0;  // cells x steps x subiterations / wall
   std::optional<double> residual_drop;  // steady start (orders)
+  std::vector<SteadyReport::Backoff> steady_backoffs;  // what the steady iteration did to recover
+  double steady_final_cfl = 0.0;
   std::optional<int> iterations;
   std::optional<bool> steady_start_symmetric;
   std::optional<double> steady_start_Cr;  // free roll

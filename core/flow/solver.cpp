@@ -140,20 +140,50 @@ double FlowSolver::steady_iteration(const RollState& s) {
 
 SteadyReport FlowSolver::solve_steady(const RollState& s, const std::function<void(int, double)>& progress) {
   SteadyReport rep;
+  double cap = options_.cfl;                                // the CFL ramped to
+  double ramp = options_.cfl_ramp;                          // iterations of the ramp
+  int ramp_start = 0;
+  std::vector<State> good = field_.data();  // the last good state and its iteration
+  int good_it = 0;
+  const int max_backoffs = 6;
   for (int it = 0; it < options_.max_iters; ++it) {
     // Impulsive starts: ramp the CFL geometrically from 1 over the first iterations.
-    cfl_now_ = options_.cfl_ramp > 0 && it < options_.cfl_ramp
-                   ? std::min(options_.cfl, std::pow(options_.cfl, static_cast<double>(it) / options_.cfl_ramp))
-                   : options_.cfl;
+    const int k = it - ramp_start;
+    cfl_now_ = ramp > 0 && k < ramp ? std::min(cap, std::pow(cap, static_cast<double>(k) / ramp)) : cap;
     const double r = steady_iteration(s);
-    check_physical(it, r);
-    if (it == 0) rep.residual_first = r;
+    std::string bad = non_physical_cell();
+    if (bad.empty() && !std::isfinite(r)) bad = "a non-finite residual";
+    if (bad.empty() && rep.residual_first > 0.0 && r > 100.0 * rep.residual_first) {
+      std::ostringstream os;
+      os << "the residual jumped to " << r << " (100 x the first)";
+      bad = os.str();
+    }
+    if (!bad.empty()) {
+      if (static_cast<int>(rep.backoffs.size()) == max_backoffs) {
+        std::ostringstream os;
+        os << "flow diverged at step " << it << ": " << bad << " (residual " << r << ") after " << max_backoffs
+           << " back-offs of the CFL (to " << cap << ", ramp " << ramp << ")";
+        throw DivergenceError(os.str(), it, r);
+      }
+      field_.data() = good;
+      ramp = 2.0 * std::max(ramp, 25.0);
+      if (rep.backoffs.size() >= 2) cap = std::max(1.0, 0.5 * cap);
+      ramp_start = it + 1;
+      rep.backoffs.push_back({it, good_it, cap, ramp, bad});
+      continue;
+    }
+    if (it % 20 == 0) {
+      good = field_.data();
+      good_it = it;
+    }
+    if (rep.history.empty()) rep.residual_first = r;
     rep.residual_last = r;
     rep.history.push_back(r);
     rep.iterations = it + 1;
     if (progress) progress(it, r);
     if (r <= rep.residual_first * std::pow(10.0, -options_.residual_drop)) break;
   }
+  rep.final_cfl = cap;
   return rep;
 }
 
@@ -216,7 +246,7 @@ double FlowSolver::unsteady_step(double dt, const std::function<RollState(int)>&
   return r_first > 0.0 ? r_last / r_first : 0.0;
 }
 
-void FlowSolver::check_physical(long step, double residual) const {
+std::string FlowSolver::non_physical_cell() const {
   const double g = flow_.gamma;
   for (int k = 0; k < grid_.nk(); ++k)
     for (int j = 0; j < grid_.nj(); ++j)
@@ -225,11 +255,19 @@ void FlowSolver::check_physical(long step, double residual) const {
         const double p = gas::pressure(qc, g);
         if (!(qc.allFinite() && qc[0] > 0.0 && p > 0.0)) {
           std::ostringstream os;
-          os << "flow diverged at step " << step << ": cell (" << i << ", " << j << ", " << k
-             << ") has rho = " << qc[0] << ", p = " << p << " (residual " << residual << ")";
-          throw DivergenceError(os.str(), step, residual);
+          os << "cell (" << i << ", " << j << ", " << k << ") has rho = " << qc[0] << ", p = " << p;
+          return os.str();
         }
       }
+  return "";
+}
+
+void FlowSolver::check_physical(long step, double residual) const {
+  const std::string bad = non_physical_cell();
+  if (bad.empty()) return;
+  std::ostringstream os;
+  os << "flow diverged at step " << step << ": " << bad << " (residual " << residual << ")";
+  throw DivergenceError(os.str(), step, residual);
 }
 
 Loads FlowSolver::loads(const RollState& s, const ReferenceValues& ref) const {

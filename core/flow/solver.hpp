@@ -22,6 +22,7 @@
 #pragma once
 
 #include <functional>
+#include <string>
 #include <vector>
 
 #include "core/flow/block_factorization.hpp"
@@ -49,11 +50,25 @@ struct WallPoint {
   double cp;
 };
 
+/// What the steady iteration did.  When an iterate turns non-physical (NaN,
+/// negative density or pressure) or its residual jumps above 100 times the first,
+/// the iteration goes back to the last good state (kept every 20 iterations) and
+/// ramps the CFL again from 1, over twice as many iterations as before; from the
+/// third such back-off on, the CFL it ramps to is also halved.  After six it gives
+/// up (DivergenceError).
 struct SteadyReport {
   int iterations = 0;
   double residual_first = 0.0, residual_last = 0.0;
   double drop() const;  // orders of magnitude
-  std::vector<double> history;
+  std::vector<double> history;  // residual of every accepted iteration
+  struct Backoff {
+    int iteration;        // where the bad iterate came
+    int restart_from;     // the iteration of the good state restored
+    double cfl, ramp;     // the CFL and ramp length from then on
+    std::string reason;
+  };
+  std::vector<Backoff> backoffs;
+  double final_cfl = 0.0;
 };
 
 class FlowSolver {
@@ -125,6 +140,8 @@ class FlowSolver {
 
   /// Throws DivergenceError if any cell has NaN or non-positive density or pressure.
   void check_physical(long step, double residual) const;
+  /// The first cell with NaN or non-positive density or pressure, as text ("" if none).
+  std::string non_physical_cell() const;
 
  private:
   long idx(int i, int j, int k) const { return field_.idx(i, j, k); }
