@@ -40,8 +40,8 @@ void BlockFactorization::solve(const Grid& grid_, const FlowField& f, const Grid
 #pragma omp parallel
   {
     LineBuffers& buf = buffers_[static_cast<size_t>(omp_get_thread_num())];
-    std::vector<Block>&lo = buf.lo, &di = buf.di, &up = buf.up;
-    std::vector<State>& r = buf.r;
+    Block *lo = buf.lo.data(), *di = buf.di.data(), *up = buf.up.data();
+    State* r = buf.r.data();
     BlockLineScratch& scratch = buf.periodic;
 #pragma omp for schedule(static)
     for (int j = 0; j < nj; ++j)
@@ -63,7 +63,7 @@ void BlockFactorization::solve(const Grid& grid_, const FlowField& f, const Grid
           up[i].diagonal().array() -= lp;
           r[i] = rhs[cell(i, j, k)];
         }
-        solve_periodic_block_tridiagonal(ni, lo.data(), di.data(), up.data(), r.data(), scratch);
+        solve_periodic_block_tridiagonal(ni, lo, di, up, r, scratch);
         for (int i = 0; i < ni; ++i) rhs[cell(i, j, k)] = a[cell(i, j, k)] * r[i];
       }
     // Sweep j: wall to far field.
@@ -96,7 +96,7 @@ void BlockFactorization::solve(const Grid& grid_, const FlowField& f, const Grid
           }
           r[j] = rhs[cell(i, j, k)];
         }
-        solve_block_tridiagonal(nj, lo.data(), di.data(), up.data(), r.data());
+        solve_block_tridiagonal(nj, lo, di, up, r);
         for (int j = 0; j < nj; ++j) rhs[cell(i, j, k)] = a[cell(i, j, k)] * r[j];
       }
     // Sweep k: the conical layer is one cell, so a pointwise block solve.

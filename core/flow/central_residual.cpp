@@ -34,6 +34,8 @@ CentralResidual::CentralResidual(const FlowField& layout, const SolverOptions& o
   p_.assign(padded, 0.0);
   lam_i_.assign(padded, 0.0);
   lam_j_.assign(padded, 0.0);
+  scaled_i_.assign(padded, 0.0);
+  scaled_j_.assign(padded, 0.0);
 }
 
 void CentralResidual::evaluate(const Grid& grid_, const FlowField& f, const GridFluxes& gf, const Vec3& omega,
@@ -59,12 +61,15 @@ void CentralResidual::evaluate(const Grid& grid_, const FlowField& f, const Grid
         const Vec3 Sj = 0.5 * (grid_.face_j(ii, jj, k) + grid_.face_j(ii, jj + 1, k));
         const double sgi = 0.5 * (gf.i(grid_, omega, ii, jj, k) + gf.i(grid_, omega, ii + 1, jj, k));
         const double sgj = 0.5 * (gf.j(grid_, omega, ii, jj, k) + gf.j(grid_, omega, ii, jj + 1, k));
-        lam_i_[c] = gas::spectral_radius(qc, Si, sgi, g);
-        lam_j_[c] = gas::spectral_radius(qc, Sj, sgj, g);
+        const double li = gas::spectral_radius(qc, Si, sgi, g), lj = gas::spectral_radius(qc, Sj, sgj, g);
+        lam_i_[c] = li;
+        lam_j_[c] = lj;
+        // Direction scaling (Martinelli): lambda_i (1 + (lambda_j / lambda_i)^sigma), once per cell.
+        scaled_i_[c] = li * (1.0 + std::pow(lj / li, sigma));
+        scaled_j_[c] = lj * (1.0 + std::pow(li / lj, sigma));
       }
-  // Direction scaling (Martinelli): lambda_i (1 + (lambda_j / lambda_i)^sigma).
-  auto scaled_i = [&](long c) { return lam_i_[c] * (1.0 + std::pow(lam_j_[c] / lam_i_[c], sigma)); };
-  auto scaled_j = [&](long c) { return lam_j_[c] * (1.0 + std::pow(lam_i_[c] / lam_j_[c], sigma)); };
+  auto scaled_i = [&](long c) { return scaled_i_[c]; };
+  auto scaled_j = [&](long c) { return scaled_j_[c]; };
 
   auto face_flux = [&](const State& qLL, const State& qL, const State& qR, const State& qRR, double pLL,
                        double pL, double pR, double pRR, double lamf, const Vec3& S, double sg, double nuL,

@@ -32,7 +32,8 @@ class CentralResidual {
  private:
   SolverOptions options_;
   double gamma_;
-  std::vector<double> p_, lam_i_, lam_j_;  // padded, per cell
+  std::vector<double> p_, lam_i_, lam_j_;    // padded, per cell
+  std::vector<double> scaled_i_, scaled_j_;  // direction-scaled spectral radii
 };
 
 /// Wall pressure of the wall face (i, 0, k): extrapolated from the first two cells.
