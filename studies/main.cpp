@@ -9,6 +9,7 @@
 #include "core/coupling/checkpoint.hpp"
 #include "studies/bench_verb.hpp"
 #include "studies/compare_verb.hpp"
+#include "studies/sweep_verb.hpp"
 #include "studies/tune_verb.hpp"
 #include "studies/fit_verb.hpp"
 #include "studies/run.hpp"
@@ -77,6 +78,12 @@ int main(int argc, char** argv) {
   tune->add_option("--out", tunec.out, "output folder (default runs/<study>)");
   tune->add_flag("--resume", tunec.resume, "continue an interrupted study from its journal");
   tune->add_option("--set", tunec.overrides, "section.key=value overrides (tune.key too)");
+  wr::study::SweepCommand sweepc;
+  auto* sweep = app.add_subcommand("sweep", "run a base study over values of its keys (in parallel, resumable)");
+  sweep->add_option("sweep", sweepc.sweep, "sweep file (TOML, [sweep] section)")->required();
+  sweep->add_option("--out", sweepc.out, "output folder (default runs/<sweep>)");
+  sweep->add_flag("--resume", sweepc.resume, "continue an interrupted sweep from its journal");
+  sweep->add_option("--set", sweepc.overrides, "sweep.key=value, or section.key=value for every run")->take_all();
   auto* version = app.add_subcommand("version", "versions of the workbench and its libraries");
 
   try {
@@ -109,6 +116,13 @@ int main(int argc, char** argv) {
       tunec.out = out;
       std::printf("%s", wr::study::run_tune(tunec).c_str());
       std::printf("wingrock: tuning results, journal and plots in %s\n", fs::absolute(out).string().c_str());
+      return 0;
+    }
+    if (*sweep) {
+      const fs::path out = sweepc.out.empty() ? fs::path("runs") / sweepc.sweep.stem() : sweepc.out;
+      sweepc.out = out;
+      std::printf("%s", wr::study::run_sweep(sweepc).c_str());
+      std::printf("wingrock: sweep table, runs and plots in %s\n", fs::absolute(out).string().c_str());
       return 0;
     }
     if (*compare) {

@@ -200,11 +200,13 @@ std::string run(const Study& st, const RunOptions& ro) {
   std::optional<Progress> bar;
   SimulationObservers obs;
   obs.steady_iteration = [&](int it, int max, double r) {
+    if (ro.quiet) return;
     if (!bar) bar.emplace(st.name + " steady", max);
     bar->update(it, "res " + fmt(r));
   };
   bool marching = false;
   obs.step = [&](long m, long n, const MarchState& ms) {
+    if (ro.quiet) return;
     if (!marching) {
       marching = true;
       bar.reset();
@@ -213,8 +215,8 @@ std::string run(const Study& st, const RunOptions& ro) {
     bar->update(m, "t " + fmt(ms.t) + " theta " + fmt(rad2deg(ms.body.theta)) + " deg");
   };
   std::set<std::string> printed;  // warnings shown as they arose
-  obs.warning = [&printed](const std::string& line) {
-    std::fprintf(stderr, "wingrock: note: %s\n", line.c_str());
+  obs.warning = [&printed, &ro](const std::string& line) {
+    if (!ro.quiet) std::fprintf(stderr, "wingrock: note: %s\n", line.c_str());
     printed.insert(line);
   };
   obs.snapshot = [&](const CoupledSimulation& s, double t) {
@@ -243,7 +245,7 @@ std::string run(const Study& st, const RunOptions& ro) {
   bar.reset();
   const RunSummary r = sim->summary();
   for (const std::string& w : r.warnings)
-    if (!printed.count(w)) std::fprintf(stderr, "wingrock: warning: %s\n", w.c_str());
+    if (!printed.count(w) && !ro.quiet) std::fprintf(stderr, "wingrock: warning: %s\n", w.c_str());
   if (st.solver.steady)
     io::write_atomic(stage.dir() / "history.csv",
                      convergence_csv(sim->steady_report().history, sim->steady_cn(), sim->steady_cr()));

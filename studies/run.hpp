@@ -16,6 +16,7 @@ namespace wr::study {
 struct RunOptions {
   std::filesystem::path out_dir;
   std::filesystem::path restart;  // checkpoint to continue from (empty: start afresh)
+  bool quiet = false;             // no progress line and no notes (a run among others in a sweep)
 };
 
 /// Returns the summary JSON text.  Throws InputError, CheckpointError,

@@ -40,6 +40,8 @@ void TomlReader::set(const std::string& ov) {
   if (eq == std::string::npos || dot == std::string::npos || dot > eq || dot == 0)
     throw InputError("--set " + ov, "expected section.key=value");
   const std::string path = ov.substr(0, eq), val = ov.substr(eq + 1);
+  if (path.find('[') != std::string::npos)
+    throw InputError("--set " + ov, "a list element cannot be set from the command line; edit the file");
   toml::table parsed;
   try {
     parsed = toml::parse("v = " + val);
@@ -168,6 +170,10 @@ void TomlReader::reject_unknown(const std::set<std::string>& ignored) const {
       if (const toml::table* sub = v.as_table()) {
         if (impl_->used.count(key)) continue;  // a table read as a whole
         walk(*sub, key);
+        continue;
+      }
+      if (const toml::array* arr = v.as_array(); arr && arr->is_array_of_tables() && !impl_->used.count(key)) {
+        for (size_t n = 0; n < arr->size(); ++n) walk(*arr->get(n)->as_table(), key + "[" + std::to_string(n) + "]");
         continue;
       }
       if (at.empty()) throw InputError(key, "expected a [section]");

@@ -50,6 +50,7 @@ wingrock_script_test(cli_restart verification cli_restart.sh ${WR} ${PROJECT_SOU
 wingrock_script_test(cli_fit_phase verification cli_fit_phase.sh ${WR} ${BIN}/cli_fit_phase)
 wingrock_script_test(cli_flaps verification cli_flaps.sh ${WR} ${PROJECT_SOURCE_DIR} ${BIN}/cli_flaps)
 wingrock_script_test(cli_tune verification cli_tune.sh ${WR} ${PROJECT_SOURCE_DIR} ${BIN}/cli_tune)
+wingrock_script_test(cli_sweep verification cli_sweep.sh ${WR} ${PROJECT_SOURCE_DIR} ${BIN}/cli_sweep)
 wingrock_script_test(study_coupling study study_coupling.sh ${WR} ${PROJECT_SOURCE_DIR} ${BIN}/study_coupling)
 set_tests_properties(study_coupling PROPERTIES TIMEOUT 3600)
 

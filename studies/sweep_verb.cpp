@@ -1,0 +1,356 @@
+#include "studies/sweep_verb.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cctype>
+#include <cmath>
+#include <iomanip>
+#include <cstdio>
+#include <map>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <thread>
+
+#include "core/io/output.hpp"
+#include "optim/journal.hpp"
+#include "optim/tuner.hpp"
+#include "studies/interrupt.hpp"
+#include "studies/plots.hpp"
+#include "studies/progress.hpp"
+#include "studies/run.hpp"
+#include "studies/toml_reader.hpp"
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+namespace wr::study {
+
+namespace {
+
+// A varied key and its values.
+struct Axis {
+  std::string key;
+  std::vector<double> values;
+};
+
+// One run of the sweep: its name, the values of the varied keys, its overrides.
+struct Case {
+  std::string id;
+  std::vector<double> x;  // one value per axis (empty for named cases)
+  std::vector<std::string> sets;
+};
+
+struct SweepSettings {
+  fs::path study;
+  std::vector<std::string> sets;  // applied to every run
+  std::vector<Axis> axes;         // one or two
+  std::vector<Case> cases;        // named cases instead of axes
+  std::vector<std::string> columns = {"Cr_theta", "Cr_thetadot", "Cr_mean", "energy_per_cycle", "cycle_change"};
+  int parallel = 0;               // runs at once (0: cores / threads_per_run)
+  int threads_per_run = 1;
+  std::string plot_y;             // the key of the family and the map (default: the first column)
+};
+
+std::string number_text(double v) {
+  std::ostringstream os;
+  os.precision(10);
+  os << v;
+  return os.str();
+}
+
+SweepSettings read_sweep(TomlReader& r, const fs::path& file) {
+  SweepSettings s;
+  std::string study;
+  if (!r.text("sweep.study", study)) throw InputError("sweep.study", "a sweep needs its base study file");
+  s.study = fs::path(study).is_absolute() ? fs::path(study) : file.parent_path() / study;
+  r.texts("sweep.set", s.sets);
+  r.texts("sweep.columns", s.columns);
+  if (s.columns.empty()) throw InputError("sweep.columns", "needs at least one summary key");
+  r.integer("sweep.parallel", s.parallel, 0, 1024);
+  r.integer("sweep.threads_per_run", s.threads_per_run, 1, 1024);
+  s.plot_y = s.columns.front();
+  r.text("sweep.plot_y", s.plot_y);
+  // Varied keys: sweep.vary = [{key = "...", values = [...]} or {key, range = [a, b, n], log}]
+  for (int k = 0; k < 3; ++k) {
+    const std::string at = "sweep.vary[" + std::to_string(k) + "]";
+    if (!r.has(at)) break;
+    if (k == 2) throw InputError("sweep.vary", "one or two keys can vary (use [[sweep.case]] for other designs)");
+    Axis a;
+    if (!r.text(at + ".key", a.key)) throw InputError(at + ".key", "each varied key needs key = \"section.key\"");
+    if (a.key.find('.') == std::string::npos) throw InputError(at + ".key", "expected section.key, got \"" + a.key + "\"");
+    const bool has_values = r.numbers(at + ".values", a.values, 0, "[2.0, 4.0, 6.0]");
+    std::vector<double> range;
+    const bool has_range = r.numbers(at + ".range", range, 3, "[first, last, points]");
+    bool log = false;
+    r.boolean(at + ".log", log);
+    if (has_values == has_range)
+      throw InputError(at, "give either values = [...] or range = [first, last, points] for " + a.key);
+    if (has_range) {
+      const double n = range[2];
+      if (!(n >= 1.0 && n <= 10000.0 && n == std::floor(n)))
+        throw InputError(at + ".range", "the number of points must be a whole number in [1, 10000], got " + number_text(n));
+      if (log && !(range[0] > 0.0 && range[1] > 0.0))
+        throw InputError(at + ".range", "a log range needs positive ends");
+      const int m = static_cast<int>(n);
+      for (int i = 0; i < m; ++i) {
+        const double f = m == 1 ? 0.0 : static_cast<double>(i) / (m - 1);
+        a.values.push_back(log ? range[0] * std::pow(range[1] / range[0], f) : range[0] + f * (range[1] - range[0]));
+      }
+    }
+    if (a.values.empty()) throw InputError(at + ".values", "the list of values is empty");
+    for (const Axis& b : s.axes)
+      if (b.key == a.key) throw InputError(at + ".key", a.key + " varies twice");
+    s.axes.push_back(a);
+  }
+  for (int k = 0;; ++k) {
+    const std::string at = "sweep.case[" + std::to_string(k) + "]";
+    if (!r.has(at)) break;
+    Case c;
+    if (!r.text(at + ".name", c.id)) throw InputError(at + ".name", "each case needs a name");
+    r.texts(at + ".set", c.sets);
+    for (char ch : c.id)
+      if (!(std::isalnum(static_cast<unsigned char>(ch)) || ch == '-' || ch == '_' || ch == '.'))
+        throw InputError(at + ".name", "\"" + c.id + "\" is not a folder name (letters, digits, - _ .)");
+    for (const Case& d : s.cases)
+      if (d.id == c.id) throw InputError(at + ".name", "two cases are named \"" + c.id + "\"");
+    s.cases.push_back(c);
+  }
+  if (s.axes.empty() && s.cases.empty())
+    throw InputError("sweep", "nothing varies: give [[sweep.vary]] (one or two keys) or [[sweep.case]]");
+  if (!s.axes.empty() && !s.cases.empty())
+    throw InputError("sweep", "give either [[sweep.vary]] or [[sweep.case]], not both");
+  r.reject_unknown();
+  // The grid of the varied keys' values, the first key varying fastest.
+  if (!s.axes.empty()) {
+    const size_t n0 = s.axes[0].values.size(), n1 = s.axes.size() > 1 ? s.axes[1].values.size() : 1;
+    for (size_t j = 0; j < n1; ++j)
+      for (size_t i = 0; i < n0; ++i) {
+        Case c;
+        std::ostringstream id;
+        id << "run-" << std::setfill('0') << std::setw(4) << (i + n0 * j);
+        c.id = id.str();
+        c.x.push_back(s.axes[0].values[i]);
+        c.sets.push_back(s.axes[0].key + "=" + number_text(s.axes[0].values[i]));
+        if (s.axes.size() > 1) {
+          c.x.push_back(s.axes[1].values[j]);
+          c.sets.push_back(s.axes[1].key + "=" + number_text(s.axes[1].values[j]));
+        }
+        s.cases.push_back(c);
+      }
+  }
+  return s;
+}
+
+std::vector<std::string> lines_of(const std::string& text) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  for (std::string l; std::getline(in, l);) out.push_back(l);
+  return out;
+}
+
+std::string cell_of(const json& sum, const std::string& key) {
+  if (!sum.contains(key)) return "";
+  const json& v = sum.at(key);
+  if (v.is_number()) return number_text(v.get<double>());
+  if (v.is_boolean()) return v.get<bool>() ? "true" : "false";
+  if (v.is_null()) return "";
+  return v.dump();
+}
+
+}  // namespace
+
+std::string run_sweep(const SweepCommand& c) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  const std::string name = c.sweep.stem().string();
+  TomlReader reader(read_text(c.sweep, "sweep file"), c.sweep.string());
+  std::vector<std::string> run_sets;
+  for (const auto& ov : c.overrides) {
+    if (ov.rfind("sweep.", 0) == 0) reader.set(ov);
+    else run_sets.push_back(ov);
+  }
+  const SweepSettings s = read_sweep(reader, c.sweep);
+  const std::string base_text = read_text(s.study, "base study");
+  const std::string base_name = s.study.stem().string();
+  // Every run's study is parsed and validated before any run.
+  std::vector<Study> studies;
+  for (const Case& k : s.cases) {
+    std::vector<std::string> sets = s.sets;
+    sets.insert(sets.end(), run_sets.begin(), run_sets.end());
+    sets.insert(sets.end(), k.sets.begin(), k.sets.end());
+    try {
+      Study st = parse(base_text, base_name + " " + k.id, sets);
+      st.output.snapshots.clear();
+      studies.push_back(st);
+    } catch (const InputError& e) {
+      throw InputError(e.key(), std::string("in sweep run ") + k.id + ": " + e.what());
+    }
+  }
+  const fs::path out = c.out.empty() ? fs::path("runs") / name : c.out;
+  fs::create_directories(out);
+  optim::Journal journal(out / "journal.jsonl", c.resume);  // never overwritten without --resume
+  InterruptGuard guard;
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int parallel = s.parallel > 0 ? s.parallel : std::max(1, cores / s.threads_per_run);
+  std::vector<std::string> names;
+  for (const Axis& a : s.axes) names.push_back(a.key);
+
+  const int total = static_cast<int>(s.cases.size());
+  std::mutex m;
+  int done = 0, reused = 0, failed = 0;
+  double runs_wall = 0.0;
+  Progress bar(name + " sweep", total);
+  std::vector<std::function<void()>> jobs;
+  for (size_t i = 0; i < s.cases.size(); ++i)
+    jobs.emplace_back([&, i] {
+      const Case& k = s.cases[i];
+      if (InterruptGuard::raised()) return;
+      if (journal.find(k.id, k.x)) {
+        std::lock_guard<std::mutex> lock(m);
+        ++done;
+        ++reused;
+        bar.update(done, k.id + " (from the journal)");
+        return;
+      }
+      omp_set_num_threads(s.threads_per_run);
+      optim::Evaluation e;
+      e.tag = k.id;
+      e.law = "sweep";
+      e.names = names;
+      e.x = k.x;
+      e.history = (fs::path("runs") / k.id).string();
+      const auto t1 = std::chrono::steady_clock::now();
+      try {
+        RunOptions ro;
+        ro.out_dir = out / "runs" / k.id;
+        ro.quiet = true;
+        run(studies[i], ro);
+      } catch (const Interrupted&) {
+        return;  // not a result: the sweep stops
+      } catch (const std::exception& ex) {
+        e.status = optim::Status::failed;
+        e.message = ex.what();
+      }
+      e.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+      journal.append(e);
+      std::lock_guard<std::mutex> lock(m);
+      ++done;
+      runs_wall += e.wall_s;
+      if (e.status != optim::Status::ok) ++failed;
+      bar.update(done, k.id);
+    });
+  optim::run_parallel(jobs, parallel);
+  if (InterruptGuard::raised())
+    throw Interrupted("sweep interrupted after " + std::to_string(done) + " of " + std::to_string(total) +
+                      " runs; the journal keeps every finished run: continue with --resume");
+
+  // The table, from each run's summary.json.
+  std::ostringstream csv;
+  csv << "run";
+  for (const Axis& a : s.axes) csv << ',' << a.key;
+  for (const auto& col : s.columns) csv << ',' << col;
+  csv << ",status\n";
+  std::map<std::string, optim::Evaluation> by_id;
+  for (const auto& e : journal.entries()) by_id[e.tag] = e;
+  json table = json::array();
+  for (const Case& k : s.cases) {
+    const optim::Evaluation& e = by_id[k.id];
+    json sum;
+    const fs::path sp = out / "runs" / k.id / "summary.json";
+    if (e.status == optim::Status::ok && fs::exists(sp)) sum = json::parse(read_text(sp, "run summary"));
+    csv << k.id;
+    for (double v : k.x) csv << ',' << number_text(v);
+    json row = {{"run", k.id}, {"status", optim::status_name(e.status)}};
+    for (size_t a = 0; a < s.axes.size(); ++a) row[s.axes[a].key] = k.x[a];
+    for (const auto& col : s.columns) {
+      csv << ',' << cell_of(sum, col);
+      row[col] = sum.contains(col) ? sum.at(col) : json(nullptr);
+    }
+    csv << ',' << optim::status_name(e.status) << '\n';
+    if (!e.message.empty()) row["message"] = e.message;
+    table.push_back(row);
+  }
+  io::write_atomic(out / "sweep.csv", csv.str());
+  json summary;
+  summary["sweep"] = name;
+  summary["study"] = s.study.string();
+  summary["runs"] = total;
+  summary["runs_reused_from_journal"] = reused;
+  summary["runs_failed"] = failed;
+  summary["parallel"] = parallel;
+  summary["threads_per_run"] = s.threads_per_run;
+  summary["wall_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  summary["runs_wall_s_sum"] = runs_wall;  // of the runs done now (the parallel efficiency)
+  summary["table"] = table;
+  io::write_atomic(out / "summary.json", summary.dump(2) + "\n");
+
+  // Plots: the family of curves, and the map with its zero contour for two keys.
+  if (!s.axes.empty()) {
+    int ycol = 0;
+    for (size_t k = 0; k < s.columns.size(); ++k)
+      if (s.columns[k] == s.plot_y) ycol = static_cast<int>(2 + s.axes.size() + k);
+    if (ycol == 0) throw InputError("sweep.plot_y", "\"" + s.plot_y + "\" is not one of sweep.columns");
+    std::ostringstream gp;
+    gp << "set terminal pngcairo size 900,650 font 'Sans,11'\nset grid\nset termoption noenhanced\n"
+       << "set datafile separator ','\nset output 'sweep.png'\nset title '" << name << ": " << s.plot_y << "'\n"
+       << "set xlabel '" << s.axes[0].key << "'\nset ylabel '" << s.plot_y << "'\nset key outside right\n"
+       << "set xzeroaxis lw 2\nplot ";
+    if (s.axes.size() == 1) {
+      gp << "'sweep.csv' skip 1 using 2:" << ycol << " with linespoints pt 7 lw 2 notitle\n";
+    } else {
+      bool first = true;
+      for (double v : s.axes[1].values) {
+        gp << (first ? "" : ", ") << "'sweep.csv' skip 1 using 2:(abs($3 - (" << number_text(v) << ")) < 1e-9 ? $"
+           << ycol << " : 1/0) with linespoints pt 7 lw 2 title '" << s.axes[1].key << " " << number_text(v) << "'";
+        first = false;
+      }
+      gp << "\n";
+      // The map: blocks of the second key's rows for splot.
+      std::ostringstream grid;
+      grid.precision(10);
+      const size_t n0 = s.axes[0].values.size();
+      for (size_t j = 0; j < s.axes[1].values.size(); ++j) {
+        for (size_t i = 0; i < n0; ++i) {
+          const json& row = table[i + n0 * j];
+          const json& y = row[s.plot_y];
+          grid << s.axes[0].values[i] << ' ' << s.axes[1].values[j] << ' '
+               << (y.is_number() ? number_text(y.get<double>()) : std::string("NaN")) << '\n';
+        }
+        grid << '\n';
+      }
+      io::write_atomic(out / "sweep_map.dat", grid.str());
+      double span = 0.0;
+      for (const json& row : table)
+        if (row[s.plot_y].is_number()) span = std::max(span, std::abs(row[s.plot_y].get<double>()));
+      if (span == 0.0) span = 1.0;
+      // The zero contour as a table first (there may be none), then the map.
+      std::ostringstream ct;
+      ct << "set view map\nset contour base\nset cntrparam levels discrete 0\nunset surface\n"
+         << "set table 'sweep_zero.dat'\nsplot 'sweep_map.dat' using 1:2:3 with lines\nunset table\n";
+      std::error_code ec;
+      fs::remove(out / "sweep_zero.dat", ec);
+      gnuplot(out, ct.str());
+      bool zero = false;
+      if (fs::exists(out / "sweep_zero.dat"))
+        for (const auto& line : lines_of(read_text(out / "sweep_zero.dat", "contour table")))
+          if (!line.empty() && line[0] != '#') zero = true;
+      std::ostringstream mp;
+      mp << "set terminal pngcairo size 900,700 font 'Sans,11'\nset termoption noenhanced\nset output 'sweep_map.png'\n"
+         << "set title '" << name << ": " << s.plot_y << (zero ? " (black: the zero contour)" : " (no zero crossing)")
+         << "'\nset xlabel '" << s.axes[0].key << "'\nset ylabel '" << s.axes[1].key << "'\n"
+         << "set view map\nset pm3d map interpolate 4,4\nset palette defined (-1 'blue', 0 'white', 1 'red')\n"
+         << "set cbrange [" << -span << ":" << span << "]\nset key outside bottom\n"
+         << "splot 'sweep_map.dat' using 1:2:3 with pm3d notitle"
+         << (zero ? ", 'sweep_zero.dat' using 1:2:(0) with lines lw 3 lc rgb 'black' title 'zero'" : "")
+         << ", 'sweep_map.dat' using 1:2:(0) with points pt 7 ps 0.6 lc rgb 'gray30' title 'runs'\n";
+      gnuplot(out, mp.str());
+    }
+    gnuplot(out, gp.str());
+  }
+  if (failed > 0) std::fprintf(stderr, "wingrock: warning: %d of %d runs failed (see sweep.csv)\n", failed, total);
+  return csv.str();
+}
+
+}  // namespace wr::study
