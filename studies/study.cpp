@@ -80,6 +80,15 @@ Study parse(TomlReader& r, const std::string& name, bool tune_allowed) {
            {{"paper", Coupling::paper}, {"subiterated", Coupling::subiterated}});
   r.number("time.dt", s.time.dt);
   r.number("time.t_end", s.time.t_end);
+  double cycles = 0.0;
+  if (r.number("time.cycles", cycles)) {
+    // Forced roll: the run's length in periods of the motion (sweeps over frequency).
+    if (s.motion.kind != MotionKind::forced_roll)
+      throw InputError("time.cycles", "needs motion.kind = \"forced-roll\" (use time.t_end otherwise)");
+    if (!(cycles > 0.0 && cycles <= 1000.0)) throw InputError("time.cycles", "must lie in (0, 1000], got " + std::to_string(cycles));
+    if (!(s.motion.frequency > 0.0)) throw InputError("motion.frequency", "must be positive with time.cycles");
+    s.time.t_end = cycles * 2.0 * kPi / s.motion.frequency;
+  }
   s.reference_area_set = r.number("reference.area", s.reference.area);
   r.number("reference.length", s.reference.length);
   r.boolean("flaps.enabled", s.flaps.enabled);

@@ -44,6 +44,32 @@ TEST(LimitCycle, DecayingOscillationIsNoLimitCycle) {
   EXPECT_NEAR(lc.period, 2 * kPi / 3.0, 1e-3);
 }
 
+TEST(LimitCycle, GrowingOscillationIsNoLimitCycleUntilItSaturates) {
+  // A slowly growing oscillation (cycle-to-cycle growth 1.1 %, above the 0.5 %
+  // tolerance) is not a limit cycle ...
+  std::vector<double> t, th;
+  for (int i = 0; i <= 8000; ++i) {
+    const double tt = i * 0.005;
+    t.push_back(tt);
+    th.push_back(2.0 * std::exp(0.005 * tt) * std::sin(3.0 * tt));
+  }
+  EXPECT_FALSE(analyse_limit_cycle(t, th).limit_cycle);
+  // ... and the same signal saturating (a logistic envelope) becomes one once the
+  // growth per cycle falls below the tolerance.
+  t.clear();
+  th.clear();
+  for (int i = 0; i <= 16000; ++i) {
+    const double tt = i * 0.005;
+    const double envelope = 20.0 / (1.0 + 9.0 * std::exp(-0.3 * tt));
+    t.push_back(tt);
+    th.push_back(envelope * std::sin(3.0 * tt));
+  }
+  const LimitCycle lc = analyse_limit_cycle(t, th);
+  EXPECT_TRUE(lc.limit_cycle);
+  EXPECT_NEAR(lc.amplitude, 20.0, 0.05);
+  EXPECT_GT(lc.t_limit_cycle, 10.0);  // not before the envelope has flattened
+}
+
 TEST(LimitCycle, RoundOffWigglesAfterADecayAreNotCycles) {
   std::vector<double> t, th;
   for (int i = 0; i <= 4000; ++i) {
