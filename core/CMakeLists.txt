@@ -13,6 +13,7 @@ wingrock_library(core
   dynamics/limit_cycle.cpp
   dynamics/flap_law.cpp
   dynamics/forced_roll.cpp
+  dynamics/flow_mode.cpp
   coupling/march.cpp
   coupling/checkpoint.cpp
   coupling/simulation.cpp

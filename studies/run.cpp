@@ -151,6 +151,13 @@ std::string summary_json(const Study& st, const RunSummary& r) {
   if (r.march_cpu_s) sum["march_cpu_s"] = *r.march_cpu_s;
   if (r.limit_cycle) limit_cycle_json(sum, *r.limit_cycle);
   if (r.theta_final_deg) sum["theta_final_deg"] = *r.theta_final_deg;
+  if (r.flow_mode && r.flow_mode->ok) {
+    const FlowMode& m = *r.flow_mode;
+    sum["mode_growth_rate"] = m.growth_rate;
+    sum["mode_frequency"] = m.frequency;
+    sum["mode_oscillatory"] = m.oscillatory;
+    sum["mode_fit_rms"] = m.fit_rms;
+  }
   if (r.forced_roll) {
     const ForcedRollDerivatives& d = *r.forced_roll;
     if (d.ok) {

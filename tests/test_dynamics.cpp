@@ -3,6 +3,7 @@
 
 #include <cmath>
 
+#include "core/dynamics/flow_mode.hpp"
 #include "core/dynamics/forced_roll.hpp"
 #include "core/dynamics/roll_dynamics.hpp"
 
@@ -128,6 +129,41 @@ TEST(ForcedRoll, TooShortAHistoryIsNotAnalysed) {
   const double A = deg2rad(2.0), w = 3.0, T = 2 * kPi / w;
   const Forced f = forced(A, w, 0, 0.03, -0.03, 0, 1.5 * T, 0.0025);
   EXPECT_FALSE(analyse_forced_roll(f.t, f.cr, f.theta, A, w).ok);  // one cycle, and it is skipped
+}
+
+}  // namespace
+}  // namespace wr
+
+namespace wr {
+namespace {
+
+TEST(FlowMode, RecoversTheDecayRateAndFrequencyOfADampedSinusoid) {
+  std::vector<double> t, x;
+  for (int i = 0; i <= 4800; ++i) {
+    const double tt = 0.0025 * i;
+    t.push_back(tt);
+    x.push_back(2e-4 + 1.9e-3 * std::exp(-1.5 * tt) * std::cos(2.3 * tt + 0.4));
+  }
+  const FlowMode m = analyse_flow_mode(t, x, 1.0);
+  ASSERT_TRUE(m.ok);
+  EXPECT_TRUE(m.oscillatory);
+  EXPECT_NEAR(m.growth_rate, -1.5, 1e-6);
+  EXPECT_NEAR(m.frequency, 2.3, 1e-6);
+  EXPECT_LT(m.fit_rms, 1e-8);
+}
+
+TEST(FlowMode, ASumOfExponentialsGivesItsSlowerRate) {
+  std::vector<double> t, x;
+  for (int i = 0; i <= 4000; ++i) {
+    const double tt = 0.0025 * i;
+    t.push_back(tt);
+    x.push_back(1e-3 * std::exp(-0.7 * tt) - 3e-3 * std::exp(-4.0 * tt));
+  }
+  const FlowMode m = analyse_flow_mode(t, x, 0.0);
+  ASSERT_TRUE(m.ok);
+  EXPECT_FALSE(m.oscillatory);
+  EXPECT_NEAR(m.growth_rate, -0.7, 1e-6);
+  EXPECT_EQ(m.frequency, 0.0);
 }
 
 }  // namespace

@@ -418,6 +418,8 @@ RunSummary CoupledSimulation::summary() const {
     }
     r.limit_cycle = analyse_limit_cycle(history_.t, history_.theta_deg());
     if (!history_.empty()) r.theta_final_deg = rad2deg(history_.theta.back());
+    if (o.motion.kind == MotionKind::fixed && !o.flaps.enabled && !history_.empty())
+      r.flow_mode = analyse_flow_mode(history_.t, history_.cr, 0.25 * history_.t.back());
     if (o.motion.kind == MotionKind::forced_roll)
       r.forced_roll = analyse_forced_roll(history_.t, history_.cr, history_.theta, deg2rad(o.motion.amplitude_deg),
                                           o.motion.frequency, o.motion.analysis);

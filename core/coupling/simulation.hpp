@@ -26,6 +26,7 @@
 
 #include "core/coupling/checkpoint.hpp"
 #include "core/coupling/march.hpp"
+#include "core/dynamics/flow_mode.hpp"
 #include "core/dynamics/forced_roll.hpp"
 #include "core/dynamics/limit_cycle.hpp"
 #include "core/io/history.hpp"
@@ -141,6 +142,7 @@ struct RunSummary {
   std::optional<LimitCycle> limit_cycle;  // time-accurate runs (theta in degrees)
   std::optional<double> theta_final_deg;
   std::optional<ForcedRollDerivatives> forced_roll;  // forced-roll runs
+  std::optional<FlowMode> flow_mode;  // a fixed wing in time: C_r's relaxation after t_end / 4
   // Flaps.
   std::optional<double> flap_effort, flap_t0, flap_max_deg, nd_residual_max, grid_min_volume_ratio;
   // Loads at the end.
