@@ -53,6 +53,8 @@ wingrock_script_test(cli_tune verification cli_tune.sh ${WR} ${PROJECT_SOURCE_DI
 wingrock_script_test(cli_sweep verification cli_sweep.sh ${WR} ${PROJECT_SOURCE_DIR} ${BIN}/cli_sweep)
 wingrock_script_test(study_coupling study study_coupling.sh ${WR} ${PROJECT_SOURCE_DIR} ${BIN}/study_coupling)
 set_tests_properties(study_coupling PROPERTIES TIMEOUT 3600)
+wingrock_script_test(study_rock_free study study_rock_free.sh ${WR} ${PROJECT_SOURCE_DIR} ${BIN}/study_rock_free)
+set_tests_properties(study_rock_free PROPERTIES TIMEOUT 3600)
 
 # The installed package: install this build into a folder, then configure, build
 # and run a small project that finds it with find_package(wingrock).

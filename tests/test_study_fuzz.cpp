@@ -54,9 +54,10 @@ std::string mutate(const std::string& text, std::mt19937& gen) {
   static const std::vector<std::string> sections = {"[flow]", "[grid]", "[solver]", "[motion]", "[dynamics]",
                                                      "[flaps]", "[output]", "[tune]", "[tune.bounds]", "[x]",
                                                      "[flow.sub]", "[[flow]]", "["};
-  auto pick = [&](size_t n) { return std::uniform_int_distribution<size_t>(0, n - 1)(gen); };
+  auto pick = [&](size_t n) { return n == 0 ? size_t{0} : std::uniform_int_distribution<size_t>(0, n - 1)(gen); };
   std::string s = text;
   std::vector<std::string> ls = lines_of(s);
+  if (ls.empty()) ls.push_back("");  // an emptied text still has a line to mutate
   switch (pick(8)) {
     case 0: {  // flip, insert or delete bytes
       const int n = 1 + static_cast<int>(pick(4));
