@@ -27,7 +27,7 @@ int main(int argc, char** argv) {
   std::string study_file;
   std::vector<std::string> sets;
   std::string out_dir, restart;
-  auto* run = app.add_subcommand("run", "run a study (default: studies/conical_rock_short.toml)");
+  auto* run = app.add_subcommand("run", "run a study (default: studies/conical_rock_free_short.toml, a wing that rocks)");
   run->add_option("study", study_file, "study file (TOML)");
   run->add_option("--set", sets, "override a key: section.key=value")->take_all();
   run->add_option("--out", out_dir, "output folder (default runs/<study>)");
@@ -139,7 +139,7 @@ int main(int argc, char** argv) {
 #endif
     }
     if (*run) {
-      if (study_file.empty()) study_file = std::string(WINGROCK_SOURCE_DIR) + "/studies/conical_rock_short.toml";
+      if (study_file.empty()) study_file = std::string(WINGROCK_SOURCE_DIR) + "/studies/conical_rock_free_short.toml";
       const wr::study::Study st = wr::study::load(study_file, sets);
       wr::study::RunOptions ro;
       ro.out_dir = out_dir.empty() ? fs::path("runs") / st.name : fs::path(out_dir);
