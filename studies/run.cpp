@@ -104,7 +104,13 @@ void write_field_outputs(const Study& st, const FlowSolver& solver, const RollSt
   }
 }
 
-json limit_cycle_json(json& sum, const LimitCycle& lc) {
+// A summary key that applies to some runs only.
+template <class T>
+void put(json& sum, const char* key, const std::optional<T>& v) {
+  if (v) sum[key] = *v;
+}
+
+void put_limit_cycle(json& sum, const LimitCycle& lc) {
   sum["limit_cycle"] = lc.limit_cycle;
   sum["t_limit_cycle"] = lc.t_limit_cycle;
   sum["theta_max_deg"] = lc.theta_max;
@@ -114,7 +120,6 @@ json limit_cycle_json(json& sum, const LimitCycle& lc) {
   sum["period"] = lc.period;
   sum["frequency"] = lc.frequency;
   sum["cycles"] = lc.cycles;
-  return sum;
 }
 
 const char* coupling_name(Coupling c) { return c == Coupling::paper ? "paper" : "subiterated"; }
@@ -128,8 +133,8 @@ std::string summary_json(const Study& st, const RunSummary& r) {
   sum["mode"] = st.mode;
   sum["reference_area"] = st.reference.area;
   sum["reference_length"] = st.reference.length;
-  if (r.residual_drop) sum["residual_drop"] = *r.residual_drop;
-  if (r.iterations) sum["iterations"] = *r.iterations;
+  put(sum, "residual_drop", r.residual_drop);
+  put(sum, "iterations", r.iterations);
   if (r.residual_drop) {
     json b = json::array();
     for (const auto& e : r.steady_backoffs)
@@ -138,8 +143,8 @@ std::string summary_json(const Study& st, const RunSummary& r) {
     sum["steady_backoffs"] = b;
     sum["steady_final_cfl"] = r.steady_final_cfl;
   }
-  if (r.steady_start_symmetric) sum["steady_start_symmetric"] = *r.steady_start_symmetric;
-  if (r.steady_start_Cr) sum["steady_start_Cr"] = *r.steady_start_Cr;
+  put(sum, "steady_start_symmetric", r.steady_start_symmetric);
+  put(sum, "steady_start_Cr", r.steady_start_Cr);
   if (st.motion.kind == MotionKind::free_roll)
     sum["dynamics"] = {{"inertia", st.dynamics.roll.inertia}, {"damping", st.dynamics.roll.damping},
                        {"stiffness", st.dynamics.roll.stiffness}, {"coupling", coupling_name(st.dynamics.coupling)}};
@@ -147,10 +152,10 @@ std::string summary_json(const Study& st, const RunSummary& r) {
     const WingFlapProperties m = st.flap_mass();
     sum["flap_mass"] = {{"ixx1", m.ixx1}, {"ixx2", m.ixx2}, {"m2", m.m2}, {"l1", m.l1}, {"l2", m.l2}};
   }
-  if (r.march_wall_s) sum["march_wall_s"] = *r.march_wall_s;
-  if (r.march_cpu_s) sum["march_cpu_s"] = *r.march_cpu_s;
-  if (r.limit_cycle) limit_cycle_json(sum, *r.limit_cycle);
-  if (r.theta_final_deg) sum["theta_final_deg"] = *r.theta_final_deg;
+  put(sum, "march_wall_s", r.march_wall_s);
+  put(sum, "march_cpu_s", r.march_cpu_s);
+  if (r.limit_cycle) put_limit_cycle(sum, *r.limit_cycle);
+  put(sum, "theta_final_deg", r.theta_final_deg);
   if (r.flow_mode && r.flow_mode->ok) {
     const FlowMode& m = *r.flow_mode;
     sum["mode_growth_rate"] = m.growth_rate;
@@ -171,11 +176,11 @@ std::string summary_json(const Study& st, const RunSummary& r) {
     }
     sum["cycles_used"] = d.cycles_used;
   }
-  if (r.flap_effort) sum["flap_effort"] = *r.flap_effort;
-  if (r.flap_t0) sum["flap_t0"] = *r.flap_t0;
-  if (r.flap_max_deg) sum["flap_max_deg"] = *r.flap_max_deg;
-  if (r.nd_residual_max) sum["nd_residual_max"] = *r.nd_residual_max;
-  if (r.grid_min_volume_ratio) sum["grid_min_volume_ratio"] = *r.grid_min_volume_ratio;
+  put(sum, "flap_effort", r.flap_effort);
+  put(sum, "flap_t0", r.flap_t0);
+  put(sum, "flap_max_deg", r.flap_max_deg);
+  put(sum, "nd_residual_max", r.nd_residual_max);
+  put(sum, "grid_min_volume_ratio", r.grid_min_volume_ratio);
   sum["steps"] = r.steps;
   sum["wall_s"] = r.wall_s;
   sum["cell_steps_per_s"] = r.cell_steps_per_s;
@@ -184,8 +189,8 @@ std::string summary_json(const Study& st, const RunSummary& r) {
   sum["CY"] = r.CY;
   sum["wall_cp_asymmetry"] = r.wall_cp_asymmetry;
   sum["symmetric"] = r.wall_cp_asymmetry < 1e-6;
-  if (r.cone_surface_cp) sum["cone_surface_cp"] = *r.cone_surface_cp;
-  if (r.shock_angle_deg) sum["shock_angle_deg"] = *r.shock_angle_deg;
+  put(sum, "cone_surface_cp", r.cone_surface_cp);
+  put(sum, "shock_angle_deg", r.shock_angle_deg);
   if (r.tm_surface_cp) sum["taylor_maccoll"] = {{"surface_cp", *r.tm_surface_cp}, {"shock_angle_deg", *r.tm_shock_angle_deg}};
   sum["outer_pressure_deviation"] = r.outer_pressure_deviation;
   sum["shock_at_far_field"] = r.shock_at_far_field;
