@@ -6,7 +6,9 @@ wingrock_library(core
   grid/swept_volumes.cpp
   flow/solver_options.cpp
   flow/solver.cpp
+  flow/residual.cpp
   flow/central_residual.cpp
+  flow/upwind_residual.cpp
   flow/block_factorization.cpp
   flow/time_levels.cpp
   flow/analysis.cpp

@@ -3,6 +3,7 @@
 #include <ceres/ceres.h>
 
 #include <Eigen/SVD>
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -147,6 +148,83 @@ FitResult fit_equation_error(const RollHistory& h, const FitOptions& opt) {
   out.rms = std::sqrt(rss / n);
   out.r2 = yvar > 0.0 ? 1.0 - rss / yvar : 0.0;
   unscale_with_errors(problem, x, std::vector<double>(scale.data(), scale.data() + p), rss, n, out);
+  return out;
+}
+
+std::vector<double> half_cycle_peaks(const RollHistory& h) {
+  std::vector<double> peaks;
+  double peak = 0.0;
+  bool started = false;  // a half-cycle counts from its first sign change
+  for (size_t i = 1; i < h.size(); ++i) {
+    const bool crossed = (h.theta[i - 1] < 0.0) != (h.theta[i] < 0.0);
+    if (crossed) {
+      if (started) peaks.push_back(peak);
+      started = true;
+      peak = 0.0;
+    }
+    peak = std::max(peak, std::abs(h.theta[i]));
+  }
+  return peaks;
+}
+
+std::vector<std::string> fit_warnings(const FitResult& r, const RollHistory& window, const RollHistory& full) {
+  std::vector<std::string> out;
+  int nonlinear = 0;  // terms beyond a1 (theta) and a2 (theta')
+  for (int k : r.terms) nonlinear += (k > 2 && k <= 12) ? 1 : 0;
+  const std::vector<double> wp = half_cycle_peaks(window);
+  bool one_amplitude = false;
+  if (nonlinear > 0 && wp.size() >= 2) {
+    const auto [lo, hi] = std::minmax_element(wp.begin(), wp.end());
+    one_amplitude = *hi < 1.25 * *lo;
+    if (one_amplitude) {
+      std::ostringstream os;
+      os.precision(3);
+      os << "the window holds one amplitude only (half-cycle peaks " << *lo * 180.0 / kPi << "-" << *hi * 180.0 / kPi
+         << " deg): the nonlinear terms are not separable from the linear ones there";
+      out.push_back(os.str());
+    }
+  }
+  int loose = 0, fitted = 0;
+  for (int k : r.terms) {
+    if (k > 12) continue;
+    ++fitted;
+    const double a = r.a[static_cast<size_t>(k - 1)], se = r.std_error[static_cast<size_t>(k - 1)];
+    if (!(se < std::abs(a))) ++loose;
+  }
+  if (loose > 0) {
+    std::ostringstream os;
+    os.precision(3);
+    os << loose << " of " << fitted << " coefficients have standard errors at least as large as their values "
+       << "(condition number " << r.condition << "): the window does not identify them";
+    out.push_back(os.str());
+  }
+  if ((one_amplitude || loose > 0) && !full.empty()) {
+    // A window that includes the growth: from the first half-cycle above 10 % of the
+    // largest peak of the whole history to its end.
+    const std::vector<double> fp = half_cycle_peaks(full);
+    if (!fp.empty()) {
+      const double top = *std::max_element(fp.begin(), fp.end());
+      double t_from = full.t.front();
+      int seen = 0;
+      for (size_t i = 1; i < full.size(); ++i)
+        if ((full.theta[i - 1] < 0.0) != (full.theta[i] < 0.0)) {
+          if (seen < static_cast<int>(fp.size()) && fp[static_cast<size_t>(seen)] > 0.1 * top) {
+            t_from = full.t[i];
+            break;
+          }
+          ++seen;
+        }
+      const double lo = *std::min_element(fp.begin(), fp.end());
+      std::ostringstream os;
+      os.precision(4);
+      if (top > 2.0 * lo)
+        os << "a window that includes the growth identifies the model: --from " << t_from << " (amplitudes from "
+           << 0.1 * top * 180.0 / kPi << " to " << top * 180.0 / kPi << " deg)";
+      else
+        os << "the whole history holds one amplitude: fit fewer terms (e.g. --terms a1,a2) or fit a run that grows";
+      out.push_back(os.str());
+    }
+  }
   return out;
 }
 

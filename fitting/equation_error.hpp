@@ -62,4 +62,16 @@ void unscale_with_errors(ceres::Problem& problem, std::vector<double>& x, const 
 /// chosen terms (for example theta nearly constant) or has too few samples.
 FitResult fit_equation_error(const RollHistory& h, const FitOptions& options);
 
+/// The largest |theta| of each whole half-cycle (between successive sign changes
+/// of theta) of a history: the amplitudes the motion passed through.
+std::vector<double> half_cycle_peaks(const RollHistory& h);
+
+/// Whether a fit identifies its model, in words (empty when it does): a window that
+/// holds one amplitude only (the peaks vary by less than 25 %: the odd powers of
+/// theta and theta' are then nearly collinear with the linear terms) and
+/// coefficients whose standard errors exceed their values.  With the whole history
+/// it names a window that includes the growth (from the first half-cycle above 10 %
+/// of the largest peak).
+std::vector<std::string> fit_warnings(const FitResult& r, const RollHistory& window, const RollHistory& full);
+
 }  // namespace wr::fitting

@@ -1,6 +1,7 @@
 #include "studies/fit_verb.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -83,6 +84,9 @@ std::string run_fit(const FitCommand& c) {
   model["r2"] = r.r2;
   model["rms"] = r.rms;
   model["condition"] = r.condition;
+  const std::vector<std::string> warnings = fitting::fit_warnings(r, h, all);
+  model["warnings"] = warnings;
+  for (const std::string& w : warnings) std::fprintf(stderr, "wingrock: warning: %s\n", w.c_str());
   known_dynamics(c.history, model);
   if (c.inertia) model["dynamics"]["inertia"] = *c.inertia;
   if (c.damping) model["dynamics"]["damping"] = *c.damping;
@@ -103,6 +107,7 @@ std::string run_fit(const FitCommand& c) {
   io::write_atomic(c.out / "model.json", model.dump(2) + "\n");
   json sum = {{"r2", r.r2}, {"rms", r.rms}, {"samples", r.samples}, {"condition", r.condition},
               {"coefficients", model["coefficients"]}, {"std_errors", model["std_errors"]}};
+  sum["warnings"] = warnings;
   if (c.output_error) {
     if (!model.contains("dynamics") || !model["dynamics"].contains("inertia") ||
         !model["dynamics"].contains("damping") || !model["dynamics"].contains("stiffness"))
@@ -206,13 +211,61 @@ std::string run_phase(const PhaseCommand& c) {
   }
   sum["lc_amplitude_deg"] = best ? json(rad2deg(best->amplitude)) : json(nullptr);
   sum["lc_period"] = best ? json(best->period) : json(nullptr);
+  // The limit cycles as closed curves (one period from their Poincare point), and the
+  // equilibria by type, marked on the portrait.
+  std::ostringstream lcsv;
+  lcsv.precision(8);
+  lcsv << "cycle,stable,theta_deg,theta_dot_deg\n";
+  for (size_t k = 0; k < lcs.size(); ++k) {
+    fitting::OdeOptions o;
+    o.divergence_bound = 3.0 * range;
+    const auto tr = fitting::integrate(m, lcs[k].amplitude, 0.0, lcs[k].period, lcs[k].period / 400.0, o);
+    for (size_t n = 0; n < tr.t.size(); ++n)
+      lcsv << k << ',' << (lcs[k].stable ? 1 : 0) << ',' << rad2deg(tr.theta[n]) << ',' << rad2deg(tr.rate[n]) << '\n';
+    lcsv << "\n\n";
+  }
+  io::write_atomic(c.out / "limit_cycles.csv", lcsv.str());
+  std::ostringstream ecsv;
+  ecsv.precision(8);
+  ecsv << "theta_deg,theta_dot_deg,stable,type\n";
+  for (const auto& e : eq)
+    ecsv << rad2deg(e.theta) << ",0," << (e.re[0] < 0.0 && e.re[1] < 0.0 ? 1 : 0) << ',' << e.type << '\n';
+  io::write_atomic(c.out / "equilibria.csv", ecsv.str());
+  // The simulation's own trajectory: the history the model was fitted to, or --history.
+  fs::path sim = c.history;
+  if (sim.empty() && mj.contains("history") && mj["history"].is_string()) {
+    const fs::path h = mj["history"].get<std::string>();
+    if (fs::exists(h)) sim = h;
+  }
+  bool have_sim = false;
+  if (!sim.empty()) {
+    const fitting::RollHistory h = fitting::read_history(sim);
+    std::ostringstream scsv;
+    scsv.precision(8);
+    scsv << "t,theta_deg,theta_dot_deg\n";
+    for (size_t n = 0; n < h.size(); ++n) scsv << h.t[n] << ',' << rad2deg(h.theta[n]) << ',' << rad2deg(h.rate[n]) << '\n';
+    io::write_atomic(c.out / "simulation.csv", scsv.str());
+    sum["simulation_history"] = fs::absolute(sim).string();
+    have_sim = true;
+  }
   const std::string text = sum.dump(2) + "\n";
   io::write_atomic(c.out / "summary.json", text);
   std::ostringstream gp;
   gp << "set terminal pngcairo size 900,700 font 'Sans,11'\nset grid\nset termoption noenhanced\n"
      << "set datafile separator ','\nset output 'phase_portrait.png'\nset title 'reduced roll ODE: phase portrait'\n"
-     << "set xlabel 'theta (deg)'\nset ylabel 'dtheta/dt (deg)'\nset xrange [" << -1.5 * c.range_deg << ":"
-     << 1.5 * c.range_deg << "]\nplot 'portrait.csv' skip 1 using 3:4 with lines lc rgb '#3060a0' notitle\n";
+     << "set xlabel 'theta (deg)'\nset ylabel 'dtheta/dt (deg)'\nset key outside bottom center horizontal\n"
+     << "set xrange [" << -1.5 * c.range_deg << ":" << 1.5 * c.range_deg << "]\n"
+     << "plot 'portrait.csv' skip 1 using 3:4 with lines lc rgb '#a0b4d0' title 'model trajectories'";
+  if (have_sim) gp << ", 'simulation.csv' skip 1 using 2:3 with lines lw 1.5 lc rgb '#e08020' title 'simulation'";
+  if (!lcs.empty())
+    gp << ", 'limit_cycles.csv' skip 1 using 3:($2 > 0.5 ? $4 : 1/0) with lines lw 3 lc rgb '#000000' title 'stable limit cycle'"
+       << ", 'limit_cycles.csv' skip 1 using 3:($2 < 0.5 ? $4 : 1/0) with lines lw 3 dt 2 lc rgb '#c00000' title 'unstable limit cycle'";
+  if (!eq.empty()) {
+    gp << ", 'equilibria.csv' skip 1 using 1:($3 > 0.5 ? $2 : 1/0) with points pt 7 ps 2 lc rgb '#008000' title 'stable equilibrium'"
+       << ", 'equilibria.csv' skip 1 using 1:($3 < 0.5 ? $2 : 1/0) with points pt 6 ps 2 lw 2 lc rgb '#c00000' title 'unstable equilibrium or saddle'"
+       << ", 'equilibria.csv' skip 1 using 1:2:4 with labels offset 0,1.5 font 'Sans,9' notitle";
+  }
+  gp << "\n";
   gnuplot(c.out, gp.str());
   return text;
 }

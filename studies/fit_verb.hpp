@@ -31,6 +31,7 @@ struct PhaseCommand {
   std::filesystem::path out;
   double range_deg = 60.0;  // initial states and searches over |theta| <= range
   double t_end = 60.0;
+  std::filesystem::path history;  // the simulation's trajectory to overlay (default: the model's)
 };
 
 /// Writes portrait.csv, phase_portrait.png and summary.json (lc_amplitude_deg,

@@ -63,6 +63,7 @@ int main(int argc, char** argv) {
   phase->add_option("--stiffness", phc.stiffness);
   phase->add_option("--range-deg", phc.range_deg, "search range of theta (default 60)");
   phase->add_option("--t-end", phc.t_end, "portrait trajectory length (default 60)");
+  phase->add_option("--history", phc.history, "history.csv to overlay (default: the one the model was fitted to)");
   phase->add_option("--out", phc.out, "output folder (default: phase/ beside the model)");
 
   wr::study::CompareCommand cmpc;

@@ -59,6 +59,9 @@ Study parse(TomlReader& r, const std::string& name, bool tune_allowed) {
   r.number("solver.residual_drop", s.solver.residual_drop);
   r.number("solver.implicit_dissipation", s.solver.implicit_dissipation);
   r.number("solver.martinelli_exponent", s.solver.martinelli_exponent);
+  r.choice("solver.scheme", s.solver.scheme, {{"central", FluxScheme::central}, {"upwind", FluxScheme::upwind}});
+  r.choice("solver.limiter", s.solver.limiter,
+           {{"van-albada", Limiter::van_albada}, {"minmod", Limiter::minmod}, {"none", Limiter::none}});
   r.number("solver.perturbation", s.perturbation);
   r.choice("motion.kind", s.motion.kind,
            {{"fixed", MotionKind::fixed},
@@ -88,6 +91,18 @@ Study parse(TomlReader& r, const std::string& name, bool tune_allowed) {
     if (!(cycles > 0.0 && cycles <= 1000.0)) throw InputError("time.cycles", "must lie in (0, 1000], got " + std::to_string(cycles));
     if (!(s.motion.frequency > 0.0)) throw InputError("motion.frequency", "must be positive with time.cycles");
     s.time.t_end = cycles * 2.0 * kPi / s.motion.frequency;
+  }
+  double steps_per_cycle = 0.0;
+  if (r.number("time.steps_per_cycle", steps_per_cycle)) {
+    // Forced roll: the step as a fraction of the period, so that a sweep over frequency
+    // resolves every cycle alike and a slow cycle costs no more steps than a fast one.
+    if (s.motion.kind != MotionKind::forced_roll)
+      throw InputError("time.steps_per_cycle", "needs motion.kind = \"forced-roll\" (use time.dt otherwise)");
+    if (r.has("time.dt")) throw InputError("time.steps_per_cycle", "conflicts with time.dt: give one of them");
+    if (!(steps_per_cycle >= 8.0 && steps_per_cycle <= 1.0e6))
+      throw InputError("time.steps_per_cycle", "must lie in [8, 1e6], got " + std::to_string(steps_per_cycle));
+    if (!(s.motion.frequency > 0.0)) throw InputError("motion.frequency", "must be positive with time.steps_per_cycle");
+    s.time.dt = 2.0 * kPi / (s.motion.frequency * steps_per_cycle);
   }
   s.reference_area_set = r.number("reference.area", s.reference.area);
   r.number("reference.length", s.reference.length);

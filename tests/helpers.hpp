@@ -1,5 +1,7 @@
 #pragma once
 
+#include <ostream>
+
 #include "core/flow/analysis.hpp"
 #include "core/flow/solver.hpp"
 #include "core/grid/grid.hpp"
@@ -37,3 +39,8 @@ inline FlowConditions flow(double mach, double alpha_deg) {
 }
 
 }  // namespace wr::testing
+
+namespace wr {
+/// The scheme's name in parameterised tests' names.
+inline void PrintTo(FluxScheme s, std::ostream* os) { *os << (s == FluxScheme::central ? "central" : "upwind"); }
+}  // namespace wr

@@ -14,19 +14,20 @@
 namespace wr {
 namespace {
 
-double normal_force(double mach, double alpha_deg) {
+double normal_force(double mach, double alpha_deg, FluxScheme scheme) {
   const auto geo = testing::delta(0.02);
   const Grid g = Grid::conical(geo, testing::grid(64, 64, 1.5));
   SolverOptions o;
   o.max_iters = 2000;
   o.residual_drop = 6.0;
+  o.scheme = scheme;
   FlowSolver s(g, testing::flow(mach, alpha_deg), o);
   s.solve_steady({});
   return s.loads({}, ReferenceValues{geo.planform_area(), 1.0}).CN;
 }
 
-void check_slope(double mach, double tolerance) {
-  const double c1 = normal_force(mach, 1.0), c2 = normal_force(mach, 2.0);
+void check_slope(double mach, double tolerance, FluxScheme scheme = FluxScheme::central) {
+  const double c1 = normal_force(mach, 1.0, scheme), c2 = normal_force(mach, 2.0, scheme);
   const double slope = (4.0 * c1 - c2) / (2.0 * deg2rad(1.0));  // linear coefficient a
   const double theory = theory::delta_wing_lift_slope(mach, deg2rad(10.0));
   std::printf("M %.1f: CN(1) %.5f CN(2) %.5f slope %.4f theory %.4f ratio %.4f\n", mach, c1, c2, slope, theory,
@@ -36,6 +37,7 @@ void check_slope(double mach, double tolerance) {
 
 TEST(FlatDelta, NormalForceSlopeMatchesLinearTheoryAtMach14) { check_slope(1.4, 0.05); }
 TEST(FlatDelta, NormalForceSlopeMatchesLinearTheoryAtMach2) { check_slope(2.0, 0.05); }
+TEST(FlatDelta, UpwindSchemeSlopeMatchesLinearTheoryAtMach14) { check_slope(1.4, 0.05, FluxScheme::upwind); }
 
 }  // namespace
 }  // namespace wr

@@ -40,11 +40,15 @@ class FreeStream : public ::testing::Test {
 TEST_F(FreeStream, ResidualVanishesAtRestInRollAndInForcedRoll) {
   SolverOptions o;
   o.far_field_wall = true;
+  for (const FluxScheme scheme : {FluxScheme::central, FluxScheme::upwind}) {
+  o.scheme = scheme;
   FlowSolver s(grid, testing::flow(1.4, 35.0), o);
   for (RollState rs : {RollState{0.0, 0.0}, RollState{0.3, 0.0}, RollState{0.0, 0.8},
                        RollState{deg2rad(-12.0), -1.7}}) {
     s.set_uniform(s.flow().state(rs.theta));
-    EXPECT_LT(max_relative_residual(s, rs), 1e-12) << "theta " << rs.theta << " rate " << rs.rate;
+    EXPECT_LT(max_relative_residual(s, rs), 1e-12)
+        << "scheme " << static_cast<int>(scheme) << " theta " << rs.theta << " rate " << rs.rate;
+  }
   }
 }
 
@@ -53,7 +57,9 @@ TEST_F(FreeStream, ResidualVanishesAtRestInRollAndInForcedRoll) {
 // BDF2.  The far-field ghost state is the exact free stream while the interior
 // carries the time-discretisation error, so the flow is uniform in space only
 // to that error (not to round-off): the spread is bounded by it.
-TEST_F(FreeStream, RotatingUniformFlowFollowsTheFreeStreamToSecondOrder) {
+class RotatingFreeStream : public FreeStream, public ::testing::WithParamInterface<FluxScheme> {};
+
+TEST_P(RotatingFreeStream, FollowsTheFreeStreamToSecondOrder) {
   const double T = 1.0, w = 2.0, A = deg2rad(20.0);
   auto motion = [&](double t) { return RollState{A * std::sin(w * t), A * w * std::cos(w * t)}; };
   std::vector<double> errors;
@@ -61,6 +67,7 @@ TEST_F(FreeStream, RotatingUniformFlowFollowsTheFreeStreamToSecondOrder) {
     SolverOptions o;
     o.far_field_wall = true;
     o.subiterations = 20;
+    o.scheme = GetParam();
     FlowSolver s(grid, testing::flow(1.4, 35.0), o);
     s.set_uniform(s.flow().state(0.0));
     const double dt = T / n;
@@ -82,6 +89,9 @@ TEST_F(FreeStream, RotatingUniformFlowFollowsTheFreeStreamToSecondOrder) {
   EXPECT_GT(p2, 1.7);
   EXPECT_LT(p2, 2.5);
 }
+
+INSTANTIATE_TEST_SUITE_P(Schemes, RotatingFreeStream, ::testing::Values(FluxScheme::central, FluxScheme::upwind),
+                         [](const auto& p) { return p.param == FluxScheme::central ? "central" : "upwind"; });
 
 }  // namespace
 }  // namespace wr

@@ -9,13 +9,14 @@
 namespace wr {
 namespace {
 
-std::vector<double> rolling_moment(double dt, double T) {
+std::vector<double> rolling_moment(double dt, double T, FluxScheme scheme) {
   const auto geo = testing::delta();
   const Grid g = Grid::conical(geo, testing::grid(32, 32, 1.5));
   SolverOptions o;
   o.max_iters = 600;
   o.residual_drop = 8.0;
   o.subiterations = 25;
+  o.scheme = scheme;
   FlowSolver s(g, testing::flow(1.4, 20.0), o);
   s.solve_steady({});
   const double A = deg2rad(5.0), w = 4.0;
@@ -32,9 +33,12 @@ std::vector<double> rolling_moment(double dt, double T) {
   return cr;
 }
 
-TEST(TimeAccuracy, ForcedRollConvergesAtSecondOrder) {
+class TimeAccuracy : public ::testing::TestWithParam<FluxScheme> {};
+
+TEST_P(TimeAccuracy, ForcedRollConvergesAtSecondOrder) {
   const double T = 0.8, dt = 0.04;
-  const auto a = rolling_moment(dt, T), b = rolling_moment(dt / 2, T), c = rolling_moment(dt / 4, T);
+  const FluxScheme sc = GetParam();
+  const auto a = rolling_moment(dt, T, sc), b = rolling_moment(dt / 2, T, sc), c = rolling_moment(dt / 4, T, sc);
   double e1 = 0.0, e2 = 0.0;
   for (size_t n = 0; n < a.size(); ++n) {
     e1 = std::max(e1, std::abs(a[n] - b[n]));
@@ -45,6 +49,9 @@ TEST(TimeAccuracy, ForcedRollConvergesAtSecondOrder) {
   EXPECT_GT(order, 1.7);
   EXPECT_LT(order, 2.5);
 }
+
+INSTANTIATE_TEST_SUITE_P(Schemes, TimeAccuracy, ::testing::Values(FluxScheme::central, FluxScheme::upwind),
+                         [](const auto& p) { return p.param == FluxScheme::central ? "central" : "upwind"; });
 
 }  // namespace
 }  // namespace wr

@@ -22,52 +22,15 @@ inline double sensor(double pm, double p0, double pp) {
 
 }  // namespace
 
-double wall_pressure(const FlowField& f, int i, int k, double gamma) {
-  const double p0 = gas::pressure(f.q(i, 0, k), gamma), p1 = gas::pressure(f.q(i, 1, k), gamma);
-  const double pw = 1.5 * p0 - 0.5 * p1;
-  return pw > 0.0 ? pw : p0;
-}
-
-CentralResidual::CentralResidual(const FlowField& layout, const SolverOptions& options, double gamma)
-    : options_(options), gamma_(gamma) {
-  const size_t padded = layout.data().size();
-  p_.assign(padded, 0.0);
-  lam_i_.assign(padded, 0.0);
-  lam_j_.assign(padded, 0.0);
-  scaled_i_.assign(padded, 0.0);
-  scaled_j_.assign(padded, 0.0);
-}
-
 void CentralResidual::evaluate(const Grid& grid_, const FlowField& f, const GridFluxes& gf, const Vec3& omega,
                                std::vector<State>& R) {
   const int ni = grid_.ni(), nj = grid_.nj(), nk = grid_.nk();
   const double g = gamma_;
-  const double sigma = options_.martinelli_exponent;
   const std::vector<State>& q_ = f.data();
   auto idx = [&f](int i, int j, int k) { return f.idx(i, j, k); };
   auto cell = [&f](int i, int j, int k) { return f.cell(i, j, k); };
 
-  // Pressure and directional spectral radii, cell by cell (ghosts included).
-#pragma omp parallel for schedule(static)
-  for (int j = -2; j < nj + 2; ++j)
-    for (int k = 0; k < nk; ++k)
-      for (int i = -2; i < ni + 2; ++i) {
-        const State& qc = f.q(i, j, k);
-        const long c = idx(i, j, k);
-        p_[c] = gas::pressure(qc, g);
-        const int jj = std::clamp(j, 0, nj - 1);
-        const int ii = grid_.wrap(i);
-        const Vec3 Si = 0.5 * (grid_.face_i(ii, jj, k) + grid_.face_i(ii + 1, jj, k));
-        const Vec3 Sj = 0.5 * (grid_.face_j(ii, jj, k) + grid_.face_j(ii, jj + 1, k));
-        const double sgi = 0.5 * (gf.i(grid_, omega, ii, jj, k) + gf.i(grid_, omega, ii + 1, jj, k));
-        const double sgj = 0.5 * (gf.j(grid_, omega, ii, jj, k) + gf.j(grid_, omega, ii, jj + 1, k));
-        const double li = gas::spectral_radius(qc, Si, sgi, g), lj = gas::spectral_radius(qc, Sj, sgj, g);
-        lam_i_[c] = li;
-        lam_j_[c] = lj;
-        // Direction scaling (Martinelli): lambda_i (1 + (lambda_j / lambda_i)^sigma), once per cell.
-        scaled_i_[c] = li * (1.0 + std::pow(lj / li, sigma));
-        scaled_j_[c] = lj * (1.0 + std::pow(li / lj, sigma));
-      }
+  cell_terms(grid_, f, gf, omega, true);
   auto scaled_i = [&](long c) { return scaled_i_[c]; };
   auto scaled_j = [&](long c) { return scaled_j_[c]; };
 
@@ -115,11 +78,7 @@ void CentralResidual::evaluate(const Grid& grid_, const FlowField& f, const Grid
                                   sgw, 0.0, 0.0);
         R[cell(i, 0, k)] -= F;
       } else {
-        const double pw = wall_pressure(f, i, k, g);
-        State Fw = State::Zero();
-        Fw.segment<3>(1) = pw * Sw;
-        Fw[4] = pw * sgw;
-        R[cell(i, 0, k)] -= Fw;
+        add_wall_face(grid_, f, gf, omega, i, k, R);
       }
       for (int fc = 1; fc <= nj; ++fc) {
         const long LL = idx(i, fc - 2, k), L = idx(i, fc - 1, k), Rr = idx(i, fc, k), RR = idx(i, fc + 1, k);
@@ -135,19 +94,7 @@ void CentralResidual::evaluate(const Grid& grid_, const FlowField& f, const Grid
         if (fc < nj) R[cell(i, fc, k)] -= F;
       }
     }
-  // k faces (conical similarity: both faces carry the cell's own state) and the
-  // frame source  -rho omega x u  (moved to the residual side with + sign).
-#pragma omp parallel for schedule(static)
-  for (int j = 0; j < nj; ++j)
-    for (int k = 0; k < nk; ++k)
-      for (int i = 0; i < ni; ++i) {
-        const State& qc = f.q(i, j, k);
-        const Vec3 dS = grid_.face_k(i, j, k + 1) - grid_.face_k(i, j, k);
-        const double dsg = (gf.k(grid_, omega, i, j, k + 1) - gf.k(grid_, omega, i, j, k));
-        State& r = R[cell(i, j, k)];
-        r += gas::flux(qc, dS, dsg, g);
-        r.segment<3>(1) += grid_.volume(i, j, k) * omega.cross(Vec3(qc.segment<3>(1)));
-      }
+  add_conical_faces_and_source(grid_, f, gf, omega, R);
 }
 
 }  // namespace wr

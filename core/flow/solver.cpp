@@ -16,7 +16,7 @@ FlowSolver::FlowSolver(const Grid& grid, const FlowConditions& flow, const Solve
       flow_(flow),
       options_(options),
       field_(grid.ni(), grid.nj(), grid.nk()),
-      residual_((options.validate(), field_), options, flow.gamma),
+      residual_(Residual::make((options.validate(), field_), options, flow.gamma)),
       factorization_(options, flow.gamma) {
   flow_.validate();
   if (!grid_.is_conical()) throw std::invalid_argument("FlowSolver: only conical grids so far");
@@ -110,12 +110,12 @@ void FlowSolver::fill_ghosts(const RollState& s) {
 
 void FlowSolver::residual(const RollState& s, std::vector<State>& R) {
   fill_ghosts(s);
-  residual_.evaluate(grid_, field_, gf_, s.omega(), R);
+  residual_->evaluate(grid_, field_, gf_, s.omega(), R);
 }
 
 double FlowSolver::steady_iteration(const RollState& s) {
   residual(s, R_);
-  local_time_steps(grid_, field_, residual_, gf_, s.omega(), flow_.gamma, cfl_now_, dtau_);
+  local_time_steps(grid_, field_, *residual_, gf_, s.omega(), flow_.gamma, cfl_now_, dtau_);
   const long n = grid_.cells();
   double sum = 0.0;
   for (long c = 0; c < n; ++c) {
@@ -140,7 +140,7 @@ double FlowSolver::steady_iteration(const RollState& s) {
 
 SteadyReport FlowSolver::solve_steady(const RollState& s, const std::function<void(int, double)>& progress) {
   SteadyReport rep;
-  double cap = options_.cfl;                                // the CFL ramped to
+  double cap = options_.effective_cfl();                                // the CFL ramped to
   double ramp = options_.cfl_ramp;                          // iterations of the ramp
   int ramp_start = 0;
   std::vector<State> good = field_.data();  // the last good state and its iteration
@@ -225,13 +225,13 @@ void FlowSolver::restore(const Snapshot& s) {
 
 double FlowSolver::unsteady_step(double dt, const std::function<RollState(int)>& frame) {
   const int ni = grid_.ni(), nj = grid_.nj(), nk = grid_.nk();
-  cfl_now_ = options_.cfl;
+  cfl_now_ = options_.effective_cfl();
   time_.begin_step(grid_, field_, dt, gf_);
   double r_first = 0.0, r_last = 0.0;
   for (int m = 0; m < options_.subiterations; ++m) {
     const RollState s_new = frame(m);
     residual(s_new, R_);
-    local_time_steps(grid_, field_, residual_, gf_, s_new.omega(), flow_.gamma, cfl_now_, dtau_);
+    local_time_steps(grid_, field_, *residual_, gf_, s_new.omega(), flow_.gamma, cfl_now_, dtau_);
     const double r = time_.assemble(grid_, field_, R_, dtau_, dt, diag_, dq_);
     if (m == 0) r_first = r;
     r_last = r;

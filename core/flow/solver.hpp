@@ -1,7 +1,7 @@
 // The finite-volume Euler solver in the rolling body frame: the driver of the
 // method's parts, each a class of its own (siblings can replace them):
 //   FlowField, GridFluxes (field.hpp)   the state with ghosts, the faces' grid fluxes
-//   CentralResidual (central_residual)  fluxes and dissipation
+//   Residual (residual, central_residual, upwind_residual)  the flux schemes
 //   BlockFactorization                  the approximately factored implicit sweeps
 //   DualTime, local_time_steps          BDF2 dual time, steady local stepping
 // and the boundary conditions (slip wall, characteristic far field, periodic
@@ -22,11 +22,12 @@
 #pragma once
 
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "core/flow/block_factorization.hpp"
-#include "core/flow/central_residual.hpp"
+#include "core/flow/residual.hpp"
 #include "core/flow/field.hpp"
 #include "core/flow/solver_options.hpp"
 #include "core/flow/time_levels.hpp"
@@ -87,7 +88,7 @@ class FlowSolver {
   const State& q(int i, int j, int k) const { return field_.q(i, j, k); }
 
   /// Finite-volume residual  R = sum of outward face fluxes - V * source, per cell
-  /// (so dQ/dt = -R / V; CentralResidual).  Fills the ghost cells first.
+  /// (so dQ/dt = -R / V; the Residual of solver.scheme).  Fills the ghost cells first.
   void residual(const RollState& s, std::vector<State>& R);
 
   /// One implicit pseudo-time iteration; returns the RMS density residual R/V.
@@ -157,7 +158,7 @@ class FlowSolver {
   SolverOptions options_;
   FlowField field_;
   GridFluxes gf_;
-  CentralResidual residual_;
+  std::unique_ptr<Residual> residual_;
   BlockFactorization factorization_;
   DualTime time_;
   long steps_ = 0;

@@ -6,7 +6,8 @@ namespace wr {
 
 void SolverOptions::validate() const {
   if (max_iters < 1) throw InputError("solver.max_iters", "must be >= 1, got " + std::to_string(max_iters));
-  if (!(cfl > 0.0 && cfl <= 1e4)) throw InputError("solver.cfl", "must lie in (0, 1e4], got " + std::to_string(cfl));
+  if (!(cfl >= 0.0 && cfl <= 1e4))
+    throw InputError("solver.cfl", "must lie in (0, 1e4] (0: the scheme's default), got " + std::to_string(cfl));
   if (!(k2 >= 0.0 && k2 <= 2.0)) throw InputError("solver.k2", "must lie in [0, 2], got " + std::to_string(k2));
   if (!(k4 >= 0.0 && k4 <= 0.2)) throw InputError("solver.k4", "must lie in [0, 0.2], got " + std::to_string(k4));
   if (subiterations < 1 || subiterations > 100)

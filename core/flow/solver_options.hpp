@@ -5,10 +5,15 @@
 
 namespace wr {
 
+enum class FluxScheme { central, upwind };
+enum class Limiter { van_albada, minmod, none };  // MUSCL slope limiter of the upwind scheme
+
 struct SolverOptions {
+  FluxScheme scheme = FluxScheme::central;
+  Limiter limiter = Limiter::van_albada;
   bool steady = true;
   int max_iters = 3000;            // steady iterations
-  double cfl = 20.0;               // local pseudo-time CFL
+  double cfl = 0.0;                // local pseudo-time CFL; 0: the scheme's default (below)
   double k2 = 0.5;                 // 2nd-difference dissipation (shock)
   double k4 = 0.02;                // 4th-difference dissipation (background)
   double implicit_dissipation = 1.0;  // multiplies lambda/2 in the implicit operator
@@ -18,6 +23,10 @@ struct SolverOptions {
   double residual_drop = 10.0;     // steady: stop after this many orders
   bool far_field_wall = false;     // verification: replace the wall by far field
   void validate() const;
+  /// The CFL used: cfl, or the scheme's default when cfl is 0 (central 20; upwind 5,
+  /// where the factored implicit operator, built for the central scheme, leaves the
+  /// pseudo-time iteration unstable above about 10).
+  double effective_cfl() const { return cfl > 0.0 ? cfl : scheme == FluxScheme::upwind ? 5.0 : 20.0; }
 };
 
 }  // namespace wr

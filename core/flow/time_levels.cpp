@@ -7,7 +7,7 @@
 
 namespace wr {
 
-void local_time_steps(const Grid& grid_, const FlowField& f, const CentralResidual& res, const GridFluxes& gf,
+void local_time_steps(const Grid& grid_, const FlowField& f, const Residual& res, const GridFluxes& gf,
                       const Vec3& omega, double g, double cfl, std::vector<double>& dtau) {
   const int ni = grid_.ni(), nj = grid_.nj(), nk = grid_.nk();
   for (int k = 0; k < nk; ++k)

@@ -13,14 +13,14 @@
 
 #include <vector>
 
-#include "core/flow/central_residual.hpp"
+#include "core/flow/residual.hpp"
 #include "core/flow/field.hpp"
 #include "core/grid/swept_volumes.hpp"
 
 namespace wr {
 
 /// dtau per interior cell from the residual's spectral radii (its last evaluate()).
-void local_time_steps(const Grid& grid, const FlowField& field, const CentralResidual& residual,
+void local_time_steps(const Grid& grid, const FlowField& field, const Residual& residual,
                       const GridFluxes& gf, const Vec3& omega, double gamma, double cfl, std::vector<double>& dtau);
 
 class DualTime {

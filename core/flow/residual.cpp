@@ -1,0 +1,91 @@
+#include "core/flow/residual.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/flow/central_residual.hpp"
+#include "core/flow/gas.hpp"
+#include "core/flow/upwind_residual.hpp"
+
+namespace wr {
+
+double wall_pressure(const FlowField& f, int i, int k, double gamma) {
+  const double p0 = gas::pressure(f.q(i, 0, k), gamma), p1 = gas::pressure(f.q(i, 1, k), gamma);
+  const double pw = 1.5 * p0 - 0.5 * p1;
+  return pw > 0.0 ? pw : p0;
+}
+
+std::unique_ptr<Residual> Residual::make(const FlowField& layout, const SolverOptions& options, double gamma) {
+  if (options.scheme == FluxScheme::upwind) return std::make_unique<UpwindResidual>(layout, options, gamma);
+  return std::make_unique<CentralResidual>(layout, options, gamma);
+}
+
+Residual::Residual(const FlowField& layout, const SolverOptions& options, double gamma)
+    : options_(options), gamma_(gamma) {
+  const size_t padded = layout.data().size();
+  p_.assign(padded, 0.0);
+  lam_i_.assign(padded, 0.0);
+  lam_j_.assign(padded, 0.0);
+  scaled_i_.assign(padded, 0.0);
+  scaled_j_.assign(padded, 0.0);
+}
+
+void Residual::cell_terms(const Grid& grid_, const FlowField& f, const GridFluxes& gf, const Vec3& omega,
+                          bool scaled) {
+  const int ni = grid_.ni(), nj = grid_.nj(), nk = grid_.nk();
+  const double g = gamma_;
+  const double sigma = options_.martinelli_exponent;
+#pragma omp parallel for schedule(static)
+  for (int j = -2; j < nj + 2; ++j)
+    for (int k = 0; k < nk; ++k)
+      for (int i = -2; i < ni + 2; ++i) {
+        const State& qc = f.q(i, j, k);
+        const long c = f.idx(i, j, k);
+        p_[c] = gas::pressure(qc, g);
+        const int jj = std::clamp(j, 0, nj - 1);
+        const int ii = grid_.wrap(i);
+        const Vec3 Si = 0.5 * (grid_.face_i(ii, jj, k) + grid_.face_i(ii + 1, jj, k));
+        const Vec3 Sj = 0.5 * (grid_.face_j(ii, jj, k) + grid_.face_j(ii, jj + 1, k));
+        const double sgi = 0.5 * (gf.i(grid_, omega, ii, jj, k) + gf.i(grid_, omega, ii + 1, jj, k));
+        const double sgj = 0.5 * (gf.j(grid_, omega, ii, jj, k) + gf.j(grid_, omega, ii, jj + 1, k));
+        const double li = gas::spectral_radius(qc, Si, sgi, g), lj = gas::spectral_radius(qc, Sj, sgj, g);
+        lam_i_[c] = li;
+        lam_j_[c] = lj;
+        if (scaled) {
+          // Direction scaling (Martinelli): lambda_i (1 + (lambda_j / lambda_i)^sigma), once per cell.
+          scaled_i_[c] = li * (1.0 + std::pow(lj / li, sigma));
+          scaled_j_[c] = lj * (1.0 + std::pow(li / lj, sigma));
+        }
+      }
+}
+
+void Residual::add_wall_face(const Grid& grid_, const FlowField& f, const GridFluxes& gf, const Vec3& omega, int i,
+                             int k, std::vector<State>& R) const {
+  const Vec3& Sw = grid_.face_j(i, 0, k);
+  const double sgw = gf.j(grid_, omega, i, 0, k);
+  const double pw = wall_pressure(f, i, k, gamma_);
+  State Fw = State::Zero();
+  Fw.segment<3>(1) = pw * Sw;
+  Fw[4] = pw * sgw;
+  R[f.cell(i, 0, k)] -= Fw;
+}
+
+void Residual::add_conical_faces_and_source(const Grid& grid_, const FlowField& f, const GridFluxes& gf,
+                                            const Vec3& omega, std::vector<State>& R) const {
+  const int ni = grid_.ni(), nj = grid_.nj(), nk = grid_.nk();
+  // k faces (conical similarity: both faces carry the cell's own state) and the
+  // frame source  -rho omega x u  (moved to the residual side with + sign).
+#pragma omp parallel for schedule(static)
+  for (int j = 0; j < nj; ++j)
+    for (int k = 0; k < nk; ++k)
+      for (int i = 0; i < ni; ++i) {
+        const State& qc = f.q(i, j, k);
+        const Vec3 dS = grid_.face_k(i, j, k + 1) - grid_.face_k(i, j, k);
+        const double dsg = (gf.k(grid_, omega, i, j, k + 1) - gf.k(grid_, omega, i, j, k));
+        State& r = R[f.cell(i, j, k)];
+        r += gas::flux(qc, dS, dsg, gamma_);
+        r.segment<3>(1) += grid_.volume(i, j, k) * omega.cross(Vec3(qc.segment<3>(1)));
+      }
+}
+
+}  // namespace wr

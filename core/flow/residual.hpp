@@ -1,0 +1,58 @@
+// The finite-volume residual R of the flow equations (so dQ/dt = -R / V): the
+// interface that the flux schemes share, and the parts common to all of them.
+//
+//   CentralResidual (central_residual)  central fluxes + JST 2nd/4th-difference
+//                                       dissipation (solver.scheme "central")
+//   UpwindResidual (upwind_residual)    Roe's approximate Riemann solver on MUSCL-
+//                                       reconstructed primitive variables with a
+//                                       limiter (solver.scheme "upwind")
+//
+// Common: the pressure and the directional spectral radii of every cell (the
+// local time steps and the implicit operator use them), the slip wall's pressure
+// flux, the conical layer's k faces (both carry the cell's own state: conical
+// similarity) and the frame source -rho omega x u.  The ghost cells must be
+// filled before evaluate() (FlowSolver's boundary conditions).
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include "core/flow/field.hpp"
+#include "core/flow/solver_options.hpp"
+
+namespace wr {
+
+class Residual {
+ public:
+  virtual ~Residual() = default;
+  /// The scheme of options.scheme, with work arrays sized for the layout.
+  static std::unique_ptr<Residual> make(const FlowField& layout, const SolverOptions& options, double gamma);
+
+  virtual void evaluate(const Grid& grid, const FlowField& field, const GridFluxes& gf, const Vec3& omega,
+                        std::vector<State>& R) = 0;
+  /// The directional spectral radii of the last evaluate(), per padded cell.
+  double lambda_i(long padded) const { return lam_i_[padded]; }
+  double lambda_j(long padded) const { return lam_j_[padded]; }
+
+ protected:
+  Residual(const FlowField& layout, const SolverOptions& options, double gamma);
+  /// Pressure and spectral radii of every cell, ghosts included; with `scaled`,
+  /// also the direction-scaled radii lambda_i (1 + (lambda_j / lambda_i)^sigma).
+  void cell_terms(const Grid& grid, const FlowField& f, const GridFluxes& gf, const Vec3& omega, bool scaled);
+  /// The slip wall's pressure flux (0, p_w S, p_w sg) of face (i, 0, k), subtracted.
+  void add_wall_face(const Grid& grid, const FlowField& f, const GridFluxes& gf, const Vec3& omega, int i, int k,
+                     std::vector<State>& R) const;
+  /// The k faces of the conical layer and the frame source, added to R.
+  void add_conical_faces_and_source(const Grid& grid, const FlowField& f, const GridFluxes& gf, const Vec3& omega,
+                                    std::vector<State>& R) const;
+
+  SolverOptions options_;
+  double gamma_;
+  std::vector<double> p_, lam_i_, lam_j_;    // padded, per cell
+  std::vector<double> scaled_i_, scaled_j_;  // direction-scaled spectral radii (central scheme)
+};
+
+/// Wall pressure of the wall face (i, 0, k): extrapolated from the first two cells.
+double wall_pressure(const FlowField& field, int i, int k, double gamma);
+
+}  // namespace wr
