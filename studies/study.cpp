@@ -48,6 +48,8 @@ Study parse(TomlReader& r, const std::string& name, bool tune_allowed) {
   r.integer("grid.nk", s.grid.nk);
   r.number("grid.outer_radius", s.grid.outer_radius);
   r.number("grid.stretching", s.grid.stretching);
+  r.number("grid.leeward_clustering", s.grid.leeward_clustering);
+  r.number("grid.edge_clustering", s.grid.edge_clustering);
   r.number("grid.axial_step", s.grid.axial_step);
   r.boolean("solver.steady", s.solver.steady);
   r.integer("solver.max_iters", s.solver.max_iters);
@@ -63,6 +65,7 @@ Study parse(TomlReader& r, const std::string& name, bool tune_allowed) {
   r.choice("solver.limiter", s.solver.limiter,
            {{"van-albada", Limiter::van_albada}, {"minmod", Limiter::minmod}, {"none", Limiter::none}});
   r.number("solver.perturbation", s.perturbation);
+  r.number("solver.march_seed", s.march_seed);
   r.choice("motion.kind", s.motion.kind,
            {{"fixed", MotionKind::fixed},
             {"roll-rate", MotionKind::roll_rate},

@@ -39,6 +39,7 @@ struct Axis {
 // One run of the sweep: its name, the values of the varied keys, its overrides.
 struct Case {
   std::string id;
+  std::string group;  // the named case of a case x key sweep (empty otherwise)
   std::vector<double> x;  // one value per axis (empty for named cases)
   std::vector<std::string> sets;
 };
@@ -47,7 +48,8 @@ struct SweepSettings {
   fs::path study;
   std::vector<std::string> sets;  // applied to every run
   std::vector<Axis> axes;         // one or two
-  std::vector<Case> cases;        // named cases instead of axes
+  std::vector<Case> cases;        // named cases instead of axes, or with one axis (each case over it)
+  std::vector<std::string> groups;  // the named cases of a case x key sweep
   std::vector<std::string> columns = {"Cr_theta", "Cr_thetadot", "Cr_mean", "energy_per_cycle", "cycle_change"};
   int parallel = 0;               // runs at once (0: cores / threads_per_run)
   int threads_per_run = 1;
@@ -120,9 +122,30 @@ SweepSettings read_sweep(TomlReader& r, const fs::path& file) {
   }
   if (s.axes.empty() && s.cases.empty())
     throw InputError("sweep", "nothing varies: give [[sweep.vary]] (one or two keys) or [[sweep.case]]");
-  if (!s.axes.empty() && !s.cases.empty())
-    throw InputError("sweep", "give either [[sweep.vary]] or [[sweep.case]], not both");
+  if (s.axes.size() > 1 && !s.cases.empty())
+    throw InputError("sweep", "[[sweep.case]] combines with one [[sweep.vary]] key only (each case over its values)");
   r.reject_unknown();
+  if (!s.cases.empty() && s.axes.size() == 1) {
+    // Each named case over the varied key's values: one curve per case.
+    std::vector<Case> named;
+    named.swap(s.cases);
+    const Axis& a = s.axes[0];
+    for (const Case& c : named) {
+      s.groups.push_back(c.id);
+      for (size_t i = 0; i < a.values.size(); ++i) {
+        Case k;
+        std::ostringstream id;
+        id << c.id << '-' << std::setfill('0') << std::setw(2) << i;
+        k.id = id.str();
+        k.group = c.id;
+        k.x.push_back(a.values[i]);
+        k.sets = c.sets;
+        k.sets.push_back(a.key + "=" + number_text(a.values[i]));
+        s.cases.push_back(k);
+      }
+    }
+    return s;
+  }
   // The grid of the varied keys' values, the first key varying fastest.
   if (!s.axes.empty()) {
     const size_t n0 = s.axes[0].values.size(), n1 = s.axes.size() > 1 ? s.axes[1].values.size() : 1;
@@ -248,7 +271,9 @@ std::string run_sweep(const SweepCommand& c) {
 
   // The table, from each run's summary.json.
   std::ostringstream csv;
+  const bool grouped = !s.groups.empty();
   csv << "run";
+  if (grouped) csv << ",case";
   for (const Axis& a : s.axes) csv << ',' << a.key;
   for (const auto& col : s.columns) csv << ',' << col;
   csv << ",status\n";
@@ -261,8 +286,10 @@ std::string run_sweep(const SweepCommand& c) {
     const fs::path sp = out / "runs" / k.id / "summary.json";
     if (e.status == optim::Status::ok && fs::exists(sp)) sum = json::parse(read_text(sp, "run summary"));
     csv << k.id;
+    if (grouped) csv << ',' << k.group;
     for (double v : k.x) csv << ',' << number_text(v);
     json row = {{"run", k.id}, {"status", optim::status_name(e.status)}};
+    if (grouped) row["case"] = k.group;
     for (size_t a = 0; a < s.axes.size(); ++a) row[s.axes[a].key] = k.x[a];
     for (const auto& col : s.columns) {
       csv << ',' << cell_of(sum, col);
@@ -290,14 +317,30 @@ std::string run_sweep(const SweepCommand& c) {
   if (!s.axes.empty()) {
     int ycol = 0;
     for (size_t k = 0; k < s.columns.size(); ++k)
-      if (s.columns[k] == s.plot_y) ycol = static_cast<int>(2 + s.axes.size() + k);
+      if (s.columns[k] == s.plot_y) ycol = static_cast<int>(2 + (grouped ? 1 : 0) + s.axes.size() + k);
     if (ycol == 0) throw InputError("sweep.plot_y", "\"" + s.plot_y + "\" is not one of sweep.columns");
     std::ostringstream gp;
     gp << "set terminal pngcairo size 900,650 font 'Sans,11'\nset grid\nset termoption noenhanced\n"
        << "set datafile separator ','\nset output 'sweep.png'\nset title '" << name << ": " << s.plot_y << "'\n"
        << "set xlabel '" << s.axes[0].key << "'\nset ylabel '" << s.plot_y << "'\nset key outside right\n"
        << "set xzeroaxis lw 2\nplot ";
-    if (s.axes.size() == 1) {
+    if (grouped) {
+      // One curve per named case, from blocks of the table.
+      std::ostringstream fam;
+      fam.precision(10);
+      for (const std::string& grp : s.groups) {
+        fam << "# " << grp << '\n';
+        for (const json& row : table)
+          if (row["case"] == grp && row[s.plot_y].is_number())
+            fam << row[s.axes[0].key].get<double>() << ' ' << number_text(row[s.plot_y].get<double>()) << '\n';
+        fam << "\n\n";
+      }
+      io::write_atomic(out / "sweep_family.dat", fam.str());
+      for (size_t b = 0; b < s.groups.size(); ++b)
+        gp << (b ? ", " : "") << "'sweep_family.dat' index " << b << " using 1:2 with linespoints pt 7 lw 2 title '"
+           << s.groups[b] << "'";
+      gp << "\n";
+    } else if (s.axes.size() == 1) {
       gp << "'sweep.csv' skip 1 using 2:" << ycol << " with linespoints pt 7 lw 2 notitle\n";
     } else {
       bool first = true;
@@ -336,15 +379,27 @@ std::string run_sweep(const SweepCommand& c) {
       if (fs::exists(out / "sweep_zero.dat"))
         for (const auto& line : lines_of(read_text(out / "sweep_zero.dat", "contour table")))
           if (!line.empty() && line[0] != '#') zero = true;
+      // Runs that failed (a diverged flow): marked, not coloured.
+      std::ostringstream bad;
+      bad.precision(10);
+      for (size_t j = 0; j < s.axes[1].values.size(); ++j)
+        for (size_t i = 0; i < n0; ++i)
+          if (!table[i + n0 * j][s.plot_y].is_number())
+            bad << s.axes[0].values[i] << ' ' << s.axes[1].values[j] << " 0\n";
+      const bool any_bad = !bad.str().empty();
+      if (any_bad) io::write_atomic(out / "sweep_failed.dat", bad.str());
+      else fs::remove(out / "sweep_failed.dat", ec);
       std::ostringstream mp;
       mp << "set terminal pngcairo size 900,700 font 'Sans,11'\nset termoption noenhanced\nset output 'sweep_map.png'\n"
          << "set title '" << name << ": " << s.plot_y << (zero ? " (black: the zero contour)" : " (no zero crossing)")
          << "'\nset xlabel '" << s.axes[0].key << "'\nset ylabel '" << s.axes[1].key << "'\n"
          << "set view map\nset pm3d map interpolate 4,4\nset palette defined (-1 'blue', 0 'white', 1 'red')\n"
-         << "set cbrange [" << -span << ":" << span << "]\nset key outside bottom\n"
+         << "set cbrange [" << -span << ":" << span << "]\nset key at screen 0.5,0.03 center horizontal\n"
          << "splot 'sweep_map.dat' using 1:2:3 with pm3d notitle"
          << (zero ? ", 'sweep_zero.dat' using 1:2:(0) with lines lw 3 lc rgb 'black' title 'zero'" : "")
-         << ", 'sweep_map.dat' using 1:2:(0) with points pt 7 ps 0.6 lc rgb 'gray30' title 'runs'\n";
+         << ", 'sweep_map.dat' using 1:2:(0) with points pt 7 ps 0.6 lc rgb 'gray30' title 'runs'"
+         << (any_bad ? ", 'sweep_failed.dat' using 1:2:3 with points pt 2 ps 2 lw 2 lc rgb 'red' title 'failed'" : "")
+         << "\n";
       gnuplot(out, mp.str());
     }
     gnuplot(out, gp.str());

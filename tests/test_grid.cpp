@@ -53,6 +53,46 @@ TEST(Grid, SectionVolumeMatchesTheAnnulus) {
   EXPECT_NEAR(v / exact, polygon, 1e-6);
 }
 
+// The clustered section: edges kept as points, left-right mirror symmetry, the
+// density ratio of the formula, and the clustered grid still closed and positive.
+TEST(Grid, ClusteringAroundTheSectionKeepsEdgesAndSymmetry) {
+  auto o = testing::grid(64, 32, 1.5);
+  o.leeward_clustering = 0.5;
+  o.edge_clustering = 0.3;
+  const std::vector<double> psi = section_angles(o);
+  ASSERT_EQ(psi.size(), 64u);
+  EXPECT_EQ(psi[0], 0.0);  // the right leading edge
+  int left = -1;
+  for (int i = 0; i < 64; ++i)
+    if (std::abs(psi[static_cast<size_t>(i)] - kPi) < 1e-12) left = i;
+  ASSERT_GT(left, 0) << "the left leading edge is a point";
+  EXPECT_LT(left, 32) << "fewer points on the windward half";
+  for (int i = 1; i < 64; ++i) EXPECT_GT(psi[static_cast<size_t>(i)], psi[static_cast<size_t>(i - 1)]);
+  // Mirror in y (psi -> pi - psi on the windward half, 3 pi - psi on the leeward).
+  for (int i = 0; i <= left; ++i) EXPECT_NEAR(psi[static_cast<size_t>(left - i)], kPi - psi[static_cast<size_t>(i)], 1e-12);
+  for (int i = left; i < 64; ++i) {
+    const int m = 64 + left - i;  // the mirror index on the leeward half
+    const double mirror = m == 64 ? 2.0 * kPi : psi[static_cast<size_t>(m)];
+    EXPECT_NEAR(mirror, 3.0 * kPi - psi[static_cast<size_t>(i)], 1e-12);
+  }
+  // Spacing at the windward centre line (density 1 - 0.5 - 0.3) against the leeward
+  // (1 + 0.5 - 0.3): ratio 6, on a fine section (the spacing resolves the density).
+  auto fine = o;
+  fine.ni = 1024;
+  const std::vector<double> pf = section_angles(fine);
+  auto spacing_at = [&](double p) {
+    for (size_t i = 1; i < pf.size(); ++i)
+      if (pf[i] >= p) return pf[i] - pf[i - 1];
+    return 0.0;
+  };
+  EXPECT_NEAR(spacing_at(0.5 * kPi) / spacing_at(1.5 * kPi), 6.0, 0.1);
+  const Grid g = Grid::conical(testing::delta(), o);
+  for (int j = 0; j < g.nj(); ++j)
+    for (int i = 0; i < g.ni(); ++i) ASSERT_GT(g.volume(i, j, 0), 0.0);
+  o.edge_clustering = 0.45;  // 0.5 + 0.45: the windward density would fall below 0.1
+  EXPECT_THROW(o.validate(), InputError);
+}
+
 TEST(Grid, RejectsBadOptions) {
   auto o = testing::grid(-4, 64, 1.5);
   EXPECT_THROW(o.validate(), InputError);

@@ -118,6 +118,10 @@ void SimulationOptions::validate() const {
   }
   if (!(std::abs(perturbation) < 0.1))
     throw InputError("solver.perturbation", "must lie in (-0.1, 0.1), got " + std::to_string(perturbation));
+  if (!(std::abs(march_seed) < 0.1))
+    throw InputError("solver.march_seed", "must lie in (-0.1, 0.1), got " + std::to_string(march_seed));
+  if (march_seed != 0.0 && solver.steady)
+    throw InputError("solver.march_seed", "seeds a time-accurate run: needs solver.steady = false");
 }
 
 WingFlapProperties SimulationOptions::flap_mass() const {
@@ -290,6 +294,8 @@ const SteadyReport& CoupledSimulation::start() {
     }
   }
   if (o.solver.steady) return steady_;
+  // The flow's own mode: a disturbance of the converged flow, released at t = 0.
+  if (o.march_seed != 0.0) solver_->perturb_antisymmetric(o.march_seed);
   march_->start(body0);
   record_row();
   if (o.flaps.enabled) {

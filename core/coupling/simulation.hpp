@@ -92,6 +92,7 @@ struct SimulationOptions {
   TimeOptions time;
   ReferenceValues reference;
   double perturbation = 0.0;  // antisymmetric seed of the initial field
+  double march_seed = 0.0;    // antisymmetric seed added to the converged steady flow at t = 0
   DisturbanceOptions disturbance;
   FlapOptions flaps;
   /// Throws InputError naming the key and the value.

@@ -42,6 +42,46 @@ void GridOptions::validate() const {
     throw InputError("grid.stretching", "must lie in [0, 20), got " + std::to_string(stretching));
   if (!(axial_step > 0.0 && axial_step <= 0.1))
     throw InputError("grid.axial_step", "must lie in (0, 0.1], got " + std::to_string(axial_step));
+  if (!(leeward_clustering >= 0.0 && leeward_clustering < 0.9))
+    throw InputError("grid.leeward_clustering", "must lie in [0, 0.9), got " + std::to_string(leeward_clustering));
+  if (!(edge_clustering >= 0.0 && edge_clustering < 0.9))
+    throw InputError("grid.edge_clustering", "must lie in [0, 0.9), got " + std::to_string(edge_clustering));
+  if (!(leeward_clustering + edge_clustering < 0.9))
+    throw InputError("grid.edge_clustering", "grid.leeward_clustering + grid.edge_clustering must stay below 0.9 (the "
+                                             "windward density 1 - their sum), got " +
+                                                 std::to_string(leeward_clustering + edge_clustering));
+}
+
+std::vector<double> section_angles(const GridOptions& o) {
+  const int ni = o.ni;
+  const double cl = o.leeward_clustering, ce = o.edge_clustering;
+  // xi(psi): the integral of the density 1 - cl sin(psi) + ce cos(2 psi) (phi = -psi,
+  // so the leeward side z > 0 is psi in (pi, 2 pi)).
+  auto xi = [&](double p) { return p + cl * std::cos(p) + 0.5 * ce * std::sin(2.0 * p); };
+  auto dxi = [&](double p) { return 1.0 - cl * std::sin(p) + ce * std::cos(2.0 * p); };
+  // Intervals on the windward half in proportion to its share of the density.
+  const int n_wind = std::clamp(static_cast<int>(std::lround(ni * (xi(kPi) - xi(0.0)) / (2.0 * kPi))), 2, ni - 2);
+  std::vector<double> psi(static_cast<size_t>(ni));
+  if (cl == 0.0 && ce == 0.0) {  // uniform in the angle
+    for (int i = 0; i < ni; ++i) psi[static_cast<size_t>(i)] = 2.0 * kPi * i / ni;
+    return psi;
+  }
+  auto fill = [&](double p0, double p1, int first, int count) {
+    const double x0 = xi(p0), x1 = xi(p1);
+    for (int m = 0; m < count; ++m) {
+      const double target = x0 + (x1 - x0) * m / count;
+      double p = p0 + (p1 - p0) * m / count;  // Newton from the uniform angle
+      for (int it = 0; it < 50; ++it) {
+        const double step = (xi(p) - target) / dxi(p);
+        p -= step;
+        if (std::abs(step) < 1e-15) break;
+      }
+      psi[static_cast<size_t>(first + m)] = p;
+    }
+  };
+  fill(0.0, kPi, 0, n_wind);
+  fill(kPi, 2.0 * kPi, n_wind, ni - n_wind);
+  return psi;
 }
 
 void quad_metrics(const Vec3& p0, const Vec3& p1, const Vec3& p2, const Vec3& p3, Vec3& area,
@@ -185,6 +225,7 @@ Grid Grid::conical(const GeometryOptions& geometry, const GridOptions& options) 
     throw InputError("grid.outer_radius", "must exceed twice the semi-span " + std::to_string(2 * a));
   std::vector<Vec3> pts(static_cast<size_t>(ni) * (nj + 1) * 2);
   const double beta = options.stretching;
+  const std::vector<double> psi = section_angles(options);
   for (int k = 0; k < 2; ++k) {
     const double x = 1.0 + k * options.axial_step;
     for (int j = 0; j <= nj; ++j) {
@@ -192,7 +233,7 @@ Grid Grid::conical(const GeometryOptions& geometry, const GridOptions& options) 
       const double f = beta > 1e-8 ? std::expm1(beta * s) / std::expm1(beta) : s;
       for (int i = 0; i < ni; ++i) {
         // Clockwise seen from the apex looking down +x, so (i, j, k) is right-handed.
-        const double phi = -2.0 * kPi * i / ni;
+        const double phi = -psi[static_cast<size_t>(i)];
         const double cs = std::cos(phi), sn = std::sin(phi);
         // Wall and outer points, then blend radially in the map parameter.
         const double y_wall = a * cs;

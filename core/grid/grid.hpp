@@ -39,8 +39,19 @@ struct GridOptions {
   double outer_radius = 1.5;  // far-field radius at x = 1 (units of x)
   double stretching = 3.5;    // exponential clustering toward the wall
   double axial_step = 0.01;   // conical layer: sections at x = 1 and 1 + axial_step
+  // Points around the section: the density in the polar angle phi of the map is
+  //   1 + leeward_clustering sin(phi) + edge_clustering cos(2 phi)
+  // (phi = 0, pi the leading edges, pi / 2 the leeward centre line), so both 0 is
+  // uniform in phi; each half of the section keeps its edge points (left-right
+  // symmetric).  The sum must stay below 0.9 (the windward density above 0.1).
+  double leeward_clustering = 0.0;
+  double edge_clustering = 0.0;
   void validate() const;
 };
+
+/// The polar angles psi = -phi in [0, 2 pi) of the ni points around the section
+/// (clockwise from the right leading edge), for the clustering of `options`.
+std::vector<double> section_angles(const GridOptions& options);
 
 class Grid {
  public:
