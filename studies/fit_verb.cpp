@@ -257,14 +257,18 @@ std::string run_phase(const PhaseCommand& c) {
      << "set xrange [" << -1.5 * c.range_deg << ":" << 1.5 * c.range_deg << "]\n"
      << "plot 'portrait.csv' skip 1 using 3:4 with lines lc rgb '#a0b4d0' title 'model trajectories'";
   if (have_sim) gp << ", 'simulation.csv' skip 1 using 2:3 with lines lw 1.5 lc rgb '#e08020' title 'simulation'";
-  if (!lcs.empty())
-    gp << ", 'limit_cycles.csv' skip 1 using 3:($2 > 0.5 ? $4 : 1/0) with lines lw 3 lc rgb '#000000' title 'stable limit cycle'"
-       << ", 'limit_cycles.csv' skip 1 using 3:($2 < 0.5 ? $4 : 1/0) with lines lw 3 dt 2 lc rgb '#c00000' title 'unstable limit cycle'";
-  if (!eq.empty()) {
-    gp << ", 'equilibria.csv' skip 1 using 1:($3 > 0.5 ? $2 : 1/0) with points pt 7 ps 2 lc rgb '#008000' title 'stable equilibrium'"
-       << ", 'equilibria.csv' skip 1 using 1:($3 < 0.5 ? $2 : 1/0) with points pt 6 ps 2 lw 2 lc rgb '#c00000' title 'unstable equilibrium or saddle'"
-       << ", 'equilibria.csv' skip 1 using 1:2:4 with labels offset 0,1.5 font 'Sans,9' notitle";
-  }
+  bool lc_stable = false, lc_unstable = false, eq_stable = false, eq_unstable = false;
+  for (const auto& l : lcs) (l.stable ? lc_stable : lc_unstable) = true;
+  for (const auto& e : eq) (e.re[0] < 0.0 && e.re[1] < 0.0 ? eq_stable : eq_unstable) = true;
+  if (lc_stable)
+    gp << ", 'limit_cycles.csv' skip 1 using 3:($2 > 0.5 ? $4 : 1/0) with lines lw 3 lc rgb '#000000' title 'stable limit cycle'";
+  if (lc_unstable)
+    gp << ", 'limit_cycles.csv' skip 1 using 3:($2 < 0.5 ? $4 : 1/0) with lines lw 3 dt 2 lc rgb '#c00000' title 'unstable limit cycle'";
+  if (eq_stable)
+    gp << ", 'equilibria.csv' skip 1 using 1:($3 > 0.5 ? $2 : 1/0) with points pt 7 ps 2 lc rgb '#008000' title 'stable equilibrium'";
+  if (eq_unstable)
+    gp << ", 'equilibria.csv' skip 1 using 1:($3 < 0.5 ? $2 : 1/0) with points pt 6 ps 2 lw 2 lc rgb '#c00000' title 'unstable equilibrium or saddle'";
+  if (!eq.empty()) gp << ", 'equilibria.csv' skip 1 using 1:2:4 with labels offset 0,1.5 font 'Sans,9' notitle";
   gp << "\n";
   gnuplot(c.out, gp.str());
   return text;
