@@ -94,6 +94,53 @@ TEST(EquationError, RobustLossIgnoresOutliers) {
   for (int k = 0; k < 5; ++k) EXPECT_NEAR(r.a[k], kTruth[k], 0.02 * std::abs(kTruth[k]) + 1e-3) << "a" << k + 1;
 }
 
+// A saturated cycle (one amplitude) and a growing one: the first is flagged and
+// pointed at the growth of the whole history, the second is not.
+RollHistory saturating(double t_end) {
+  RollHistory h;
+  for (int i = 0; i * 0.01 <= t_end; ++i) {
+    const double t = 0.01 * i, w = 1.5;
+    const double A = 0.4 / (1.0 + 30.0 * std::exp(-0.6 * t)), dA = 0.6 * A * (1.0 - A / 0.4);
+    h.t.push_back(t);
+    // A third harmonic, as a nonlinear cycle has (a pure sine cannot be fitted at all).
+    h.theta.push_back(A * (std::sin(w * t) + 0.1 * std::sin(3.0 * w * t)));
+    h.rate.push_back(dA * (std::sin(w * t) + 0.1 * std::sin(3.0 * w * t)) +
+                     A * w * (std::cos(w * t) + 0.3 * std::cos(3.0 * w * t)));
+    h.cr.push_back(evaluate(kTruth, h.theta.back(), h.rate.back()));
+  }
+  return h;
+}
+
+TEST(EquationError, WarnsWhenTheWindowHoldsOneAmplitude) {
+  const RollHistory all = saturating(40.0);
+  const RollHistory cycle = all.window(25.0, 40.0);
+  const FitResult rc = fit_equation_error(cycle, FitOptions{});
+  const auto wc = fit_warnings(rc, cycle, all);
+  ASSERT_GE(wc.size(), 2u);
+  EXPECT_NE(wc[0].find("one amplitude"), std::string::npos) << wc[0];
+  EXPECT_NE(wc.back().find("--from"), std::string::npos) << wc.back();
+  const FitResult rg = fit_equation_error(all, FitOptions{});
+  const auto wg = fit_warnings(rg, all, all);
+  EXPECT_TRUE(wg.empty()) << wg.front();
+  // Two terms (a1, a2) identify a linear moment from one amplitude: no warning.
+  RollHistory linear = cycle;
+  for (size_t i = 0; i < linear.size(); ++i) linear.cr[i] = -0.05 * linear.theta[i] + 0.02 * linear.rate[i];
+  FitOptions lin;
+  lin.terms = {1, 2};
+  const FitResult rl = fit_equation_error(linear, lin);
+  const auto wl = fit_warnings(rl, linear, all);
+  EXPECT_TRUE(wl.empty()) << wl.front();
+}
+
+TEST(EquationError, HalfCyclePeaksFollowTheEnvelope) {
+  const RollHistory h = saturating(40.0);
+  const std::vector<double> p = half_cycle_peaks(h);
+  ASSERT_GT(p.size(), 10u);
+  EXPECT_LT(p.front(), 0.1);
+  EXPECT_NEAR(p.back(), 0.4 * 0.9, 1e-3);  // the peak of sin x + 0.1 sin 3x is 0.9, at x = pi / 2
+  for (size_t i = 1; i < p.size(); ++i) EXPECT_GE(p[i], p[i - 1] - 1e-4);  // sampling jitter of a peak
+}
+
 TEST(EquationError, NearlyConstantThetaIsReportedIllConditioned) {
   RollHistory h;
   for (int i = 0; i < 500; ++i) {
