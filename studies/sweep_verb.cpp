@@ -332,7 +332,7 @@ std::string run_sweep(const SweepCommand& c) {
         fam << "# " << grp << '\n';
         for (const json& row : table)
           if (row["case"] == grp && row[s.plot_y].is_number())
-            fam << row[s.axes[0].key].get<double>() << ' ' << number_text(row[s.plot_y].get<double>()) << '\n';
+            fam << row[s.axes[0].key].get<double>() << ',' << number_text(row[s.plot_y].get<double>()) << '\n';
         fam << "\n\n";
       }
       io::write_atomic(out / "sweep_family.dat", fam.str());

@@ -59,6 +59,38 @@ assert a == b, "the resumed table differs"
 print("resume ok: killed after %s runs, none redone, same table" % sys.argv[3])
 PY
 
+# Named cases over one varied key: the runs are the same as the grid's.
+cat > "$work/cases.toml" <<EOF
+[sweep]
+study = "$src/tests/data/forced_roll_small.toml"
+columns = ["Cr_thetadot"]
+
+[[sweep.vary]]
+key = "motion.frequency"
+values = [2.0, 6.0]
+
+[[sweep.case]]
+name = "a25"
+set = ["flow.alpha_deg=25"]
+
+[[sweep.case]]
+name = "a35"
+set = ["flow.alpha_deg=35"]
+EOF
+"$bin" sweep "$work/cases.toml" --out "$work/cases" > /dev/null 2> "$work/cases.err" || fail "cases: $(cat "$work/cases.err")"
+python3 - "$work/whole" "$work/cases" <<'PY' || exit 1
+import csv, os, sys
+grid = {(float(r["flow.alpha_deg"]), float(r["motion.frequency"])): r["Cr_thetadot"]
+        for r in csv.DictReader(open(os.path.join(sys.argv[1], "sweep.csv")))}
+rows = list(csv.DictReader(open(os.path.join(sys.argv[2], "sweep.csv"))))
+assert [r["run"] for r in rows] == ["a25-00", "a25-01", "a35-00", "a35-01"], [r["run"] for r in rows]
+for r in rows:
+    a = 25.0 if r["case"] == "a25" else 35.0
+    assert r["Cr_thetadot"] == grid[(a, float(r["motion.frequency"]))], (r, grid)
+print("cases ok: each case over the key, the grid's numbers")
+PY
+if command -v gnuplot > /dev/null; then [ -s "$work/cases/sweep.png" ] || fail "no cases sweep.png"; fi
+
 # Bad sweep files: one line, exit 2, nothing run.
 bad() {  # name, expected text, file text
   printf '%s' "$3" > "$work/$1.toml"
@@ -99,4 +131,13 @@ key = \"flow.speed\"
 values = [1.0]
 "
 bad nothing "nothing varies" "$head"
+bad cases_two_keys "combines with one" "$head[[sweep.vary]]
+key = \"motion.frequency\"
+values = [2.0]
+[[sweep.vary]]
+key = \"flow.alpha_deg\"
+values = [25.0]
+[[sweep.case]]
+name = \"x\"
+"
 echo "cli_sweep ok"
