@@ -77,6 +77,7 @@ Study parse(TomlReader& r, const std::string& name, bool tune_allowed) {
   r.number("motion.frequency", s.motion.frequency);
   r.integer("motion.skip_cycles", s.motion.analysis.skip_cycles);
   r.integer("motion.fit_cycles", s.motion.analysis.use_cycles);
+  r.boolean("motion.steady_start_at_rest", s.motion.steady_start_at_rest);
   r.number("dynamics.inertia", s.dynamics.roll.inertia);
   r.number("dynamics.damping", s.dynamics.roll.damping);
   r.number("dynamics.stiffness", s.dynamics.roll.stiffness);

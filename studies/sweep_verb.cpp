@@ -337,8 +337,8 @@ std::string run_sweep(const SweepCommand& c) {
       }
       io::write_atomic(out / "sweep_family.dat", fam.str());
       for (size_t b = 0; b < s.groups.size(); ++b)
-        gp << (b ? ", " : "") << "'sweep_family.dat' index " << b << " using 1:2 with linespoints pt 7 lw 2 title '"
-           << s.groups[b] << "'";
+        gp << (b ? ", " : "") << "'sweep_family.dat' index " << b << " using 1:2 with linespoints pt " << 5 + 2 * (b / 8)
+           << " lw 2 dt " << 1 + b / 8 << " title '" << s.groups[b] << "'";  // 8 colours, then dashes
       gp << "\n";
     } else if (s.axes.size() == 1) {
       gp << "'sweep.csv' skip 1 using 2:" << ycol << " with linespoints pt 7 lw 2 notitle\n";

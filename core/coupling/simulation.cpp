@@ -260,7 +260,8 @@ const SteadyReport& CoupledSimulation::start() {
   const bool free_roll = o.motion.kind == MotionKind::free_roll;
   const RollMotion body0{deg2rad(o.dynamics.theta0_deg), deg2rad(o.dynamics.theta_dot0_deg), 0.0};
   // The steady start holds the wing still at its initial angle (released at t = 0).
-  const RollState s0 = free_roll ? RollState{body0.theta, 0.0} : o.motion.at(0.0);
+  RollState s0 = free_roll ? RollState{body0.theta, 0.0} : o.motion.at(0.0);
+  if (o.motion.steady_start_at_rest) s0.rate = 0.0;
   solver_->set_uniform(o.flow.state(s0.theta));
   if (o.perturbation != 0.0) solver_->perturb_antisymmetric(o.perturbation);
   steady_ = solver_->solve_steady(s0, [&](int it, double r) {

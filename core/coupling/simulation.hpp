@@ -43,6 +43,11 @@ struct MotionOptions {
   double amplitude_deg = 0.0; // forced-roll: theta = theta_deg + A sin(frequency t)
   double frequency = 0.0;     // rad per unit time
   ForcedRollAnalysisOptions analysis;  // forced roll: the cycles the derivatives come from
+  // The steady start holds the motion's state at t = 0 (a steady roll at the initial
+  // rate), or, with steady_start_at_rest, the wing at rest at that angle: the rate
+  // then starts impulsively with the march (the skipped cycles absorb it).  At rest
+  // converges where a fast initial roll does not (large amplitudes).
+  bool steady_start_at_rest = false;
   void validate() const;
   /// Prescribed roll state and acceleration at time t.
   RollState at(double t, double* acceleration = nullptr) const;
