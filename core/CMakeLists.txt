@@ -14,6 +14,7 @@ wingrock_library(core
   flow/analysis.cpp
   dynamics/limit_cycle.cpp
   dynamics/flap_law.cpp
+  dynamics/flap_feedback.cpp
   dynamics/forced_roll.cpp
   dynamics/flow_mode.cpp
   coupling/march.cpp

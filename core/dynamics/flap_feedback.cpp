@@ -1,0 +1,76 @@
+#include "core/dynamics/flap_feedback.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "core/types.hpp"
+
+namespace wr {
+
+void FeedbackGains::validate() const {
+  for (const auto& [key, v] : {std::pair<const char*, double>{"flaps.kp", kp}, {"flaps.kd", kd}, {"flaps.ki", ki}})
+    if (!std::isfinite(v)) throw InputError(key, "must be a finite number");
+  if (!(delay >= 0.0 && delay <= 100.0))
+    throw InputError("flaps.delay", "the sensor delay must lie in [0, 100], got " + std::to_string(delay));
+  if (!(lag >= 0.0 && lag <= 100.0))
+    throw InputError("flaps.lag", "the actuator time constant must lie in [0, 100], got " + std::to_string(lag));
+  if (!(max_angle > 0.0))
+    throw InputError("flaps.max_angle_deg", "the flap angle limit must be positive, got " + std::to_string(max_angle));
+  if (!(max_rate > 0.0))
+    throw InputError("flaps.max_rate_deg", "the flap rate limit must be positive, got " + std::to_string(max_rate));
+}
+
+FlapFeedback::FlapFeedback(const FeedbackGains& gains, double dt) : gains_(gains), dt_(dt) {
+  gains_.validate();
+  if (!(dt > 0.0)) throw InputError("time.dt", "the feedback law needs a positive step");
+}
+
+double FlapFeedback::measured(double t, double& rate) const {
+  const auto& s = state_.samples;
+  const double tm = t - gains_.delay;
+  if (s.empty() || tm <= s.front().t) {  // before the first sample: the first
+    rate = s.empty() ? 0.0 : s.front().rate;
+    return s.empty() ? 0.0 : s.front().theta;
+  }
+  for (size_t i = s.size() - 1; i > 0; --i)
+    if (s[i - 1].t <= tm) {
+      const double w = s[i].t > s[i - 1].t ? (tm - s[i - 1].t) / (s[i].t - s[i - 1].t) : 1.0;
+      rate = s[i - 1].rate + w * (s[i].rate - s[i - 1].rate);
+      return s[i - 1].theta + w * (s[i].theta - s[i - 1].theta);
+    }
+  rate = s.front().rate;
+  return s.front().theta;
+}
+
+FlapMotion FlapFeedback::advance(double t, double theta, double rate) {
+  auto& st = state_;
+  const FlapMotion old = st.flap;
+  if (t + 0.5 * dt_ < gains_.t0) {  // not yet: the flap stays where it is (at rest)
+    st.flap = FlapMotion{old.angle, 0.0, 0.0};
+    st.t = t + dt_;
+    return st.flap;
+  }
+  // The delay line: this sample, and the oldest still needed.
+  st.samples.push_back({t, theta, rate});
+  while (st.samples.size() > 2 && st.samples[1].t <= t - gains_.delay) st.samples.erase(st.samples.begin());
+  double rate_m = 0.0;
+  const double theta_m = measured(t, rate_m);
+  st.integral += theta_m * dt_;
+  double u = -(gains_.kp * theta_m + gains_.kd * rate_m + gains_.ki * st.integral);
+  u = std::clamp(u, -gains_.max_angle, gains_.max_angle);
+  double next = gains_.lag > 0.0 ? u + (old.angle - u) * std::exp(-dt_ / gains_.lag) : u;
+  next = std::clamp(next, old.angle - gains_.max_rate * dt_, old.angle + gains_.max_rate * dt_);
+  next = std::clamp(next, -gains_.max_angle, gains_.max_angle);
+  const double r = (next - old.angle) / dt_;
+  st.flap = FlapMotion{next, r, (r - old.rate) / dt_};
+  st.t = t + dt_;
+  return st.flap;
+}
+
+FlapMotion FlapFeedback::within(double tau) const {
+  const FlapMotion& f = state_.flap;
+  return FlapMotion{f.angle - f.rate * (state_.t - tau), f.rate, f.acceleration};
+}
+
+}  // namespace wr

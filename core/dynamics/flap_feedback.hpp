@@ -1,0 +1,68 @@
+// Feedback flap control (flaps.law = "feedback"): the flap angle theta21 follows
+// the measured roll state through a sampled PID law, a sensor delay, a first-order
+// actuator and the actuator's limits,
+//
+//   u     = sat(-Kp theta_m - Kd theta'_m - Ki int theta_m dt, max_angle)
+//   theta_m(t) = theta(t - delay)                    (linear interpolation in the samples)
+//   lag theta21' = u - theta21                       (exact over a step, u held)
+//   |theta21'| <= max_rate,  |theta21| <= max_angle  (rate, then angle)
+//
+// sampled once per time step: advance(t, theta, theta') takes the wing's state at
+// t_n and returns the flap motion over [t_n, t_n + dt] (the angle at t_n + dt, the
+// step's mean rate, its change of rate over dt).  The law acts from t0; before it
+// the flap is still and the integral empty.  The whole state (the integral, the flap,
+// the delay line) is FeedbackState, which checkpoints hold: a restart continues bit
+// for bit.  Pure: no I/O.  Angles in rad, time in L / a_inf.
+#pragma once
+
+#include <limits>
+#include <vector>
+
+#include "core/dynamics/flap_law.hpp"
+
+namespace wr {
+
+struct FeedbackGains {
+  double kp = 0.0, kd = 0.0, ki = 0.0;  // per rad: rad of flap per rad of roll (Kd: per rad per unit time)
+  double delay = 0.0;                   // sensor delay
+  double lag = 0.0;                     // actuator time constant (0: none)
+  double max_angle = std::numeric_limits<double>::infinity();  // rad
+  double max_rate = std::numeric_limits<double>::infinity();   // rad per unit time
+  double t0 = 0.0;                      // the control's start
+  void validate() const;  // InputError naming the flaps.* key
+};
+
+struct FeedbackSample {
+  double t, theta, rate;
+};
+
+struct FeedbackState {
+  double t = 0.0;  // the time of `flap` (the end of the last step)
+  double integral = 0.0;
+  FlapMotion flap{0.0, 0.0, 0.0};
+  std::vector<FeedbackSample> samples;  // the delay line (oldest first)
+};
+
+class FlapFeedback {
+ public:
+  FlapFeedback() = default;
+  FlapFeedback(const FeedbackGains& gains, double dt);
+
+  /// The flap over the step from t (wing at theta, rate) to t + dt.
+  FlapMotion advance(double t, double theta, double rate);
+  /// The flap at time tau within the step that advance() last returned: the angle
+  /// linear between the step's ends, the step's rate and acceleration.
+  FlapMotion within(double tau) const;
+
+  const FeedbackGains& gains() const { return gains_; }
+  const FeedbackState& state() const { return state_; }
+  void restore(const FeedbackState& s) { state_ = s; }
+
+ private:
+  double measured(double t, double& rate) const;  // the delayed measurement
+  FeedbackGains gains_;
+  double dt_ = 0.0;
+  FeedbackState state_;
+};
+
+}  // namespace wr

@@ -1,0 +1,149 @@
+// The feedback flap law on an analytic plant, I theta'' + k theta = f1 theta21
+// (no flow): closed-loop poles without and with a sensor delay, the angle and
+// rate limits, and a restart from the saved state.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <complex>
+
+#include "core/dynamics/flap_feedback.hpp"
+#include "core/dynamics/roll_dynamics.hpp"
+#include "core/types.hpp"
+
+namespace wr {
+namespace {
+
+constexpr double I = 0.02, k = 0.74, f1 = 0.05;
+
+struct PlantRun {
+  std::vector<double> t, theta, flap, flap_rate;
+};
+
+PlantRun simulate(const FeedbackGains& g, double dt, double t_end, double theta0 = 0.05) {
+  FlapFeedback c(g, dt);
+  RollMotion m{theta0, 0.0, 0.0};
+  PlantRun r;
+  const int n = static_cast<int>(std::lround(t_end / dt));
+  for (int i = 0; i < n; ++i) {
+    const double t = i * dt;
+    c.advance(t, m.theta, m.rate);
+    m = rk4_step(m, t, dt, [&](double tau, double th, double) { return (f1 * c.within(tau).angle - k * th) / I; });
+    r.t.push_back(t + dt);
+    r.theta.push_back(m.theta);
+    r.flap.push_back(c.state().flap.angle);
+    r.flap_rate.push_back(c.state().flap.rate);
+  }
+  return r;
+}
+
+// Decay rate and frequency of a decaying oscillation from its successive maxima.
+void measure(const PlantRun& r, double& sigma, double& omega) {
+  std::vector<std::pair<double, double>> peaks;
+  for (size_t i = 1; i + 1 < r.theta.size(); ++i)
+    if (r.theta[i] > r.theta[i - 1] && r.theta[i] >= r.theta[i + 1]) peaks.push_back({r.t[i], r.theta[i]});
+  ASSERT_GE(peaks.size(), 3u);
+  const auto& a = peaks[1];
+  const auto& b = peaks[2];
+  omega = 2.0 * kPi / (b.first - a.first);
+  sigma = std::log(b.second / a.second) / (b.first - a.first);
+}
+
+TEST(FlapFeedback, PdLawGivesTheClosedLoopPoles) {
+  FeedbackGains g;
+  g.kp = 2.0;
+  g.kd = 0.3;
+  // I s^2 + f1 Kd s + (k + f1 Kp) = 0
+  const double sig = -f1 * g.kd / (2 * I), om = std::sqrt((k + f1 * g.kp) / I - sig * sig);
+  double s = 0, w = 0;
+  measure(simulate(g, 2e-4, 4.0), s, w);
+  std::printf("PD: sigma %.5f (theory %.5f), omega %.5f (theory %.5f)\n", s, sig, w, om);
+  EXPECT_NEAR(s / sig, 1.0, 0.01);
+  EXPECT_NEAR(w / om, 1.0, 0.002);
+}
+
+TEST(FlapFeedback, SensorDelayMovesThePolesAsTheDelayedEquationSays) {
+  FeedbackGains g;
+  g.kp = 2.0;
+  g.kd = 0.3;
+  g.delay = 0.05;
+  // The dominant root of I s^2 + k + f1 (Kp + Kd s) e^{-s delay} = 0, by Newton from the
+  // undelayed pole.
+  using C = std::complex<double>;
+  C s(-f1 * g.kd / (2 * I), std::sqrt((k + f1 * g.kp) / I));
+  for (int it = 0; it < 50; ++it) {
+    const C e = std::exp(-s * g.delay);
+    const C f = I * s * s + k + f1 * (g.kp + g.kd * s) * e;
+    const C df = 2.0 * I * s + f1 * g.kd * e - g.delay * f1 * (g.kp + g.kd * s) * e;
+    s -= f / df;
+  }
+  double sg = 0, w = 0;
+  measure(simulate(g, 2e-4, 4.0), sg, w);
+  std::printf("delay %.3f: sigma %.5f (theory %.5f), omega %.5f (theory %.5f)\n", g.delay, sg, s.real(), w, s.imag());
+  EXPECT_GT(s.real(), -f1 * g.kd / (2 * I));  // the delay costs damping
+  EXPECT_NEAR(sg / s.real(), 1.0, 0.03);
+  EXPECT_NEAR(w / s.imag(), 1.0, 0.003);
+}
+
+TEST(FlapFeedback, AngleAndRateLimitsHold) {
+  FeedbackGains g;
+  g.kp = 50.0;
+  g.kd = 5.0;
+  g.max_angle = deg2rad(3.0);
+  g.max_rate = deg2rad(20.0);
+  g.lag = 0.02;
+  const PlantRun r = simulate(g, 1e-3, 2.0, 0.2);
+  double amax = 0, rmax = 0;
+  for (size_t i = 0; i < r.flap.size(); ++i) {
+    amax = std::max(amax, std::abs(r.flap[i]));
+    rmax = std::max(rmax, std::abs(r.flap_rate[i]));
+  }
+  EXPECT_LE(amax, g.max_angle * (1 + 1e-12));
+  EXPECT_GT(amax, 0.99 * g.max_angle);  // the command saturates
+  EXPECT_LE(rmax, g.max_rate * (1 + 1e-12));
+  EXPECT_GT(rmax, 0.99 * g.max_rate);  // and the rate limit acts
+}
+
+TEST(FlapFeedback, StillBeforeItsStartAndRestartsBitForBit) {
+  FeedbackGains g;
+  g.kp = 2.0;
+  g.kd = 0.3;
+  g.ki = 0.5;
+  g.delay = 0.03;
+  g.lag = 0.01;
+  g.t0 = 0.1;
+  const double dt = 1e-3;
+  FlapFeedback a(g, dt);
+  std::vector<double> th(400), om(400);
+  for (int i = 0; i < 400; ++i) {
+    th[i] = 0.1 * std::sin(3.0 * i * dt);
+    om[i] = 0.3 * std::cos(3.0 * i * dt);
+  }
+  for (int i = 0; i < 99; ++i) EXPECT_EQ(a.advance(i * dt, th[i], om[i]).angle, 0.0) << i;
+  for (int i = 99; i < 200; ++i) a.advance(i * dt, th[i], om[i]);
+  const FeedbackState saved = a.state();
+  FlapFeedback b(g, dt);
+  b.restore(saved);
+  for (int i = 200; i < 400; ++i) {
+    const FlapMotion x = a.advance(i * dt, th[i], om[i]), y = b.advance(i * dt, th[i], om[i]);
+    ASSERT_EQ(x.angle, y.angle);
+    ASSERT_EQ(x.rate, y.rate);
+  }
+}
+
+TEST(FlapFeedback, BadSettingsAreOneLineErrors) {
+  FeedbackGains g;
+  g.delay = -0.1;
+  EXPECT_THROW(g.validate(), InputError);
+  g = FeedbackGains{};
+  g.max_angle = -0.1;
+  EXPECT_THROW(g.validate(), InputError);
+  g = FeedbackGains{};
+  g.max_rate = 0.0;
+  EXPECT_THROW(g.validate(), InputError);
+  g = FeedbackGains{};
+  g.lag = -1.0;
+  EXPECT_THROW(g.validate(), InputError);
+}
+
+}  // namespace
+}  // namespace wr
