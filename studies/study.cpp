@@ -116,13 +116,33 @@ Study parse(TomlReader& r, const std::string& name, bool tune_allowed) {
   r.number("flaps.nd_tolerance", s.flaps.deformation.tolerance);
   r.integer("flaps.nd_iterations", s.flaps.deformation.max_iterations);
   r.number("flaps.nd_pressure", s.flaps.deformation.pressure_coefficient);
-  r.choice("flaps.law", s.flaps.law.decay,
-           {{"sine", FlapDecay::none}, {"decaying", FlapDecay::decaying}, {"exponential", FlapDecay::exponential}});
+  {
+    enum class Law { sine, decaying, exponential, feedback };
+    Law law = Law::sine;
+    r.choice("flaps.law", law,
+             {{"sine", Law::sine}, {"decaying", Law::decaying}, {"exponential", Law::exponential},
+              {"feedback", Law::feedback}});
+    s.flaps.feedback = law == Law::feedback;
+    s.flaps.law.decay = law == Law::decaying ? FlapDecay::decaying
+                        : law == Law::exponential ? FlapDecay::exponential
+                                                  : FlapDecay::none;
+    FeedbackGains& g = s.flaps.gains;
+    const bool any = r.number("flaps.kp", g.kp) | r.number("flaps.kd", g.kd) | r.number("flaps.ki", g.ki) |
+                     r.number("flaps.delay", g.delay) | r.number("flaps.lag", g.lag);
+    double max_angle_deg = 0.0, max_rate_deg = 0.0;
+    const bool limits = r.number("flaps.max_angle_deg", max_angle_deg) | r.number("flaps.max_rate_deg", max_rate_deg);
+    if (r.has("flaps.max_angle_deg")) g.max_angle = deg2rad(max_angle_deg);
+    if (r.has("flaps.max_rate_deg")) g.max_rate = deg2rad(max_rate_deg);
+    if ((any || limits) && !s.flaps.feedback)
+      throw InputError(r.has("flaps.kp") ? "flaps.kp" : "flaps.law",
+                       "gains, delay, lag and limits belong to flaps.law = \"feedback\"");
+  }
   double amp_deg = 0.0;
   r.number("flaps.amplitude_deg", amp_deg);
   s.flaps.law.amplitude = deg2rad(amp_deg);
   r.number("flaps.frequency", s.flaps.law.frequency);
   r.number("flaps.t0", s.flaps.law.t0);
+  s.flaps.gains.t0 = s.flaps.law.t0;  // the feedback law acts from flaps.t0 too
   r.number("flaps.tau", s.flaps.law.tau);
   r.number("flaps.decay_rate", s.flaps.law.rate);
   r.number("flaps.trigger_after", s.flaps.trigger_after);

@@ -50,6 +50,11 @@ check() {
 check hinge "flaps.hinge_fraction" --set flaps.hinge_fraction=1.3
 check t0 "flaps.t0" --set flaps.t0=5.0
 check fold "folds the grid" --set flaps.amplitude_deg=30 --set flaps.hinge_fraction=0.3
+fb=(--set 'flaps.law="feedback"' --set flaps.kp=0.5 --set flaps.kd=0.1)
+check fb_delay "flaps.delay" "${fb[@]}" --set motion.kind=free-roll --set flaps.delay=-0.1
+check fb_limit "flaps.max_angle_deg" "${fb[@]}" --set motion.kind=free-roll --set flaps.max_angle_deg=-5
+check fb_fixed "needs motion.kind" "${fb[@]}"
+check fb_gains_open_loop "belong to flaps.law" --set flaps.kp=0.5
 # Trigger: with the wing free to roll, the law starts at the first C_r sign change
 # after flaps.trigger_after, and the flaps are still before it.
 "$bin" run "$study" --set motion.kind=free-roll --set dynamics.theta_dot0_deg=60 --set flaps.trigger_after=0.3 \
@@ -80,4 +85,52 @@ echo "ok: a controlled run restarted at t = 0.5 reproduces its history byte for 
 "$bin" run "$study" --set flaps.enabled=false --restart "$work/ctl_full/checkpoints/t0.5000.ckpt" --out "$work/ctl_bad" \
   > /dev/null 2> "$work/ctl_bad.err" && fail "flap checkpoint accepted by a study without flaps"
 grep -q "moving flaps" "$work/ctl_bad.err" || fail "message: $(cat "$work/ctl_bad.err")"
-echo "ok: forced flap oscillation, trigger, checkpoints and bad flap input"
+# The feedback law in the coupled run: the flap follows -Kp theta - Kd theta' within
+# its limits, and a restart midway (the controller's delay line and integral in the
+# checkpoint) gives the same history byte for byte.
+fbrun=(--set motion.kind=free-roll --set dynamics.theta_dot0_deg=60 --set 'flaps.law="feedback"' --set flaps.kp=0.8
+       --set flaps.kd=0.2 --set flaps.ki=0.3 --set flaps.delay=0.03 --set flaps.lag=0.02 --set flaps.max_angle_deg=1.5
+       --set flaps.max_rate_deg=200 --set flaps.t0=0.1 --set time.t_end=0.8)
+"$bin" run "$study" "${fbrun[@]}" --set 'output.checkpoints=[0.5]' --out "$work/fb_full" > /dev/null || fail "feedback run"
+"$bin" run "$study" "${fbrun[@]}" --restart "$work/fb_full/checkpoints/t0.5000.ckpt" --out "$work/fb_rest" > /dev/null ||
+  fail "feedback restart"
+cmp -s "$work/fb_full/history.csv" "$work/fb_rest/history.csv" || fail "feedback restart history differs"
+python3 - "$work/fb_full" <<'PY' || fail "feedback law"
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1] + "/history.csv")))
+flap = [float(r["theta21_deg"]) for r in rows]
+assert max(abs(f) for f in flap) <= 1.5 + 1e-9, max(abs(f) for f in flap)
+assert max(abs(f) for f in flap) > 0.5, "the flaps did not move"
+assert all(f == 0.0 for r, f in zip(rows, flap) if float(r["t"]) < 0.1 - 1e-9)
+# The law, replayed from the history's roll samples (degrees throughout: the law is
+# linear): the delayed PID command, saturated, through the lag, the rate limit and
+# the angle limit.  The coupled run's flap must be it.
+import math
+kp, kd, ki, delay, lag, amax, rmax, t0, dt = 0.8, 0.2, 0.3, 0.03, 0.02, 1.5, 200.0, 0.1, 0.0025
+samples, integral, d, worst = [], 0.0, 0.0, 0.0
+for n in range(len(rows) - 1):
+    t, th, om = float(rows[n]["t"]), float(rows[n]["theta_deg"]), float(rows[n]["theta_dot_deg"])
+    if t + 0.5 * dt >= t0:
+        samples.append((t, th, om))
+        while len(samples) > 2 and samples[1][0] <= t - delay:
+            samples.pop(0)
+        tm = t - delay
+        if tm <= samples[0][0]:
+            thm, omm = samples[0][1], samples[0][2]
+        else:
+            for k in range(len(samples) - 1, 0, -1):
+                if samples[k - 1][0] <= tm:
+                    w = (tm - samples[k - 1][0]) / (samples[k][0] - samples[k - 1][0])
+                    thm = samples[k - 1][1] + w * (samples[k][1] - samples[k - 1][1])
+                    omm = samples[k - 1][2] + w * (samples[k][2] - samples[k - 1][2])
+                    break
+        integral += thm * dt
+        u = max(-amax, min(amax, -(kp * thm + kd * omm + ki * integral)))
+        nxt = u + (d - u) * math.exp(-dt / lag)
+        nxt = max(d - rmax * dt, min(d + rmax * dt, nxt))
+        d = max(-amax, min(amax, nxt))
+    worst = max(worst, abs(d - flap[n + 1]))
+assert worst < 1e-6, worst
+print("ok feedback: the flap is the law replayed from the roll (worst %.1e deg), within 1.5 deg; restart byte for byte" % worst)
+PY
+echo "ok: forced flap oscillation, trigger, checkpoints, the feedback law and bad flap input"

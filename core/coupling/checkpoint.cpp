@@ -131,6 +131,16 @@ void write_checkpoint(const std::filesystem::path& path, const Checkpoint& c) {
     for (const auto* v : {&d.uy, &d.uz, &d.uy_prev, &d.uz_prev}) w.put_array(*v);
     w.put<std::uint8_t>(d.have_prev ? 1 : 0);
   }
+  // The feedback law's state (empty without it).
+  const FeedbackState& fb = m.feedback;
+  w.put(fb.t);
+  w.put(fb.integral);
+  w.put(fb.flap.angle);
+  w.put(fb.flap.rate);
+  w.put(fb.flap.acceleration);
+  std::vector<double> samples;
+  for (const FeedbackSample& s : fb.samples) samples.insert(samples.end(), {s.t, s.theta, s.rate});
+  w.put_array(samples);
   const std::uint64_t sum = fnv1a(w.buffer().data(), w.buffer().size());
   w.put(sum);
   std::filesystem::create_directories(path.parent_path().empty() ? "." : path.parent_path());
@@ -215,6 +225,15 @@ Checkpoint read_checkpoint(const std::filesystem::path& path, const Grid& grid) 
     for (auto* v : {&d.uy, &d.uz, &d.uy_prev, &d.uz_prev}) *v = r.get_array<double>(limit);
     d.have_prev = r.get<std::uint8_t>() != 0;
   }
+  FeedbackState& fb = m.feedback;
+  fb.t = r.get<double>();
+  fb.integral = r.get<double>();
+  fb.flap.angle = r.get<double>();
+  fb.flap.rate = r.get<double>();
+  fb.flap.acceleration = r.get<double>();
+  const std::vector<double> samples = r.get_array<double>(limit);
+  if (samples.size() % 3 != 0) r.fail("corrupted (feedback samples)");
+  for (size_t i = 0; i < samples.size(); i += 3) fb.samples.push_back({samples[i], samples[i + 1], samples[i + 2]});
   if (r.pos() + 8 != data.size()) r.fail("corrupted checkpoint (trailing bytes)");
   return c;
 }

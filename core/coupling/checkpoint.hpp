@@ -15,7 +15,7 @@
 
 namespace wr {
 
-inline constexpr std::uint32_t kCheckpointVersion = 4;  // 4: history rows in binary
+inline constexpr std::uint32_t kCheckpointVersion = 5;  // 4: history rows in binary; 5: the feedback law's state
 
 class CheckpointError : public std::runtime_error {
  public:

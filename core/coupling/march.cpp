@@ -27,6 +27,11 @@ void CoupledMarch::set_flaps(const FlapLaw& law, const WingFlapProperties& props
   move_grid_ = std::move(move_grid);
 }
 
+void CoupledMarch::set_flap_feedback(const FlapFeedback& controller) {
+  feedback_ = true;
+  controller_ = controller;
+}
+
 void CoupledMarch::set_flap_trigger(double after) {
   trigger_armed_ = true;
   trigger_after_ = after;
@@ -34,7 +39,7 @@ void CoupledMarch::set_flap_trigger(double after) {
 }
 
 double CoupledMarch::body_acceleration(double t, double th, double om, double cr) const {
-  if (flaps_) return wing_flap_acceleration(props_, model_, dyn_.damping, dyn_.stiffness, th, om, cr, evaluate(law_, t));
+  if (flaps_) return wing_flap_acceleration(props_, model_, dyn_.damping, dyn_.stiffness, th, om, cr, flap_at(t));
   return dyn_.acceleration(th, om, cr);
 }
 
@@ -44,7 +49,11 @@ void CoupledMarch::start(const RollMotion& body) {
   const Loads L = solver_.loads(frame(), ref_);
   state_.cr = L.Cr;
   state_.cn = L.CN;
-  if (flaps_) state_.flap = evaluate(law_, 0.0);
+  if (flaps_) state_.flap = feedback_ ? FlapMotion{0.0, 0.0, 0.0} : evaluate(law_, 0.0);
+  if (feedback_) {
+    controller_.restore(FeedbackState{});
+    state_.feedback = controller_.state();
+  }
   if (free_) state_.body.acceleration = body_acceleration(0.0, state_.body.theta, state_.body.rate, L.Cr);
 }
 
@@ -69,7 +78,9 @@ void CoupledMarch::advance() {
     trigger_armed_ = false;
   }
   if (flaps_) {
-    state_.flap = evaluate(law_, t1);
+    // The feedback law samples the wing at t_n (its state before the step).
+    state_.flap = feedback_ ? controller_.advance(state_.t, state_.body.theta, state_.body.rate) : evaluate(law_, t1);
+    if (feedback_) state_.feedback = controller_.state();
     state_.flap_law_t0 = law_.t0;
     state_.flap_trigger_armed = trigger_armed_;
     move_grid_(t1, state_.flap);

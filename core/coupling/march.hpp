@@ -12,6 +12,7 @@
 
 #include <functional>
 
+#include "core/dynamics/flap_feedback.hpp"
 #include "core/dynamics/flap_law.hpp"
 #include "core/dynamics/roll_dynamics.hpp"
 #include "core/flow/solver.hpp"
@@ -32,6 +33,7 @@ struct MarchState {
   FlapMotion flap{0.0, 0.0, 0.0};  // theta21 and its derivatives (rad)
   double flap_law_t0 = 0.0;        // the law's start (a trigger may have set it)
   bool flap_trigger_armed = false;
+  FeedbackState feedback;          // the feedback law's state (flaps.law = "feedback")
 };
 
 class CoupledMarch {
@@ -54,8 +56,10 @@ class CoupledMarch {
   /// C_r changes sign, instead of at a fixed t0 (the paper's t0 = 13.02 is such an
   /// instant: theta1 = -4 deg, C_r = 0).
   void set_flap_trigger(double after);
+  /// The flaps follow the roll through `controller` instead of the law (after set_flaps).
+  void set_flap_feedback(const FlapFeedback& controller);
   /// The flap law's start time (after a trigger fired: when it fired; < 0: not yet).
-  double flap_start() const { return trigger_armed_ ? -1.0 : law_.t0; }
+  double flap_start() const { return feedback_ ? controller_.gains().t0 : trigger_armed_ ? -1.0 : law_.t0; }
 
   /// Starts at t = 0 with the body at `body` (free roll) or the prescribed motion.
   void start(const RollMotion& body);
@@ -71,6 +75,7 @@ class CoupledMarch {
     if (flaps_) {
       law_.t0 = s.flap_law_t0;
       trigger_armed_ = s.flap_trigger_armed;
+      if (feedback_) controller_.restore(s.feedback);
     }
   }
   RollState frame() const { return {state_.body.theta, state_.body.rate}; }
@@ -94,6 +99,9 @@ class CoupledMarch {
   GridMover move_grid_;
   bool trigger_armed_ = false;
   double trigger_after_ = 0.0;
+  bool feedback_ = false;
+  FlapFeedback controller_;
+  FlapMotion flap_at(double t) const { return feedback_ ? controller_.within(t) : evaluate(law_, t); }
 };
 
 }  // namespace wr

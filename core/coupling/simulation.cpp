@@ -87,6 +87,11 @@ void FlapOptions::validate(double t_end) const {
   if (!(law.rate >= 0.0 && law.rate < 1e3))
     throw InputError("flaps.decay_rate", "must lie in [0, 1000), got " + std::to_string(law.rate));
   if (mass_set) mass.validate();
+  if (feedback) {
+    gains.validate();
+    if (trigger_after >= 0.0)
+      throw InputError("flaps.trigger_after", "the C_r trigger starts the open-loop laws; the feedback law starts at flaps.t0");
+  }
 }
 
 void SimulationOptions::validate() const {
@@ -114,6 +119,8 @@ void SimulationOptions::validate() const {
     if (motion.kind != MotionKind::free_roll && motion.kind != MotionKind::fixed)
       throw InputError("flaps.enabled", "flaps go with motion.kind = \"free-roll\" or \"fixed\"");
     if (geometry.body != Body::delta) throw InputError("flaps.enabled", "flaps need geometry.body = \"delta\"");
+    if (flaps.feedback && motion.kind != MotionKind::free_roll)
+      throw InputError("flaps.law", "the feedback law measures the roll: it needs motion.kind = \"free-roll\"");
     flaps.validate(time.t_end);
   }
   if (!(std::abs(perturbation) < 0.1))
@@ -166,6 +173,7 @@ void attach_flaps(CoupledMarch& march, const SimulationOptions& o, const WingFla
     last = deformer.advance(f.angle, o.time.dt);
     solver.move_grid(deformer.points());
   });
+  if (o.flaps.feedback) march.set_flap_feedback(FlapFeedback(o.flaps.gains, o.time.dt));
   if (o.flaps.trigger_after >= 0.0) march.set_flap_trigger(o.flaps.trigger_after);
 }
 
@@ -230,12 +238,15 @@ void CoupledSimulation::build() {
     // swung out over a quarter period).
     FlapDeformer probe(base_, o.geometry.semi_span(), o.flow.mach, o.flaps.deformation);
     const int ramp = 200;
-    for (int n = 1; n <= ramp; ++n) probe.advance(o.flaps.law.amplitude * std::sin(0.5 * kPi * n / ramp), o.time.dt);
+    const double probe_angle =
+        o.flaps.feedback ? std::min(o.flaps.gains.max_angle, deg2rad(30.0)) : o.flaps.law.amplitude;
+    for (int n = 1; n <= ramp; ++n) probe.advance(probe_angle * std::sin(0.5 * kPi * n / ramp), o.time.dt);
     Grid trial = base_;
     try {
       trial.move_points(probe.points());
     } catch (const std::runtime_error& e) {
-      throw InputError("flaps.amplitude_deg", "a deflection of " + std::to_string(rad2deg(o.flaps.law.amplitude)) +
+      throw InputError(o.flaps.feedback ? "flaps.max_angle_deg" : "flaps.amplitude_deg",
+                       "a deflection of " + std::to_string(rad2deg(probe_angle)) +
                                                   " degrees folds the grid (" + e.what() + ")");
     }
     deformer_ = std::make_unique<FlapDeformer>(base_, o.geometry.semi_span(), o.flow.mach, o.flaps.deformation);

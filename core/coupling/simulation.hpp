@@ -73,6 +73,8 @@ struct FlapOptions {
   bool enabled = false;
   DeformationOptions deformation;  // hinge_fraction, mesh_reynolds, ND tolerance and iterations
   FlapLaw law;                     // amplitude (rad), frequency, t0, tau, decay
+  bool feedback = false;           // flaps.law = "feedback": the flap follows the roll (gains below)
+  FeedbackGains gains;
   FlapModel model = FlapModel::linear;
   double trigger_after = -1.0;     // >= 0: start at the first C_r sign change after this time
   bool mass_set = false;

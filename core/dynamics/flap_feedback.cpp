@@ -16,9 +16,9 @@ void FeedbackGains::validate() const {
   if (!(lag >= 0.0 && lag <= 100.0))
     throw InputError("flaps.lag", "the actuator time constant must lie in [0, 100], got " + std::to_string(lag));
   if (!(max_angle > 0.0))
-    throw InputError("flaps.max_angle_deg", "the flap angle limit must be positive, got " + std::to_string(max_angle));
+    throw InputError("flaps.max_angle_deg", "the flap angle limit must be positive, got " + std::to_string(max_angle * 180.0 / kPi) + " deg");
   if (!(max_rate > 0.0))
-    throw InputError("flaps.max_rate_deg", "the flap rate limit must be positive, got " + std::to_string(max_rate));
+    throw InputError("flaps.max_rate_deg", "the flap rate limit must be positive, got " + std::to_string(max_rate * 180.0 / kPi) + " deg per unit time");
 }
 
 FlapFeedback::FlapFeedback(const FeedbackGains& gains, double dt) : gains_(gains), dt_(dt) {
