@@ -6,6 +6,7 @@
 
 #include <vector>
 
+#include "core/dynamics/flap_feedback.hpp"
 #include "core/dynamics/flap_law.hpp"
 #include "core/dynamics/roll_dynamics.hpp"
 #include "fitting/equation_error.hpp"
@@ -31,6 +32,11 @@ struct FlapResponse {
 
 /// From the body state `start` at t_start to t_end in steps of dt.
 FlapResponse simulate(const FlapReducedModel& m, const FlapLaw& law, const RollMotion& start, double t_start,
+                      double t_end, double dt, double divergence_bound = 3.0);
+
+/// The same with the feedback law closing the loop (sampled every dt, as in the
+/// coupled march): `controller` starts from its given state.
+FlapResponse simulate(const FlapReducedModel& m, FlapFeedback controller, const RollMotion& start, double t_start,
                       double t_end, double dt, double divergence_bound = 3.0);
 
 }  // namespace wr::fitting

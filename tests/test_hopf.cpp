@@ -6,7 +6,9 @@
 
 #include <cmath>
 
+#include "core/types.hpp"
 #include "fitting/hopf.hpp"
+#include "fitting/reduced_flap.hpp"
 
 namespace wr::fitting {
 namespace {
@@ -85,6 +87,45 @@ TEST(Hopf, NoCrossingOrASaddleIsNotAHopfPoint) {
                    },
                    -0.3, 0.5)
                    .found);
+}
+
+}  // namespace
+}  // namespace wr::fitting
+
+namespace wr::fitting {
+namespace {
+
+// The reduced model with the feedback law: with linear aerodynamics (a1, a2), a
+// flap moment f1 theta21 and a massless flap, PD feedback places the poles of
+// I s^2 + (lambda - a2 + f1 Kd) s + (k - a1 + f1 Kp) = 0: a rocking wing
+// (a2 > lambda) is stabilised at the predicted rate.
+TEST(ReducedFeedback, PdLawStabilisesTheRockAtThePredictedRate) {
+  FlapReducedModel m;
+  m.a[0] = -0.0627;
+  m.a[1] = 0.0122;
+  m.f[0] = 0.05;
+  m.roll.inertia = 0.02;
+  m.roll.damping = 0.0;
+  m.roll.stiffness = 0.0;
+  m.props.ixx1 = 0.02;  // no flap mass: Eq. 15 is I th'' = C_r - lambda th' - k th
+  FeedbackGains g;
+  g.kd = 0.8;
+  const double I = 0.02, c1 = -m.f[0] * g.kd + m.a[1], c0 = 0.0627;
+  const double sigma = 0.5 * c1 / I, omega = std::sqrt(c0 / I - sigma * sigma);
+  const FlapResponse r = simulate(m, FlapFeedback(g, 1e-3), RollMotion{0.1, 0.0, 0.0}, 0.0, 12.0, 1e-3);
+  ASSERT_FALSE(r.diverged);
+  std::vector<std::pair<double, double>> peaks;
+  for (size_t i = 1; i + 1 < r.theta.size(); ++i)
+    if (r.theta[i] > r.theta[i - 1] && r.theta[i] >= r.theta[i + 1]) peaks.push_back({r.t[i], r.theta[i]});
+  ASSERT_GE(peaks.size(), 3u);
+  const double s = std::log(peaks[2].second / peaks[1].second) / (peaks[2].first - peaks[1].first);
+  const double w = 2.0 * kPi / (peaks[2].first - peaks[1].first);
+  std::printf("closed loop: sigma %.5f (theory %.5f), omega %.5f (theory %.5f)\n", s, sigma, w, omega);
+  EXPECT_LT(s, 0.0);
+  EXPECT_NEAR(s / sigma, 1.0, 0.02);
+  EXPECT_NEAR(w / omega, 1.0, 0.002);
+  // The flap follows -Kd theta' (no limits, no lag, no delay) to the sampling.
+  for (size_t i = 10; i < 2000; ++i) EXPECT_NEAR(r.flap[i], -g.kd * r.rate[i - 1], 2e-3 * g.kd * 0.35);
 }
 
 }  // namespace
