@@ -120,6 +120,7 @@ void put_limit_cycle(json& sum, const LimitCycle& lc) {
   sum["period"] = lc.period;
   sum["frequency"] = lc.frequency;
   sum["cycles"] = lc.cycles;
+  sum["growth_rate"] = lc.growth_rate;
 }
 
 const char* coupling_name(Coupling c) { return c == Coupling::paper ? "paper" : "subiterated"; }

@@ -42,6 +42,7 @@ TEST(LimitCycle, DecayingOscillationIsNoLimitCycle) {
   EXPECT_FALSE(lc.limit_cycle);
   EXPECT_GT(lc.cycles, 10);
   EXPECT_NEAR(lc.period, 2 * kPi / 3.0, 1e-3);
+  EXPECT_NEAR(lc.growth_rate, -0.1, 2e-3);  // the envelope's rate
 }
 
 TEST(LimitCycle, GrowingOscillationIsNoLimitCycleUntilItSaturates) {

@@ -69,6 +69,12 @@ LimitCycle analyse_limit_cycle(const std::vector<double>& t, const std::vector<d
     out.cycle_starts.push_back(c.t0);
   }
   if (cycles.size() < 2) return out;
+  {
+    const size_t last = cycles.size() - 1;
+    const double a0 = out.cycle_amplitudes[last - 1], a1 = out.cycle_amplitudes[last];
+    const double dt = out.cycle_starts[last] - out.cycle_starts[last - 1];
+    if (a0 > 0.0 && a1 > 0.0 && dt > 0.0) out.growth_rate = std::log(a1 / a0) / dt;
+  }
   // First cycle after which every cycle-to-cycle change stays within tolerance.
   int settled = -1;
   for (int c = static_cast<int>(cycles.size()) - 1; c >= 1; --c) {

@@ -22,6 +22,9 @@ struct LimitCycle {
   double period = 0.0;
   double frequency = 0.0;        // 2 pi / period (angular, as the paper quotes it)
   std::vector<double> cycle_amplitudes, cycle_starts;
+  // The growth rate of the last two whole cycles, ln(A_n / A_{n-1}) / (t_n - t_{n-1})
+  // (per unit time; negative: decaying); 0 with fewer than two cycles.
+  double growth_rate = 0.0;
 };
 
 LimitCycle analyse_limit_cycle(const std::vector<double>& t, const std::vector<double>& theta,
