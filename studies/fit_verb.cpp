@@ -1,6 +1,7 @@
 #include "studies/fit_verb.hpp"
 
 #include <cmath>
+#include <functional>
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -139,6 +140,7 @@ std::string run_fit(const FitCommand& c) {
 
 }  // namespace wr::study
 
+#include "fitting/hopf.hpp"
 #include "fitting/reduced_ode.hpp"
 
 namespace wr::study {
@@ -174,6 +176,37 @@ std::string run_phase(const PhaseCommand& c) {
   m.stiffness = dyn("stiffness", c.stiffness);
   m.validate();
   const double range = deg2rad(c.range_deg);
+  // The Hopf point of theta = 0 in one parameter, checked before any integration.
+  json hopf_json;
+  if (!c.hopf.empty()) {
+    if (c.hopf_range.size() != 2 || !(c.hopf_range[0] < c.hopf_range[1]))
+      throw InputError("--hopf-range", "give lo,hi with lo < hi for the --hopf parameter");
+    std::function<void(fitting::ReducedModel&, double)> set;
+    if (c.hopf == "damping") set = [](fitting::ReducedModel& x, double p) { x.damping = p; };
+    else if (c.hopf == "stiffness") set = [](fitting::ReducedModel& x, double p) { x.stiffness = p; };
+    else if (c.hopf.size() >= 2 && c.hopf[0] == 'a') {
+      int k = 0;
+      try {
+        k = std::stoi(c.hopf.substr(1));
+      } catch (const std::exception&) {
+      }
+      if (k < 1 || k > 12) throw InputError("--hopf", "expected damping, stiffness or a1..a12, got \"" + c.hopf + "\"");
+      set = [k](fitting::ReducedModel& x, double p) { x.a[static_cast<size_t>(k - 1)] = p; };
+    } else {
+      throw InputError("--hopf", "expected damping, stiffness or a1..a12, got \"" + c.hopf + "\"");
+    }
+    const fitting::HopfPoint h = fitting::find_hopf(
+        [&](double p) {
+          fitting::ReducedModel x = m;
+          set(x, p);
+          return x;
+        },
+        c.hopf_range[0], c.hopf_range[1]);
+    hopf_json = {{"parameter", c.hopf}, {"range", c.hopf_range}, {"found", h.found}};
+    if (h.found)
+      hopf_json.update({{"value", h.parameter}, {"frequency", h.frequency}, {"c3", h.c3}, {"c5", h.c5},
+                        {"supercritical", h.supercritical}, {"growth_slope", h.growth_slope}});
+  }
 
   const auto eq = fitting::find_equilibria(m, range);
   const auto lcs = fitting::find_limit_cycles(m, 1e-3 * range, range);
@@ -209,6 +242,8 @@ std::string run_phase(const PhaseCommand& c) {
                                    {"stable", l.stable}, {"multiplier", l.multiplier}});
     if (l.stable && (!best || l.amplitude > best->amplitude)) best = &l;
   }
+  if (!hopf_json.is_null()) sum["hopf"] = hopf_json;
+  sum["equilibrium_growth_rate"] = fitting::equilibrium_growth(m);
   sum["lc_amplitude_deg"] = best ? json(rad2deg(best->amplitude)) : json(nullptr);
   sum["lc_period"] = best ? json(best->period) : json(nullptr);
   // The limit cycles as closed curves (one period from their Poincare point), and the

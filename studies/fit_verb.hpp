@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace wr::study {
 
@@ -32,6 +33,8 @@ struct PhaseCommand {
   double range_deg = 60.0;  // initial states and searches over |theta| <= range
   double t_end = 60.0;
   std::filesystem::path history;  // the simulation's trajectory to overlay (default: the model's)
+  std::string hopf;               // "damping", "stiffness" or "a1".."a12": the Hopf point in it
+  std::vector<double> hopf_range; // [lo, hi] of that parameter
 };
 
 /// Writes portrait.csv, phase_portrait.png and summary.json (lc_amplitude_deg,

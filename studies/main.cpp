@@ -63,6 +63,8 @@ int main(int argc, char** argv) {
   phase->add_option("--stiffness", phc.stiffness);
   phase->add_option("--range-deg", phc.range_deg, "search range of theta (default 60)");
   phase->add_option("--t-end", phc.t_end, "portrait trajectory length (default 60)");
+  phase->add_option("--hopf", phc.hopf, "find the Hopf point in damping, stiffness or a coefficient a1..a12");
+  phase->add_option("--hopf-range", phc.hopf_range, "lo,hi of the --hopf parameter")->delimiter(',')->expected(2);
   phase->add_option("--history", phc.history, "history.csv to overlay (default: the one the model was fitted to)");
   phase->add_option("--out", phc.out, "output folder (default: phase/ beside the model)");
 

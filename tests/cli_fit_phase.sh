@@ -42,6 +42,19 @@ print("fit ok:", c, "phase:", p["lc_amplitude_deg"], p["equilibria"][0]["type"] 
 assert p["equilibria"] and p["equilibria"][len(p["equilibria"]) // 2]["type"] == "unstable focus"
 PY
 [ $? -eq 0 ] || fail "checks"
+# The Hopf point in damping of the fitted model: lambda = a2 = 0.1, supercritical
+# (the a4 th^2 th' term stabilises), frequency sqrt(1.2).
+"$bin" phase "$work/fit/model.json" --range-deg 30 --hopf damping --hopf-range 0,0.5 --out "$work/hopf" > /dev/null ||
+  fail "phase --hopf"
+python3 - "$work/hopf/summary.json" <<'PY' || fail "hopf"
+import json, math, sys
+h = json.load(open(sys.argv[1]))["hopf"]
+assert h["found"] and abs(h["value"] - 0.1) < 1e-6, h
+assert h["supercritical"] and abs(h["frequency"] - math.sqrt(1.2)) < 1e-6, h
+print("hopf ok:", h["value"], h["frequency"], h["c3"])
+PY
+"$bin" phase "$work/fit/model.json" --hopf lambda --hopf-range 0,1 --out "$work/badh" 2> "$work/hopf.err" && fail "--hopf lambda accepted"
+grep -q "expected damping, stiffness or a1..a12" "$work/hopf.err" || fail "message: $(cat "$work/hopf.err")"
 # Bad input: one clear line, non-zero exit.
 printf 't,theta_deg,Cr\n0,1,2\n' > "$work/bad.csv"
 "$bin" fit "$work/bad.csv" --out "$work/bad" 2> "$work/bad.err" && fail "bad history accepted"
