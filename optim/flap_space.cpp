@@ -13,9 +13,14 @@ struct Slot {
 };
 
 std::vector<Slot> slots(const LawSpace& s) {
-  std::vector<Slot> all = {{"amplitude_deg", &s.amplitude_deg}, {"frequency", &s.frequency}};
-  if (s.decay != FlapDecay::none) all.push_back({"rate", &s.rate});
-  all.push_back({"delay", &s.delay});
+  std::vector<Slot> all;
+  if (s.feedback) {
+    all = {{"kp", &s.kp}, {"kd", &s.kd}, {"ki", &s.ki}};
+  } else {
+    all = {{"amplitude_deg", &s.amplitude_deg}, {"frequency", &s.frequency}};
+    if (s.decay != FlapDecay::none) all.push_back({"rate", &s.rate});
+    all.push_back({"delay", &s.delay});
+  }
   std::vector<Slot> free;
   for (const auto& sl : all)
     if (!sl.range->fixed()) free.push_back(sl);
@@ -55,6 +60,14 @@ FlapDecay parse_decay(const std::string& s, const std::string& key) {
   throw InputError(key, "expected none, decaying or exponential, got \"" + s + "\"");
 }
 
+const char* law_name(LawKind k) { return k.feedback ? "feedback" : decay_name(k.decay); }
+
+LawKind parse_law(const std::string& s, const std::string& key) {
+  if (s == "feedback") return {FlapDecay::none, true};
+  if (s == "none" || s == "sine" || s == "decaying" || s == "exponential") return {parse_decay(s, key), false};
+  throw InputError(key, "expected none, decaying, exponential or feedback, got \"" + s + "\"");
+}
+
 std::vector<std::string> LawSpace::names() const {
   std::vector<std::string> n;
   for (const auto& sl : slots(*this)) n.emplace_back(sl.name);
@@ -88,6 +101,7 @@ FlapLaw LawSpace::law(const std::vector<double>& x) const {
     else d = x[i];
   }
   FlapLaw law;
+  if (feedback) return law;  // no open-loop motion
   law.decay = decay;
   law.amplitude = deg2rad(amp);
   law.frequency = k;
@@ -97,7 +111,45 @@ FlapLaw LawSpace::law(const std::vector<double>& x) const {
   return law;
 }
 
+FlapControl LawSpace::control(const std::vector<double>& x) const {
+  FlapControl c;
+  if (!feedback) {
+    c.law = law(x);
+    return c;
+  }
+  const auto sl = slots(*this);
+  if (x.size() != sl.size()) throw std::invalid_argument("LawSpace::control: wrong number of parameters");
+  c.feedback = true;
+  c.gains = hardware;
+  c.gains.kp = kp.lo;
+  c.gains.kd = kd.lo;
+  c.gains.ki = ki.lo;
+  c.gains.t0 = t0;
+  for (size_t i = 0; i < sl.size(); ++i) {
+    if (sl[i].range == &kp) c.gains.kp = x[i];
+    if (sl[i].range == &kd) c.gains.kd = x[i];
+    if (sl[i].range == &ki) c.gains.ki = x[i];
+  }
+  c.law.t0 = t0;
+  return c;
+}
+
+std::vector<double> LawSpace::x_of(const FlapControl& c) const {
+  if (!feedback) return x_of(c.law);
+  std::vector<double> x;
+  for (const auto& sl : slots(*this)) {
+    const Range* p = sl.range;
+    const double v = !c.feedback ? 0.5 * (p->lo + p->hi)
+                     : p == &kp  ? c.gains.kp
+                     : p == &kd  ? c.gains.kd
+                                 : c.gains.ki;
+    x.push_back(std::clamp(v, p->lo, p->hi));
+  }
+  return x;
+}
+
 std::vector<double> LawSpace::x_of(const FlapLaw& law) const {
+  if (feedback) return x_of(FlapControl{law, false, {}});
   std::vector<double> x;
   for (const auto& sl : slots(*this)) {
     const Range* p = sl.range;
@@ -112,8 +164,10 @@ std::vector<double> LawSpace::x_of(const FlapLaw& law) const {
 }
 
 void LawSpace::validate(const std::string& where) const {
-  const std::pair<const char*, const Range*> all[] = {
-      {"amplitude_deg", &amplitude_deg}, {"frequency", &frequency}, {"rate", &rate}, {"delay", &delay}};
+  const std::pair<const char*, const Range*> all[] = {{"amplitude_deg", &amplitude_deg}, {"frequency", &frequency},
+                                                      {"rate", &rate},   {"delay", &delay},
+                                                      {"kp", &kp},       {"kd", &kd},
+                                                      {"ki", &ki}};
   for (const auto& [name, r] : all) {
     const std::string key = where + "." + name;
     if (!std::isfinite(r->lo) || !std::isfinite(r->hi)) throw InputError(key, "bounds must be finite");

@@ -47,13 +47,15 @@ std::string to_json_line(const Evaluation& e) {
   json p = json::object();
   for (size_t i = 0; i < e.x.size() && i < e.names.size(); ++i) p[e.names[i]] = e.x[i];
   j["parameters"] = p;
+  j["names"] = e.names;  // the order of x (the object above is sorted by name)
   j["x"] = e.x;
   j["objective"] = e.parts.objective;
   j["parts"] = {{"amplitude_deg", e.parts.amplitude_deg},
                 {"rms_deg", e.parts.rms_deg},
                 {"settling_time", e.parts.settling_time},
                 {"mean_deg", e.parts.mean_deg},
-                {"effort", e.parts.effort}};
+                {"effort", e.parts.effort},
+                {"peak_flap_deg", e.parts.peak_flap_deg}};
   j["wall_s"] = e.wall_s;
   j["status"] = status_name(e.status);
   if (!e.message.empty()) j["message"] = e.message;
@@ -67,7 +69,10 @@ Evaluation from_json_line(const std::string& line) {
   e.tag = j.at("tag").get<std::string>();
   e.index = j.at("index").get<int>();
   e.x = j.at("x").get<std::vector<double>>();
-  for (auto it = j.at("parameters").begin(); it != j.at("parameters").end(); ++it) e.names.push_back(it.key());
+  if (j.contains("names"))
+    e.names = j.at("names").get<std::vector<std::string>>();
+  else
+    for (auto it = j.at("parameters").begin(); it != j.at("parameters").end(); ++it) e.names.push_back(it.key());
   e.parts.objective = j.at("objective").get<double>();
   const json& p = j.at("parts");
   e.parts.amplitude_deg = p.at("amplitude_deg").get<double>();
@@ -75,6 +80,7 @@ Evaluation from_json_line(const std::string& line) {
   e.parts.settling_time = p.at("settling_time").get<double>();
   e.parts.mean_deg = p.at("mean_deg").get<double>();
   e.parts.effort = p.at("effort").get<double>();
+  e.parts.peak_flap_deg = p.value("peak_flap_deg", 0.0);
   e.wall_s = j.at("wall_s").get<double>();
   e.status = parse_status(j.at("status").get<std::string>());
   if (j.contains("law")) e.law = j.at("law").get<std::string>();

@@ -12,9 +12,9 @@ void ObjectiveSpec::validate(double t_end) const {
     throw InputError("tune.window", "the objective window [" + std::to_string(start) + ", " + std::to_string(end) +
                                         "] must lie inside the controlled run [t0 = " + std::to_string(t0) +
                                         ", t_end = " + std::to_string(t_end) + "]");
-  for (double w : {w_amplitude, w_rms, w_settling, w_mean, w_effort})
+  for (double w : {w_amplitude, w_rms, w_settling, w_mean, w_effort, w_peak_flap})
     if (!(w >= 0.0 && std::isfinite(w))) throw InputError("tune.weights", "weights must be finite and >= 0");
-  if (!(w_amplitude + w_rms + w_settling + w_mean + w_effort > 0.0))
+  if (!(w_amplitude + w_rms + w_settling + w_mean + w_effort + w_peak_flap > 0.0))
     throw InputError("tune.weights", "every weight is zero: nothing to minimise");
   if (!(band_deg > 0.0)) throw InputError("tune.band_deg", "must be positive");
   if (!(max_angle_deg > 0.0)) throw InputError("tune.max_angle_deg", "must be positive");
@@ -50,9 +50,10 @@ Parts ObjectiveSpec::measure(const Trace& tr) const {
     if (tr.t[i - 1] < t0 - 1e-12 || tr.t[i] > end + 1e-12) continue;
     const double a = tr.flap_rad[i - 1], b = tr.flap_rad[i];
     p.effort += 0.5 * (tr.t[i] - tr.t[i - 1]) * (a * a + b * b);
+    p.peak_flap_deg = std::max(p.peak_flap_deg, rad2deg(std::max(std::abs(a), std::abs(b))));
   }
   p.objective = w_amplitude * p.amplitude_deg + w_rms * p.rms_deg + w_settling * p.settling_time + w_mean * p.mean_deg +
-                w_effort * p.effort;
+                w_effort * p.effort + w_peak_flap * p.peak_flap_deg;
   return p;
 }
 
@@ -66,6 +67,11 @@ std::vector<double> ObjectiveSpec::constraints(const FlapLaw& law) const {
     rmax = std::max(rmax, std::abs(m.rate));
   }
   return {rad2deg(amax) - max_angle_deg, rad2deg(rmax) - max_rate_deg};
+}
+
+std::vector<double> ObjectiveSpec::constraints(const FlapControl& c) const {
+  if (!c.feedback) return constraints(c.law);
+  return {rad2deg(c.gains.max_angle) - max_angle_deg, rad2deg(c.gains.max_rate) - max_rate_deg};
 }
 
 }  // namespace wr::optim

@@ -7,15 +7,17 @@
 //                  (the whole span t0..end when it never settles)
 //   mean_deg       |mean of theta| over the window (the offset)
 //   effort         integral of theta21^2 dt from t0 to end (rad^2 time)
+//   peak_flap_deg  the largest |theta21| from t0 to end
 // and their weighted sum.  Constraints on the largest flap angle and rate are
-// properties of the law, checked without a simulation.
+// properties of the law, checked without a simulation: for an open-loop law its
+// largest angle and rate, for the feedback law its actuator's limits.
 #pragma once
 
 #include <limits>
 #include <string>
 #include <vector>
 
-#include "core/dynamics/flap_law.hpp"
+#include "optim/flap_space.hpp"
 
 namespace wr::optim {
 
@@ -25,6 +27,7 @@ struct Trace {
 
 struct Parts {
   double amplitude_deg = 0.0, rms_deg = 0.0, settling_time = 0.0, mean_deg = 0.0, effort = 0.0;
+  double peak_flap_deg = 0.0;
   double objective = 0.0;
 };
 
@@ -32,7 +35,7 @@ struct ObjectiveSpec {
   double t0 = 0.0;           // control start
   double start = 0.0, end = 0.0;  // window
   double band_deg = 0.5;
-  double w_amplitude = 1.0, w_rms = 0.0, w_settling = 0.0, w_mean = 0.0, w_effort = 0.0;
+  double w_amplitude = 1.0, w_rms = 0.0, w_settling = 0.0, w_mean = 0.0, w_effort = 0.0, w_peak_flap = 0.0;
   double max_angle_deg = std::numeric_limits<double>::infinity();
   double max_rate_deg = std::numeric_limits<double>::infinity();  // degrees per unit time
 
@@ -44,6 +47,9 @@ struct ObjectiveSpec {
   /// Constraint values g <= 0 of a law: largest |theta21| minus the limit and
   /// largest |theta21'| minus the limit over [t0, end] (degrees, degrees per time).
   std::vector<double> constraints(const FlapLaw& law) const;
+  /// The same for a control: the open-loop law's, or the feedback actuator's limits
+  /// minus the objective's limits.
+  std::vector<double> constraints(const FlapControl& c) const;
 };
 
 }  // namespace wr::optim

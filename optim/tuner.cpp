@@ -86,11 +86,11 @@ double objective_fn(unsigned n, const double* xp, double*, void* data) {
       return HUGE_VAL;
     }
     e.tag = *c.tag;
-    e.law = decay_name(c.space->decay);
+    e.law = law_name(c.space->kind());
     e.index = index;
     e.names = c.space->names();
     e.x = x;
-    const FlapLaw law = c.space->law(x);
+    const FlapControl law = c.space->control(x);
     const double v = violation(c.objective->constraints(law));
     const auto t0 = std::chrono::steady_clock::now();
     if (v > 0.0 && !c.constraints_to_nlopt) {
@@ -127,7 +127,7 @@ double objective_fn(unsigned n, const double* xp, double*, void* data) {
   if (e.status == Status::failed) ++r.failed;
   r.objectives.push_back(e.parts.objective);
   const bool feasible = e.status == Status::ok && (!c.constraints_to_nlopt ||
-                                             violation(c.objective->constraints(c.space->law(x))) <= 0.0);
+                                             violation(c.objective->constraints(c.space->control(x))) <= 0.0);
   if (feasible && (r.best_x.empty() || e.parts.objective < r.best.parts.objective)) {
     r.best_x = x;
     r.best = e;
@@ -138,7 +138,7 @@ double objective_fn(unsigned n, const double* xp, double*, void* data) {
 double constraint_fn(unsigned n, const double* xp, double*, void* data) {
   auto& c = *static_cast<std::pair<Context*, int>*>(data);
   const std::vector<double> x(xp, xp + n);
-  return c.first->objective->constraints(c.first->space->law(x))[static_cast<size_t>(c.second)];
+  return c.first->objective->constraints(c.first->space->control(x))[static_cast<size_t>(c.second)];
 }
 
 }  // namespace
@@ -218,7 +218,7 @@ TuneResult tune(const std::string& tag, const LawSpace& space, const ObjectiveSp
   } catch (const std::exception& ex) {
     r.stop_reason = std::string("NLopt: ") + ex.what();
   }
-  if (!r.best_x.empty()) r.best_law = space.law(r.best_x);
+  if (!r.best_x.empty()) r.best_control = space.control(r.best_x);
   return r;
 }
 

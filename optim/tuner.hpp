@@ -1,5 +1,5 @@
 // NLopt around a flap-law evaluator (docs/theory.md section 8).  One optimisation tunes one
-// decay law over its LawSpace; each evaluation is looked up in the journal first
+// law (a decay law or the feedback law) over its LawSpace; each evaluation is looked up in the journal first
 // (resume) and appended to it after.  A failed evaluation (diverged flow, any
 // error) scores `failure_penalty` and the optimisation goes on.  Constraints on
 // the largest flap angle and rate go to NLopt for COBYLA and ISRES, which take
@@ -47,13 +47,13 @@ struct Outcome {
 };
 /// Evaluates a law; `id` names the evaluation uniquely within the study (a folder
 /// name).  Must be safe to call from several threads at once.
-using Evaluator = std::function<Outcome(const FlapLaw& law, const std::string& id)>;
+using Evaluator = std::function<Outcome(const FlapControl& control, const std::string& id)>;
 
 struct TuneResult {
   std::string tag;
   LawSpace space;
   std::vector<double> best_x;
-  FlapLaw best_law;
+  FlapControl best_control;
   Evaluation best;
   int evaluations = 0;  // requested by the optimiser
   int reused = 0;       // of those, found in the journal

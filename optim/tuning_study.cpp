@@ -71,7 +71,7 @@ const char* kInterrupted = "tuning interrupted; the journal keeps every finished
 
 // A start where every parameter matters: a law with zero amplitude makes the
 // frequency, rate and delay irrelevant (the objective is flat in them there).
-std::vector<double> informative_start(const LawSpace& sp, const FlapLaw& paper) {
+std::vector<double> informative_start(const LawSpace& sp, const FlapControl& paper) {
   std::vector<double> x = sp.x_of(paper);
   const auto names = sp.names();
   const auto lo = sp.lower(), hi = sp.upper();
@@ -100,10 +100,13 @@ class TuningStudy {
     if (ts.fidelity == Fidelity::coupled) expected_ += nlaws * (ts.coupled.max_evaluations * ts.starts + ts.doe_points);
     if (ts.fidelity == Fidelity::multi) expected_ += nlaws * (ts.refine_evaluations + 1);
     if (ts.fidelity != Fidelity::coupled && !cx.model) expected_ += static_cast<int>(ts.training_frequencies.size());
-    coupled_ = [this](const FlapLaw& law, const std::string& id) { return coupled(law, id); };
-    reduced_ = [this](const FlapLaw& law, const std::string&) { return reduced(law); };
-    paper_ = st_.flaps.law;
-    paper_.t0 = ts.t0;
+    coupled_ = [this](const FlapControl& c, const std::string& id) { return coupled(c, id); };
+    reduced_ = [this](const FlapControl& c, const std::string&) { return reduced(c); };
+    paper_.law = st_.flaps.law;
+    paper_.law.t0 = ts.t0;
+    paper_.feedback = st_.flaps.feedback;
+    paper_.gains = st_.flaps.gains;
+    paper_.gains.t0 = ts.t0;
     out_.paper = paper_;
   }
 
@@ -121,7 +124,7 @@ class TuningStudy {
     // Baselines by the reduced model too (the reduced study's reference, and the model's fidelity).
     if (need_model) {
       out_.baseline_reduced = reduced(paper_).parts;
-      out_.uncontrolled_reduced = reduced(FlapLaw{}).parts;
+      out_.uncontrolled_reduced = reduced(FlapControl{}).parts;
     }
     if (!out_.best()) throw InputError("tune", "no evaluation succeeded (see journal.jsonl)");
     return out_;
@@ -148,11 +151,13 @@ class TuningStudy {
 
   // A coupled evaluation: the controlled run continued from the checkpoint, in-process;
   // its history is written for the plots, never read back.
-  RollHistory coupled_run(const FlapLaw& law, const std::string& id, bool flaps) {
+  RollHistory coupled_run(const FlapControl& c, const std::string& id, bool flaps) {
     omp_set_num_threads(std::max(out_.threads_per_evaluation, cores_ / std::max(1, active_.load())));
     SimulationOptions s = st_;
     s.flaps.enabled = flaps;
-    s.flaps.law = law;
+    s.flaps.law = c.law;
+    s.flaps.feedback = c.feedback;
+    s.flaps.gains = c.gains;
     s.flaps.trigger_after = -1.0;
     CoupledSimulation sim(s, cx_.start);
     if (sim.run(cx_.stop) == RunStatus::interrupted) throw Interrupted("evaluation " + id + " abandoned");
@@ -167,15 +172,19 @@ class TuningStudy {
     return sim.history();
   }
 
-  Outcome coupled(const FlapLaw& law, const std::string& id) {
+  Outcome coupled(const FlapControl& law, const std::string& id) {
     Outcome o;
     o.parts = ts_.objective.measure(trace_of(coupled_run(law, id, true)));
     o.history = history_of(id);
     return o;
   }
 
-  Outcome reduced(const FlapLaw& law) const {
-    const auto r = fitting::simulate(rm_, law, cx_.start.march.body, ts_.t0, st_.time.t_end, st_.time.dt);
+  Outcome reduced(const FlapControl& c) const {
+    const auto& body = cx_.start.march.body;
+    const auto r = c.feedback
+                       ? fitting::simulate(rm_, FlapFeedback(c.gains, st_.time.dt), body, ts_.t0, st_.time.t_end,
+                                           st_.time.dt)
+                       : fitting::simulate(rm_, c.law, body, ts_.t0, st_.time.t_end, st_.time.dt);
     Outcome o;
     if (r.diverged) {
       o.status = Status::failed;
@@ -217,10 +226,11 @@ class TuningStudy {
     return e;
   }
 
-  LawSpace space_of(FlapDecay d) const {
+  LawSpace space_of(LawKind k) const {
     LawSpace s = ts_.bounds;
     s.t0 = ts_.t0;
-    s.decay = d;
+    s.decay = k.decay;
+    s.feedback = k.feedback;
     return s;
   }
 
@@ -231,13 +241,18 @@ class TuningStudy {
     std::vector<std::function<void()>> jobs;
     if (ts_.fidelity != Fidelity::reduced) {
       jobs.emplace_back(counted([this] {
-        out_.baseline = single("baseline", "baseline", {rad2deg(paper_.amplitude), paper_.frequency},
-                               [this] { return coupled(paper_, "baseline"); }, {"amplitude_deg", "frequency"});
+        const bool fb = paper_.feedback;
+        out_.baseline = single("baseline", "baseline",
+                               fb ? std::vector<double>{paper_.gains.kp, paper_.gains.kd, paper_.gains.ki}
+                                  : std::vector<double>{rad2deg(paper_.law.amplitude), paper_.law.frequency},
+                               [this] { return coupled(paper_, "baseline"); },
+                               fb ? std::vector<std::string>{"kp", "kd", "ki"}
+                                  : std::vector<std::string>{"amplitude_deg", "frequency"});
       }));
       jobs.emplace_back(counted([this] {
         out_.uncontrolled = single("uncontrolled", "uncontrolled", {}, [this] {
           Outcome o;
-          o.parts = ts_.objective.measure(trace_of(coupled_run(FlapLaw{}, "uncontrolled", false)));
+          o.parts = ts_.objective.measure(trace_of(coupled_run(FlapControl{}, "uncontrolled", false)));
           o.history = history_of("uncontrolled");
           return o;
         });
@@ -246,12 +261,12 @@ class TuningStudy {
     if (need_model && !cx_.model)
       for (size_t i = 0; i < ts_.training_frequencies.size(); ++i)
         jobs.emplace_back(counted([this, i] {
-          FlapLaw law;
-          law.amplitude = deg2rad(ts_.training_amplitude_deg);
-          law.frequency = ts_.training_frequencies[i];
-          law.t0 = ts_.t0;
+          FlapControl law;
+          law.law.amplitude = deg2rad(ts_.training_amplitude_deg);
+          law.law.frequency = ts_.training_frequencies[i];
+          law.law.t0 = ts_.t0;
           const std::string id = "training-" + std::to_string(i);
-          training_[i] = single("training", "training", {ts_.training_amplitude_deg, law.frequency}, [&] {
+          training_[i] = single("training", "training", {ts_.training_amplitude_deg, law.law.frequency}, [&] {
             const RollHistory h = coupled_run(law, id, true);
             {
               std::lock_guard<std::mutex> lock(training_mutex_);
@@ -320,9 +335,9 @@ class TuningStudy {
         jobs.emplace_back(wrap([&, i, k] {
           const LawSpace sp = space_of(ts_.laws[i]);
           const std::vector<double> x = halton_point(sp, k + 1);
-          const std::string tag = prefix + "doe-" + decay_name(ts_.laws[i]);
-          doe[i][static_cast<size_t>(k)] = single(tag, decay_name(ts_.laws[i]), x,
-                                                  [&] { return ev(sp.law(x), tag + "-" + std::to_string(k)); },
+          const std::string tag = prefix + "doe-" + law_name(ts_.laws[i]);
+          doe[i][static_cast<size_t>(k)] = single(tag, law_name(ts_.laws[i]), x,
+                                                  [&] { return ev(sp.control(x), tag + "-" + std::to_string(k)); },
                                                   sp.names());
         }));
     run_parallel(jobs, parallel_);
@@ -344,7 +359,7 @@ class TuningStudy {
           else
             o.start = informative_start(sp, paper_);
           o.seed = opts.seed + static_cast<unsigned>(s_i);
-          std::string tag = prefix + decay_name(ts_.laws[i]);
+          std::string tag = prefix + law_name(ts_.laws[i]);
           if (starts > 1) tag += "-s" + std::to_string(s_i);
           runs[i][static_cast<size_t>(s_i)] = tune(tag, sp, ts_.objective, o, ev, journal_, cx_.stop);
         }));
@@ -370,13 +385,13 @@ class TuningStudy {
         b = s_i;
     }
     TuneResult best = runs[static_cast<size_t>(std::max(b, 0))];
-    if (starts > 1) best.tag = prefix + decay_name(ts_.laws[i]);
+    if (starts > 1) best.tag = prefix + law_name(ts_.laws[i]);
     // A DOE point may beat every optimisation.
     for (const auto& e : doe)
       if (e.status == Status::ok && (best.best_x.empty() || e.parts.objective < best.best.parts.objective)) {
         best.best = e;
         best.best_x = e.x;
-        best.best_law = space_of(ts_.laws[i]).law(e.x);
+        best.best_control = space_of(ts_.laws[i]).control(e.x);
       }
     std::vector<double> all;
     for (const auto& e : doe) all.push_back(e.parts.objective);
@@ -397,13 +412,13 @@ class TuningStudy {
       jobs.emplace_back(counted([this, i] {
         const LawSpace sp = space_of(ts_.laws[i]);
         const TuneResult& red = out_.reduced[i];
-        const std::string tag = std::string("refine-") + decay_name(ts_.laws[i]);
+        const std::string tag = std::string("refine-") + law_name(ts_.laws[i]);
         // Journalled under the refinement's tag: when the refinement starts at this very
         // point (BOBYQA moves a start that lies on a bound), it is looked up, not redone.
         if (!red.best_x.empty()) {
           const std::vector<double> x = red.best_x;
-          out_.verify[i] = single(tag, decay_name(ts_.laws[i]), x,
-                                  [&] { return coupled(sp.law(x), tag + "-verify"); }, sp.names());
+          out_.verify[i] = single(tag, law_name(ts_.laws[i]), x,
+                                  [&] { return coupled(sp.control(x), tag + "-verify"); }, sp.names());
         }
         TunerOptions o = ts_.coupled;
         o.algorithm = ts_.refine_algorithm;
@@ -418,7 +433,7 @@ class TuningStudy {
             (cop.best_x.empty() || v.parts.objective < cop.best.parts.objective)) {
           cop.best = v;
           cop.best_x = v.x;
-          cop.best_law = sp.law(v.x);
+          cop.best_control = sp.control(v.x);
         }
       }));
     run_parallel(jobs, parallel_);
@@ -429,7 +444,7 @@ class TuningStudy {
   const SimulationOptions& st_;
   Journal& journal_;
   TuningOutcome out_;
-  FlapLaw paper_;
+  FlapControl paper_;
   int cores_ = 1, parallel_ = 1, expected_ = 0;
   std::atomic<int> active_{0};
   std::mutex progress_mutex_, training_mutex_;

@@ -35,7 +35,7 @@ const char* fidelity_name(Fidelity f);
 struct TuningSettings {
   double t0 = 0.0;  // the control start (the checkpoint's time)
   ObjectiveSpec objective;
-  std::vector<FlapDecay> laws = {FlapDecay::none, FlapDecay::decaying, FlapDecay::exponential};
+  std::vector<LawKind> laws = {{FlapDecay::none, false}, {FlapDecay::decaying, false}, {FlapDecay::exponential, false}};
   LawSpace bounds;
   TunerOptions coupled;  // the coupled optimisations (and the refinement's other settings)
   TunerOptions reduced;  // the reduced-model optimisations
@@ -75,7 +75,7 @@ struct TuningContext {
 };
 
 struct TuningOutcome {
-  FlapLaw paper;                      // the study's [flaps] law started at t0
+  FlapControl paper;                  // the study's [flaps] law started at t0
   Evaluation baseline, uncontrolled;  // coupled (fidelity coupled or multi)
   std::vector<TuneResult> reduced, coupled;  // per law (coupled: the coupled or refined stage)
   std::vector<Evaluation> verify;     // multi: each reduced optimum by the coupled simulation

@@ -60,7 +60,7 @@ TuneSettings read_tune(TomlReader& r, const Study& st) {
   std::vector<std::string> laws;
   if (r.texts("tune.laws", laws)) {
     s.laws.clear();
-    for (const auto& l : laws) s.laws.push_back(optim::parse_decay(l, "tune.laws"));
+    for (const auto& l : laws) s.laws.push_back(optim::parse_law(l, "tune.laws"));
   }
   std::string alg = "bobyqa", local = "bobyqa", ralg = "mlsl", falg = "cobyla";
   r.text("tune.algorithm", alg);
@@ -110,11 +110,35 @@ TuneSettings read_tune(TomlReader& r, const Study& st) {
   range("frequency", s.bounds.frequency);
   range("rate", s.bounds.rate);
   range("delay", s.bounds.delay);
+  range("kp", s.bounds.kp);
+  range("kd", s.bounds.kd);
+  range("ki", s.bounds.ki);
+  // The feedback law's hardware: the study's own (flaps.law = "feedback"), else tune.feedback.*;
+  // an actuator without an angle limit saturates at the objective's tune.max_angle_deg.
+  FeedbackGains& hw = s.bounds.hardware;
+  hw = st.flaps.gains;
+  r.number("tune.feedback.delay", hw.delay);
+  r.number("tune.feedback.lag", hw.lag);
+  double a_deg = rad2deg(hw.max_angle), r_deg = rad2deg(hw.max_rate);
+  r.number("tune.feedback.max_angle_deg", a_deg);
+  r.number("tune.feedback.max_rate_deg", r_deg);
+  if (!std::isfinite(a_deg) && std::isfinite(s.objective.max_angle_deg)) a_deg = s.objective.max_angle_deg;
+  if (!std::isfinite(r_deg) && std::isfinite(s.objective.max_rate_deg)) r_deg = s.objective.max_rate_deg;
+  hw.max_angle = deg2rad(a_deg);
+  hw.max_rate = deg2rad(r_deg);
+  try {
+    hw.validate();
+  } catch (const InputError& e) {  // name the tune key
+    const std::string k = e.key();
+    const std::string detail = std::string(e.what()).substr(k.size() + 2);
+    throw InputError(k.rfind("flaps.", 0) == 0 ? "tune.feedback." + k.substr(6) : k, detail);
+  }
   r.number("tune.weights.amplitude", s.objective.w_amplitude);
   r.number("tune.weights.rms", s.objective.w_rms);
   r.number("tune.weights.settling", s.objective.w_settling);
   r.number("tune.weights.mean", s.objective.w_mean);
   r.number("tune.weights.effort", s.objective.w_effort);
+  r.number("tune.weights.peak_flap", s.objective.w_peak_flap);
   r.reject_unknown();
   s.bounds.t0 = s.t0;
   s.validate(st.time.t_end);  // checks that need no simulation
@@ -131,10 +155,19 @@ std::string time_tag(double t) {
 
 json parts_json(const optim::Parts& p) {
   return {{"objective", p.objective},       {"amplitude_deg", p.amplitude_deg}, {"rms_deg", p.rms_deg},
-          {"settling_time", p.settling_time}, {"mean_deg", p.mean_deg},        {"effort", p.effort}};
+          {"settling_time", p.settling_time}, {"mean_deg", p.mean_deg},        {"effort", p.effort},
+          {"peak_flap_deg", p.peak_flap_deg}};
 }
 
-json law_json(const FlapLaw& l, double t0) {
+json law_json(const optim::FlapControl& c, double t0) {
+  if (c.feedback) {
+    const FeedbackGains& g = c.gains;
+    return {{"decay", "feedback"}, {"kp", g.kp},   {"kd", g.kd},
+            {"ki", g.ki},          {"delay", g.delay}, {"lag", g.lag},
+            {"max_angle_deg", std::isfinite(g.max_angle) ? json(rad2deg(g.max_angle)) : json(nullptr)},
+            {"max_rate_deg", std::isfinite(g.max_rate) ? json(rad2deg(g.max_rate)) : json(nullptr)}};
+  }
+  const FlapLaw& l = c.law;
   json j = {{"decay", optim::decay_name(l.decay)},
             {"amplitude_deg", rad2deg(l.amplitude)},
             {"frequency", l.frequency},
@@ -144,9 +177,14 @@ json law_json(const FlapLaw& l, double t0) {
   return j;
 }
 
-std::string law_text(const FlapLaw& l, double t0) {
+std::string law_text(const optim::FlapControl& c, double t0) {
   std::ostringstream os;
   os.precision(4);
+  if (c.feedback) {
+    os << "feedback Kp " << c.gains.kp << ", Kd " << c.gains.kd << ", Ki " << c.gains.ki;
+    return os.str();
+  }
+  const FlapLaw& l = c.law;
   os << optim::decay_name(l.decay) << " A " << rad2deg(l.amplitude) << " deg, k " << l.frequency;
   if (l.decay == FlapDecay::decaying) os << ", r " << l.rate;
   if (l.decay == FlapDecay::exponential) os << ", r " << 1.0 / l.tau;
@@ -232,7 +270,7 @@ void write_plots(const fs::path& out, const std::string& name, const Study& st, 
   const auto& cop = o.coupled;
   const auto& baseline = o.baseline;
   const auto& uncontrolled = o.uncontrolled;
-  const FlapLaw& paper = o.paper;
+  const optim::FlapControl& paper = o.paper;
   const optim::TuneResult& best = *o.best();
   const bool need_model = ts.fidelity != optim::Fidelity::coupled;
   const bool coupled_ref = ts.fidelity != optim::Fidelity::reduced;
@@ -282,7 +320,7 @@ void write_plots(const fs::path& out, const std::string& name, const Study& st, 
        << "plot '" << uncontrolled.history << "' skip 1 using 1:2 with lines lw 2 lc 1 title 'uncontrolled', '"
        << baseline.history << "' skip 1 using 1:2 with lines lw 2 lc 2 title 'paper: " << law_text(paper, ts.t0)
        << "', '" << best.best.history << "' skip 1 using 1:2 with lines lw 2 lc 3 title 'tuned: "
-       << law_text(best.best_law, ts.t0)
+       << law_text(best.best_control, ts.t0)
        << "'\nset xlabel 't'\nset ylabel 'theta21 (deg)'\n"
        << "plot '" << baseline.history << "' skip 1 using 1:8 with lines lw 2 lc 2 title 'paper', '"
        << best.best.history << "' skip 1 using 1:8 with lines lw 2 lc 3 title 'tuned'\nunset multiplot\n";
@@ -331,7 +369,7 @@ std::string run_tune_body(const TuneCommand& c) {
   const auto& verify = o.verify;
   const auto& baseline = o.baseline;
   const auto& uncontrolled = o.uncontrolled;
-  const FlapLaw& paper = o.paper;
+  const optim::FlapControl& paper = o.paper;
   const bool need_model = ts.fidelity != optim::Fidelity::coupled;
   const optim::Parts& baseline_reduced = o.baseline_reduced;
   const optim::Parts& uncontrolled_reduced = o.uncontrolled_reduced;
@@ -362,8 +400,8 @@ std::string run_tune_body(const TuneCommand& c) {
   sum["window"] = {ts.objective.start, ts.objective.end};
   sum["weights"] = {{"amplitude", ts.objective.w_amplitude}, {"rms", ts.objective.w_rms},
                     {"settling", ts.objective.w_settling}, {"mean", ts.objective.w_mean},
-                    {"effort", ts.objective.w_effort}};
-  sum["best"] = law_json(best.best_law, ts.t0);
+                    {"effort", ts.objective.w_effort}, {"peak_flap", ts.objective.w_peak_flap}};
+  sum["best"] = law_json(best.best_control, ts.t0);
   sum["best"]["tag"] = best.tag;
   sum["best"]["parts"] = parts_json(best.best.parts);
   sum["objective"] = best.best.parts.objective;
@@ -402,7 +440,7 @@ std::string run_tune_body(const TuneCommand& c) {
   };
   auto add_law = [&](const optim::TuneResult& r, const char* stage) {
     if (r.best_x.empty()) return;
-    json j = law_json(r.best_law, ts.t0);
+    json j = law_json(r.best_control, ts.t0);
     j["stage"] = stage;
     j["tag"] = r.tag;
     j["parts"] = parts_json(r.best.parts);
@@ -410,11 +448,11 @@ std::string run_tune_body(const TuneCommand& c) {
     j["stop"] = r.stop_reason;
     if (!r.best.history.empty()) j["history"] = r.best.history;
     laws.push_back(j);
-    row(r.tag, law_text(r.best_law, ts.t0), r.best.parts, r.evaluations);
+    row(r.tag, law_text(r.best_control, ts.t0), r.best.parts, r.evaluations);
     const auto& p = r.best.parts;
-    csv << optim::decay_name(r.best_law.decay) << ',' << stage << ',' << p.objective << ',' << p.amplitude_deg << ','
+    csv << (r.best_control.feedback ? "feedback" : optim::decay_name(r.best_control.law.decay)) << ',' << stage << ',' << p.objective << ',' << p.amplitude_deg << ','
         << p.rms_deg << ',' << p.settling_time << ',' << p.mean_deg << ',' << p.effort << ',' << r.evaluations << ",\""
-        << law_text(r.best_law, ts.t0) << "\"\n";
+        << law_text(r.best_control, ts.t0) << "\"\n";
   };
   for (const auto& r : red) add_law(r, "reduced");
   for (const auto& r : cop) add_law(r, ts.fidelity == optim::Fidelity::coupled ? "coupled" : "refined");
@@ -443,7 +481,7 @@ std::string run_tune_body(const TuneCommand& c) {
         d2 += d * d;
       }
       const double verified = verify[i].parts.objective;
-      mf.push_back({{"law", optim::decay_name(ts.laws[i])},
+      mf.push_back({{"law", optim::law_name(ts.laws[i])},
                     {"reduced_x", red[i].best_x},
                     {"coupled_x", cop[i].best_x},
                     {"names", red[i].space.names()},

@@ -24,7 +24,8 @@ fs::path fresh(const std::string& name) {
 }
 
 // A smooth bowl in (amplitude_deg, frequency) with its minimum 0.1 at (1.3, 6.2).
-Outcome bowl(const FlapLaw& law, const std::string&) {
+Outcome bowl(const FlapControl& control, const std::string&) {
+  const FlapLaw& law = control.law;
   const double a = rad2deg(law.amplitude), k = law.frequency;
   Outcome o;
   o.parts.objective = 0.1 + (a - 1.3) * (a - 1.3) + 0.5 * (k - 6.2) * (k - 6.2) + 0.2 * (a - 1.3) * (k - 6.2);
@@ -139,7 +140,8 @@ TEST(Tuner, ReducedLinearModelReachesTheSuperpositionOptimum) {
   const double rms_star = std::sqrt((uu - ug * ug / gg) * dt / span);
   ASSERT_GT(std::abs(a_star), 0.1);
   ASSERT_LT(std::abs(a_star), 10.0);
-  const Evaluator ev = [&](const FlapLaw& law, const std::string&) {
+  const Evaluator ev = [&](const FlapControl& control, const std::string&) {
+    const FlapLaw& law = control.law;
     Outcome o;
     o.parts = obj.measure(trace_of(law));
     return o;
@@ -169,10 +171,10 @@ TEST(Tuner, ResumeRedoesNoEvaluationAndEndsAtTheSameBest) {
   int calls = 0;
   bool kill = true;
   std::atomic<bool> stop{false};
-  const Evaluator counted = [&](const FlapLaw& law, const std::string& id) {
+  const Evaluator counted = [&](const FlapControl& control, const std::string& id) {
     ++calls;
     if (kill && calls == 25) stop.store(true);  // "killed" after the 25th evaluation
-    return bowl(law, id);
+    return bowl(control, id);
   };
   TuneResult whole;
   {
@@ -212,9 +214,10 @@ TEST(Tuner, FailedEvaluationsScoreThePenaltyAndTheStudyGoesOn) {
   TunerOptions o;
   o.algorithm = Algorithm::bobyqa;
   o.max_evaluations = 80;
-  const Evaluator flaky = [&](const FlapLaw& law, const std::string& id) {
+  const Evaluator flaky = [&](const FlapControl& control, const std::string& id) {
+    const FlapLaw& law = control.law;
     if (rad2deg(law.amplitude) > 2.5) throw DivergenceError("negative pressure", 12, 1.0);
-    return bowl(law, id);
+    return bowl(control, id);
   };
   const TuneResult r = tune("bowl", bowl_space(), dummy_objective(), o, flaky, j);
   EXPECT_NEAR(r.best_x[0], 1.3, 1e-3);
@@ -284,9 +287,9 @@ TEST(Tuner, ObjectivePartsOfAKnownHistory) {
 TEST(Tuner, BadInputIsRefusedBeforeAnyEvaluation) {
   const fs::path dir = fresh("bad");
   int calls = 0;
-  const Evaluator counted = [&](const FlapLaw& law, const std::string& id) {
+  const Evaluator counted = [&](const FlapControl& control, const std::string& id) {
     ++calls;
-    return bowl(law, id);
+    return bowl(control, id);
   };
   Journal j(dir / "journal.jsonl", false);
   LawSpace inverted = bowl_space();
@@ -301,6 +304,95 @@ TEST(Tuner, BadInputIsRefusedBeforeAnyEvaluation) {
   // A fresh study never overwrites an existing journal.
   { std::ofstream(dir / "journal.jsonl") << ""; }
   EXPECT_THROW(Journal(dir / "journal.jsonl", false), InputError);
+  fs::remove_all(dir);
+}
+
+// The feedback law as a tuned family: the parameters are the free gains, the
+// hardware (delay, lag, limits) comes from the space, and on a reduced model with
+// negative damping the tuned Kd is the best of a fine scan of the same objective.
+TEST(Tuner, FeedbackGainsAreTunedOnTheReducedModel) {
+  LawSpace sp;
+  sp.feedback = true;
+  sp.kp = {0.0, 0.0};
+  sp.kd = {0.0, 3.0};
+  sp.ki = {0.0, 0.0};
+  sp.hardware.lag = 0.1;
+  sp.hardware.max_angle = deg2rad(8.0);
+  sp.t0 = 0.5;
+  ASSERT_EQ(sp.names(), std::vector<std::string>{"kd"});
+  const FlapControl c = sp.control({1.25});
+  EXPECT_TRUE(c.feedback);
+  EXPECT_EQ(c.gains.kd, 1.25);
+  EXPECT_EQ(c.gains.kp, 0.0);
+  EXPECT_EQ(c.gains.lag, 0.1);
+  EXPECT_EQ(c.gains.t0, 0.5);
+  EXPECT_EQ(c.law.amplitude, 0.0);  // no open-loop motion
+  EXPECT_EQ(sp.x_of(c), std::vector<double>{1.25});
+  EXPECT_EQ(parse_law("feedback", "tune.laws"), (LawKind{FlapDecay::none, true}));
+  EXPECT_STREQ(law_name(sp.kind()), "feedback");
+  EXPECT_THROW(parse_law("pid", "tune.laws"), InputError);
+
+  // Constraints: the actuator's limit against the objective's.
+  ObjectiveSpec obj;
+  obj.t0 = 0.5;
+  obj.start = 3.0;
+  obj.end = 8.0;
+  obj.w_amplitude = 0.0;
+  obj.w_rms = 1.0;
+  obj.w_effort = 20.0;
+  obj.max_angle_deg = 10.0;
+  EXPECT_NEAR(obj.constraints(c)[0], -2.0, 1e-12);
+  obj.max_angle_deg = 6.0;
+  EXPECT_NEAR(obj.constraints(c)[0], 2.0, 1e-12);
+  obj.max_angle_deg = 10.0;
+
+  // Plant: I theta'' = +0.4 theta' - 4 theta + 1.5 theta21 (unstable without control).
+  fitting::FlapReducedModel m;
+  m.roll = RollDynamics{1.0, 0.0, 0.0};
+  m.a[0] = -4.0;
+  m.a[1] = 0.4;
+  m.f[0] = -1.5;  // theta21 = -Kd theta' gives the moment +1.5 Kd theta': Kd < 0 damps
+  m.props = WingFlapProperties{1.0, 0.0, 0.0, 0.0, 0.0};
+  sp.kd = {-3.0, 0.0};
+  const RollMotion start{deg2rad(3.0), 0.0, 0.0};
+  const double dt = 0.005;
+  const Evaluator ev = [&](const FlapControl& fc, const std::string&) {
+    const auto r = fitting::simulate(m, FlapFeedback(fc.gains, dt), start, 0.0, obj.end, dt);
+    Trace tr;
+    tr.t = r.t;
+    for (double th : r.theta) tr.theta_deg.push_back(rad2deg(th));
+    tr.flap_rad = r.flap;
+    Outcome o;
+    o.parts = obj.measure(tr);
+    return o;
+  };
+  double scan_best = 1e300, scan_kd = 0.0;
+  for (int i = 0; i <= 300; ++i) {
+    const double kd = -3.0 + 3.0 * i / 300.0;
+    const double f = ev(sp.control({kd}), "scan").parts.objective;
+    if (f < scan_best) scan_best = f, scan_kd = kd;
+  }
+  ASSERT_GT(scan_kd, -2.99);  // an interior optimum: effort against residual motion
+  ASSERT_LT(scan_kd, -0.01);
+  const fs::path dir = fresh("feedback");
+  Journal j(dir / "journal.jsonl", false);
+  TunerOptions o;
+  o.algorithm = Algorithm::bobyqa;
+  o.max_evaluations = 60;
+  o.xtol_rel = 1e-6;
+  const TuneResult r = tune("feedback", sp, obj, o, ev, j);
+  ASSERT_EQ(r.best_x.size(), 1u);
+  EXPECT_NEAR(r.best_x[0], scan_kd, 0.02);
+  EXPECT_LE(r.best.parts.objective, scan_best + 1e-9);
+  EXPECT_TRUE(r.best_control.feedback);
+  EXPECT_EQ(r.best_control.gains.kd, r.best_x[0]);
+  EXPECT_GT(r.best.parts.peak_flap_deg, 0.0);
+  EXPECT_LE(r.best.parts.peak_flap_deg, 8.0 + 1e-9);
+  // The journal keeps the parameters' names in the order of x.
+  Journal again(dir / "journal.jsonl", true);
+  ASSERT_FALSE(again.entries().empty());
+  EXPECT_EQ(again.entries().front().names, std::vector<std::string>{"kd"});
+  EXPECT_EQ(again.entries().front().law, "feedback");
   fs::remove_all(dir);
 }
 
