@@ -12,6 +12,7 @@
 #include "studies/sweep_verb.hpp"
 #include "studies/tune_verb.hpp"
 #include "studies/fit_verb.hpp"
+#include "studies/loop_verb.hpp"
 #include "studies/run.hpp"
 
 #ifndef WINGROCK_SOURCE_DIR
@@ -87,6 +88,14 @@ int main(int argc, char** argv) {
   sweep->add_option("--out", sweepc.out, "output folder (default runs/<sweep>)");
   sweep->add_flag("--resume", sweepc.resume, "continue an interrupted sweep from its journal");
   sweep->add_option("--set", sweepc.overrides, "sweep.key=value, or section.key=value for every run")->take_all();
+  wr::study::LoopCommand loopc;
+  auto* loop = app.add_subcommand("loop", "linear analysis of the feedback law on the reduced model (root locus, margins)");
+  loop->add_option("study", loopc.study, "study file with flaps.law = \"feedback\" (dynamics, flap mass, gains)")->required();
+  loop->add_option("--model", loopc.model, "model.json of `wingrock fit` or reduced_model.json of `wingrock tune`")->required();
+  loop->add_option("--set", loopc.sets, "override a key: section.key=value")->take_all();
+  loop->add_option("--locus", loopc.locus, "root locus against: gain (all gains scaled, default), kp, kd or ki");
+  loop->add_option("--locus-max", loopc.locus_max, "largest multiplier (gain) or |gain| of the locus (default 3)");
+  loop->add_option("--out", loopc.out, "output folder (default loop/ beside the model)");
   auto* version = app.add_subcommand("version", "versions of the workbench and its libraries");
 
   try {
@@ -112,6 +121,12 @@ int main(int argc, char** argv) {
       if (phc.out.empty()) phc.out = phc.model.parent_path() / "phase";
       std::printf("%s", wr::study::run_phase(phc).c_str());
       std::printf("wingrock: phase portrait in %s\n", fs::absolute(phc.out).string().c_str());
+      return 0;
+    }
+    if (*loop) {
+      if (loopc.out.empty()) loopc.out = loopc.model.parent_path() / "loop";
+      std::printf("%s", wr::study::run_loop(loopc).c_str());
+      std::printf("wingrock: loop analysis in %s\n", fs::absolute(loopc.out).string().c_str());
       return 0;
     }
     if (*tune) {

@@ -133,4 +133,34 @@ for n in range(len(rows) - 1):
 assert worst < 1e-6, worst
 print("ok feedback: the flap is the law replayed from the roll (worst %.1e deg), within 1.5 deg; restart byte for byte" % worst)
 PY
-echo "ok: forced flap oscillation, trigger, checkpoints, the feedback law and bad flap input"
+# The loop analysis (`wingrock loop`) on a hand-written model whose closed loop is
+# known: no flap inertia (flaps.ixx1 = I), theta'' = (a1 theta + a2 theta' + f1 d) / I,
+# d = -(Kp theta + Kd theta'), lag 0: s^2 - (a2 - f1 Kd) s / I - (a1 - f1 Kp) / I = 0.
+cat > "$work/model.json" <<'JS'
+{"units": "rad", "coefficients": {"a1": -0.05, "a2": 0.006, "f1": -0.01}}
+JS
+lp=(--set motion.kind=free-roll --set 'flaps.law="feedback"' --set flaps.kp=0.7 --set flaps.kd=-1.5
+    --set flaps.ixx1=0.02 --set flaps.ixx2=0 --set flaps.m2=0 --set flaps.l1=0 --set flaps.l2=0
+    --set dynamics.inertia=0.02 --set dynamics.damping=0 --set dynamics.stiffness=0)
+"$bin" loop "$study" --model "$work/model.json" "${lp[@]}" --out "$work/loop" > /dev/null || fail "loop analysis"
+python3 - "$work/loop" <<'PY' || fail "loop eigenvalues"
+import cmath, json, sys
+s = json.load(open(sys.argv[1] + "/summary.json"))
+I, a1, a2, f1, kp, kd = 0.02, -0.05, 0.006, -0.01, 0.7, -1.5
+b, c = -(a2 - f1 * kd) / I, -(a1 - f1 * kp) / I
+r = [(-b + cmath.sqrt(b * b - 4 * c)) / 2, (-b - cmath.sqrt(b * b - 4 * c)) / 2]
+ev = [complex(x, y) for x, y in s["closed_loop_eigenvalues"]]
+assert len(ev) == 2 and all(min(abs(e - q) for q in r) < 1e-8 for e in ev), (ev, r)
+assert abs(s["open_loop_growth_rate"] - a2 / (2 * I)) < 1e-9, s["open_loop_growth_rate"]
+assert s["stable"] and s["closed_loop_growth_rate"] < 0
+for f in ("root_locus.csv", "loop_gain.csv"):
+    assert sum(1 for _ in open(sys.argv[1] + "/" + f)) > 100, f
+print("ok loop: closed-loop eigenvalues %s (analytic), open-loop growth %.3f" % (ev, s["open_loop_growth_rate"]))
+PY
+"$bin" loop "$study" --model "$work/model.json" --out "$work/loop_bad" > /dev/null 2> "$work/loop_bad.err" &&
+  fail "loop analysis without the feedback law accepted"
+grep -q "flaps.law" "$work/loop_bad.err" || fail "message: $(cat "$work/loop_bad.err")"
+"$bin" loop "$study" --model "$work/missing.json" "${lp[@]}" --out "$work/loop_bad" > /dev/null 2> "$work/loop_bad.err" &&
+  fail "a missing model accepted"
+[ "$(wc -l < "$work/loop_bad.err")" -eq 1 ] || fail "not one line: $(cat "$work/loop_bad.err")"
+echo "ok: forced flap oscillation, trigger, checkpoints, the feedback law, its loop analysis and bad flap input"
