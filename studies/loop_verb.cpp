@@ -1,5 +1,6 @@
 #include "studies/loop_verb.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -115,8 +116,15 @@ std::string run_loop(const LoopCommand& c) {
   gains << "Kp " << g.kp << ", Kd " << g.kd << ", Ki " << g.ki << ", lag " << g.lag << ", delay " << g.delay;
   const std::string param = c.locus == "gain" ? "gain multiplier" : c.locus;
   {
+    // The window: three times the largest eigenvalue at the study's gains and without
+    // control (the locus passes through infinity where the loop's inertia term vanishes).
+    double R = 0.0;
+    for (const auto* v : {&closed, &open})
+      for (const auto& z : *v) R = std::max(R, std::abs(z));
+    R = 3.0 * std::max(R, 0.1);
     std::ostringstream gp;
     gp << "set terminal pngcairo size 900,700 font 'Sans,11'\nset grid\nset termoption noenhanced\n"
+       << "set xrange [" << -R << ":" << R << "]\nset yrange [" << -R << ":" << R << "]\nset size ratio -1\n"
        << "set datafile separator ','\nset output 'root_locus.png'\nset title 'root locus against the " << param
        << " (" << gains.str() << ")'\nset xlabel 'Re s'\nset ylabel 'Im s'\nset cblabel '" << param << "'\n"
        << "set palette rgbformulae 33,13,10\nset arrow from 0, graph 0 to 0, graph 1 nohead lw 2 lc rgb 'black'\n"
