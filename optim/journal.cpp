@@ -56,6 +56,14 @@ std::string to_json_line(const Evaluation& e) {
                 {"mean_deg", e.parts.mean_deg},
                 {"effort", e.parts.effort},
                 {"peak_flap_deg", e.parts.peak_flap_deg}};
+  if (!e.conditions.empty()) {
+    json c = json::array();
+    for (const Parts& q : e.conditions)
+      c.push_back({{"objective", q.objective}, {"amplitude_deg", q.amplitude_deg}, {"rms_deg", q.rms_deg},
+                   {"settling_time", q.settling_time}, {"mean_deg", q.mean_deg}, {"effort", q.effort},
+                   {"peak_flap_deg", q.peak_flap_deg}});
+    j["conditions"] = c;
+  }
   j["wall_s"] = e.wall_s;
   j["status"] = status_name(e.status);
   if (!e.message.empty()) j["message"] = e.message;
@@ -81,6 +89,18 @@ Evaluation from_json_line(const std::string& line) {
   e.parts.mean_deg = p.at("mean_deg").get<double>();
   e.parts.effort = p.at("effort").get<double>();
   e.parts.peak_flap_deg = p.value("peak_flap_deg", 0.0);
+  if (j.contains("conditions"))
+    for (const json& c : j.at("conditions")) {
+      Parts q;
+      q.objective = c.at("objective").get<double>();
+      q.amplitude_deg = c.at("amplitude_deg").get<double>();
+      q.rms_deg = c.at("rms_deg").get<double>();
+      q.settling_time = c.at("settling_time").get<double>();
+      q.mean_deg = c.at("mean_deg").get<double>();
+      q.effort = c.at("effort").get<double>();
+      q.peak_flap_deg = c.value("peak_flap_deg", 0.0);
+      e.conditions.push_back(q);
+    }
   e.wall_s = j.at("wall_s").get<double>();
   e.status = parse_status(j.at("status").get<std::string>());
   if (j.contains("law")) e.law = j.at("law").get<std::string>();

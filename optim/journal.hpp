@@ -36,6 +36,7 @@ struct Evaluation {
   Status status = Status::ok;
   std::string message;
   std::string history;  // file with the evaluation's history, relative to the study folder
+  std::vector<Parts> conditions;  // a robust design: each condition's parts (parts combines them)
 };
 
 class Journal {

@@ -116,6 +116,7 @@ double objective_fn(unsigned n, const double* xp, double*, void* data) {
       e.status = o.status;
       e.message = o.message;
       e.history = o.history;
+      e.conditions = o.conditions;
       if (e.status != Status::ok || !std::isfinite(e.parts.objective)) {
         e.status = Status::failed;
         e.parts.objective = c.options->failure_penalty;

@@ -44,6 +44,7 @@ struct Outcome {
   Status status = Status::ok;  // ok or failed
   std::string message;
   std::string history;        // optional file of the evaluation's history
+  std::vector<Parts> conditions;  // a robust design: each condition's parts
 };
 /// Evaluates a law; `id` names the evaluation uniquely within the study (a folder
 /// name).  Must be safe to call from several threads at once.

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cctype>
 #include <mutex>
 #include <sstream>
 #include <thread>
@@ -44,9 +45,52 @@ void TuningSettings::validate(double t_end) const {
   if (!(refine_step > 0.0 && refine_step <= 1.0))
     throw InputError("tune.refine_step", "must lie in (0, 1], got " + std::to_string(refine_step));
   if (training_frequencies.empty()) throw InputError("tune.training_frequencies", "needs at least one frequency");
+  for (size_t i = 0; i < conditions.size(); ++i) {
+    const std::string at = "tune.condition[" + std::to_string(i) + "]";
+    const Condition& c = conditions[i];
+    if (c.name.empty()) throw InputError(at + ".name", "each condition needs a name");
+    for (char ch : c.name)
+      if (!(std::isalnum(static_cast<unsigned char>(ch)) || ch == '-' || ch == '_' || ch == '.'))
+        throw InputError(at + ".name", "\"" + c.name + "\" is not a folder name (letters, digits, - _ .)");
+    for (size_t j = 0; j < i; ++j)
+      if (conditions[j].name == c.name) throw InputError(at + ".name", "two conditions are named \"" + c.name + "\"");
+    if (!c.alpha_deg && !c.stiffness && !c.inertia && !c.damping)
+      throw InputError(at, "changes nothing: give alpha_deg, stiffness, inertia or damping");
+    if (c.inertia && !(*c.inertia > 0.0)) throw InputError(at + ".inertia", "must be positive");
+    if (c.alpha_deg && !(*c.alpha_deg > -60.0 && *c.alpha_deg < 60.0))
+      throw InputError(at + ".alpha_deg", "must lie in (-60, 60)");
+  }
   if (!(std::abs(training_amplitude_deg) > 0.0 && std::abs(training_amplitude_deg) <= 10.0))
     throw InputError("tune.training_amplitude_deg",
                      "must lie in (0, 10] degrees, got " + std::to_string(training_amplitude_deg));
+}
+
+SimulationOptions Condition::apply(SimulationOptions s) const {
+  if (alpha_deg) s.flow.alpha_deg = *alpha_deg;
+  if (stiffness) s.dynamics.roll.stiffness = *stiffness;
+  if (inertia) s.dynamics.roll.inertia = *inertia;
+  if (damping) s.dynamics.roll.damping = *damping;
+  return s;
+}
+
+Parts combine(const std::vector<Parts>& v, Robust r) {
+  if (v.empty()) return Parts{};
+  if (r == Robust::worst)
+    return *std::max_element(v.begin(), v.end(), [](const Parts& a, const Parts& b) { return a.objective < b.objective; });
+  Parts m;
+  for (const Parts& p : v) {
+    m.amplitude_deg += p.amplitude_deg;
+    m.rms_deg += p.rms_deg;
+    m.settling_time += p.settling_time;
+    m.mean_deg += p.mean_deg;
+    m.effort += p.effort;
+    m.peak_flap_deg += p.peak_flap_deg;
+    m.objective += p.objective;
+  }
+  const double n = static_cast<double>(v.size());
+  m.amplitude_deg /= n, m.rms_deg /= n, m.settling_time /= n, m.mean_deg /= n, m.effort /= n;
+  m.peak_flap_deg /= n, m.objective /= n;
+  return m;
 }
 
 const TuneResult* TuningOutcome::best() const {
@@ -111,6 +155,8 @@ class TuningStudy {
   }
 
   TuningOutcome run() {
+    if (cx_.condition_starts.size() != ts_.conditions.size())
+      throw std::invalid_argument("run_tuning_study: one start checkpoint per condition is needed");
     const bool need_model = ts_.fidelity != Fidelity::coupled;
     baselines_and_training(need_model);
     if (need_model) identify_model();
@@ -151,20 +197,22 @@ class TuningStudy {
 
   // A coupled evaluation: the controlled run continued from the checkpoint, in-process;
   // its history is written for the plots, never read back.
-  RollHistory coupled_run(const FlapControl& c, const std::string& id, bool flaps) {
+  RollHistory coupled_run(const FlapControl& c, const std::string& id, bool flaps, int cond = -1) {
     omp_set_num_threads(std::max(out_.threads_per_evaluation, cores_ / std::max(1, active_.load())));
-    SimulationOptions s = st_;
+    const bool robust = cond >= 0;
+    SimulationOptions s = robust ? ts_.conditions[static_cast<size_t>(cond)].apply(st_) : st_;
     s.flaps.enabled = flaps;
     s.flaps.law = c.law;
     s.flaps.feedback = c.feedback;
     s.flaps.gains = c.gains;
     s.flaps.trigger_after = -1.0;
-    CoupledSimulation sim(s, cx_.start);
+    CoupledSimulation sim(s, robust ? cx_.condition_starts[static_cast<size_t>(cond)] : cx_.start);
     if (sim.run(cx_.stop) == RunStatus::interrupted) throw Interrupted("evaluation " + id + " abandoned");
-    const fs::path dir = cx_.out / "evaluations" / id;
+    const fs::path dir = robust ? cx_.out / "evaluations" / id / ts_.conditions[static_cast<size_t>(cond)].name
+                                : cx_.out / "evaluations" / id;
     fs::create_directories(dir);
     io::write_atomic(dir / "history.csv", history_csv(sim.history()));
-    {
+    if (cond < 0 || cond + 1 == static_cast<int>(ts_.conditions.size())) {
       std::lock_guard<std::mutex> lock(progress_mutex_);
       ++coupled_done_;
       if (cx_.progress) cx_.progress(coupled_done_, expected_, id);
@@ -172,19 +220,52 @@ class TuningStudy {
     return sim.history();
   }
 
-  Outcome coupled(const FlapControl& law, const std::string& id) {
+  // A coupled score: the study's, or under a robust design every condition's, combined.
+  Outcome coupled(const FlapControl& law, const std::string& id, bool flaps = true) {
     Outcome o;
-    o.parts = ts_.objective.measure(trace_of(coupled_run(law, id, true)));
-    o.history = history_of(id);
+    if (ts_.conditions.empty()) {
+      o.parts = ts_.objective.measure(trace_of(coupled_run(law, id, flaps)));
+      o.history = history_of(id);
+      return o;
+    }
+    for (size_t i = 0; i < ts_.conditions.size(); ++i)
+      o.conditions.push_back(ts_.objective.measure(trace_of(coupled_run(law, id, flaps, static_cast<int>(i)))));
+    o.parts = combine(o.conditions, ts_.robust);
+    o.history = (fs::path("evaluations") / id / ts_.conditions.front().name / "history.csv").string();
     return o;
   }
 
+  // The reduced model's score: the study's, or every condition that changes the
+  // dynamics only (the model's aerodynamics is the study's), combined.
   Outcome reduced(const FlapControl& c) const {
-    const auto& body = cx_.start.march.body;
+    std::vector<int> conds;
+    for (size_t i = 0; i < ts_.conditions.size(); ++i)
+      if (!ts_.conditions[i].changes_flow()) conds.push_back(static_cast<int>(i));
+    if (conds.empty()) return reduced_one(c, -1);
+    Outcome o;
+    for (int i : conds) {
+      const Outcome one = reduced_one(c, i);
+      if (one.status != Status::ok) return one;
+      o.conditions.push_back(one.parts);
+    }
+    o.parts = combine(o.conditions, ts_.robust);
+    return o;
+  }
+
+  Outcome reduced_one(const FlapControl& c, int cond) const {
+    fitting::FlapReducedModel m = rm_;
+    const RollMotion* start = &cx_.start.march.body;
+    if (cond >= 0) {
+      const SimulationOptions s = ts_.conditions[static_cast<size_t>(cond)].apply(st_);
+      m.roll = s.dynamics.roll;
+      m.props = s.flap_mass();
+      start = &cx_.condition_starts[static_cast<size_t>(cond)].march.body;
+    }
+    const auto& body = *start;
     const auto r = c.feedback
-                       ? fitting::simulate(rm_, FlapFeedback(c.gains, st_.time.dt), body, ts_.t0, st_.time.t_end,
+                       ? fitting::simulate(m, FlapFeedback(c.gains, st_.time.dt), body, ts_.t0, st_.time.t_end,
                                            st_.time.dt)
-                       : fitting::simulate(rm_, c.law, body, ts_.t0, st_.time.t_end, st_.time.dt);
+                       : fitting::simulate(m, c.law, body, ts_.t0, st_.time.t_end, st_.time.dt);
     Outcome o;
     if (r.diverged) {
       o.status = Status::failed;
@@ -213,6 +294,7 @@ class TuningStudy {
       const Outcome o = f();
       e.parts = o.parts;
       e.history = o.history;
+      e.conditions = o.conditions;
     } catch (const Interrupted&) {
       throw;
     } catch (const std::exception& ex) {
@@ -250,12 +332,8 @@ class TuningStudy {
                                   : std::vector<std::string>{"amplitude_deg", "frequency"});
       }));
       jobs.emplace_back(counted([this] {
-        out_.uncontrolled = single("uncontrolled", "uncontrolled", {}, [this] {
-          Outcome o;
-          o.parts = ts_.objective.measure(trace_of(coupled_run(FlapControl{}, "uncontrolled", false)));
-          o.history = history_of("uncontrolled");
-          return o;
-        });
+        out_.uncontrolled =
+            single("uncontrolled", "uncontrolled", {}, [this] { return coupled(FlapControl{}, "uncontrolled", false); });
       }));
     }
     if (need_model && !cx_.model)
@@ -300,11 +378,20 @@ class TuningStudy {
           all.append({h.t[k], h.theta[k], h.rate[k], h.acceleration[k], h.cr[k], h.cn[k], h.subiteration_drop[k],
                       h.flap[k], h.flap_rate[k], h.flap_acc[k]});
       }
+      if (cx_.training_extra) {
+        const RollHistory& h = *cx_.training_extra;
+        for (size_t k = 0; k < h.size(); ++k) {
+          const bool f = h.has_flaps();
+          all.append({h.t[k], h.theta[k], h.rate[k], h.acceleration[k], h.cr[k], h.cn[k], h.subiteration_drop[k],
+                      f ? h.flap[k] : 0.0, f ? h.flap_rate[k] : 0.0, f ? h.flap_acc[k] : 0.0});
+        }
+      }
       fitting::FitOptions fo;
       fo.terms = ts_.model_terms;
       const fitting::FitResult fr = fitting::fit_equation_error(all, fo);
       ReducedModelInfo m;
-      m.method = "equation-error on the training runs";
+      m.method = cx_.training_extra ? "equation-error on the training runs and tune.training_history"
+                                    : "equation-error on the training runs";
       m.terms = fr.terms;
       m.a = fr.a;
       m.f = fr.flap;

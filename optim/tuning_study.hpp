@@ -30,6 +30,18 @@
 namespace wr::optim {
 
 enum class Fidelity { coupled, reduced, multi };
+
+/// A condition of a robust design (tune.condition): the study with these changed.
+/// The same law is scored in every condition and the scores combined (Robust).
+struct Condition {
+  std::string name;
+  std::optional<double> alpha_deg, stiffness, inertia, damping;
+  bool changes_flow() const { return alpha_deg.has_value(); }
+  SimulationOptions apply(SimulationOptions s) const;
+};
+enum class Robust { worst, mean };  // the largest objective (its parts), or the mean of each part
+/// The conditions' parts combined.
+Parts combine(const std::vector<Parts>& parts, Robust r);
 const char* fidelity_name(Fidelity f);
 
 struct TuningSettings {
@@ -49,6 +61,11 @@ struct TuningSettings {
   std::vector<double> training_frequencies = {4.0, 8.0};
   double training_amplitude_deg = 1.0;
   std::vector<int> model_terms = {1, 2, 3, 4, 5, 13, 14, 15};
+  /// Robust design: empty, the study alone.  The reduced model scores the conditions
+  /// that change the dynamics only (its aerodynamics is the study's); every coupled
+  /// evaluation scores them all.
+  std::vector<Condition> conditions;
+  Robust robust = Robust::worst;
   /// Throws InputError naming the tune.* key (needs the run's end time).
   void validate(double t_end) const;
 };
@@ -70,6 +87,13 @@ struct TuningContext {
   Journal* journal = nullptr;
   const std::atomic<bool>* stop = nullptr;
   std::optional<ReducedModelInfo> model;  // given: no training runs
+  /// More identification data beside the training runs (tune.training_history): an
+  /// uncontrolled history (its flap columns zero), e.g. the growth from rest, which
+  /// holds the small amplitudes the training runs from the cycle do not.
+  std::optional<RollHistory> training_extra;
+  /// Robust design: each condition's uncontrolled checkpoint at t0 (the study's own when
+  /// the condition changes the dynamics only).
+  std::vector<Checkpoint> condition_starts;
   /// After each coupled evaluation: (done, expected, id).  Called under a lock.
   std::function<void(int, int, const std::string&)> progress;
 };

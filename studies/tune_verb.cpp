@@ -40,6 +40,7 @@ namespace {
 // The [tune] section: the study's settings plus where its inputs come from.
 struct TuneSettings : optim::TuningSettings {
   fs::path checkpoint;  // empty: computed into OUT/base
+  std::string training_history;  // "base" (OUT/base/history.csv) or a history.csv; empty: none
   fs::path model;       // a reduced model from an earlier study (skips training)
 };
 
@@ -102,6 +103,23 @@ TuneSettings read_tune(TomlReader& r, const Study& st) {
     throw InputError("tune.model_terms", "expected a list of term numbers (1-12 wing, 13-15 flap)");
   std::string model;
   if (r.text("tune.model", model)) s.model = model;
+  r.text("tune.training_history", s.training_history);
+  for (int k = 0;; ++k) {
+    const std::string at = "tune.condition[" + std::to_string(k) + "]";
+    if (!r.has(at)) break;
+    optim::Condition c;
+    r.text(at + ".name", c.name);
+    double v = 0.0;
+    if (r.number(at + ".alpha_deg", v)) c.alpha_deg = v;
+    if (r.number(at + ".stiffness", v)) c.stiffness = v;
+    if (r.number(at + ".inertia", v)) c.inertia = v;
+    if (r.number(at + ".damping", v)) c.damping = v;
+    s.conditions.push_back(c);
+  }
+  r.choice("tune.robust", s.robust, {{"worst", optim::Robust::worst}, {"mean", optim::Robust::mean}});
+  if (s.training_history == "base" && !s.checkpoint.empty())
+    throw InputError("tune.training_history", "\"base\" is the run the study computes when tune.checkpoint is absent; "
+                                              "give the uncontrolled history's file instead");
   auto range = [&](const char* k, optim::Range& out) {
     std::vector<double> v;
     if (r.numbers(std::string("tune.bounds.") + k, v, 2, "[lower, upper]")) out = {v[0], v[1]};
@@ -211,27 +229,30 @@ namespace {
 
 // The uncontrolled checkpoint at t0: given by tune.checkpoint, or computed once
 // into OUT/base; checked against the study's grid and t0.
-Checkpoint start_checkpoint(const Study& st, const TuneSettings& ts, const fs::path& out, const std::string& name) {
+// The uncontrolled checkpoint at t0: tune.checkpoint, or computed once into OUT/<base>
+// (a robust design's condition that changes the flow gets its own, base-<name>).
+Checkpoint start_checkpoint(const Study& st, const TuneSettings& ts, const fs::path& out, const std::string& name,
+                            const std::string& base_dir = "base") {
   const Grid grid = Grid::conical(st.geometry, st.grid);
-  fs::path ckpt = ts.checkpoint;
+  fs::path ckpt = base_dir == "base" ? ts.checkpoint : fs::path();
   if (!ckpt.empty()) {
     if (!fs::exists(ckpt))
       throw InputError("tune.checkpoint", "no checkpoint " + ckpt.string() +
                                               " (run the uncontrolled study to t0 first, or leave the key out "
                                               "to have the study compute it)");
   } else {
-    ckpt = out / "base" / "checkpoints" / time_tag(ts.t0);
+    ckpt = out / base_dir / "checkpoints" / time_tag(ts.t0);
     if (!fs::exists(ckpt)) {
       Study base = st;
-      base.name = name + " base";
+      base.name = name + " " + base_dir;
       base.flaps.enabled = false;
       base.time.t_end = ts.t0;
       base.output.checkpoints = {ts.t0};
       base.output.plots = true;
       std::fprintf(stderr, "wingrock: computing the uncontrolled run to t0 = %g once (%s)\n", ts.t0,
-                   (out / "base").string().c_str());
+                   (out / base_dir).string().c_str());
       RunOptions ro;
-      ro.out_dir = out / "base";
+      ro.out_dir = out / base_dir;
       run(base, ro);
     }
   }
@@ -353,7 +374,21 @@ std::string run_tune_body(const TuneCommand& c) {
   optim::TuningContext cx;
   cx.simulation = st;
   cx.start = start_checkpoint(st, ts, out, name);
+  for (const optim::Condition& cond : ts.conditions) {
+    if (!cond.changes_flow()) {
+      cx.condition_starts.push_back(cx.start);
+      continue;
+    }
+    Study at = st;
+    static_cast<SimulationOptions&>(at) = cond.apply(st);
+    cx.condition_starts.push_back(start_checkpoint(at, ts, out, name, "base-" + cond.name));
+  }
   if (!ts.model.empty()) cx.model = read_model(ts.model);
+  if (!ts.training_history.empty()) {
+    const fs::path h = ts.training_history == "base" ? out / "base" / "history.csv" : fs::path(ts.training_history);
+    if (!fs::exists(h)) throw InputError("tune.training_history", "no history " + h.string());
+    cx.training_extra = read_history_csv(h).window(0.0, ts.t0);
+  }
   cx.out = out;
   cx.journal = &journal;
   cx.stop = InterruptGuard::flag();
@@ -404,6 +439,23 @@ std::string run_tune_body(const TuneCommand& c) {
   sum["best"] = law_json(best.best_control, ts.t0);
   sum["best"]["tag"] = best.tag;
   sum["best"]["parts"] = parts_json(best.best.parts);
+  if (!ts.conditions.empty()) {
+    json cj = json::array();
+    for (size_t i = 0; i < ts.conditions.size(); ++i) {
+      const auto& cd = ts.conditions[i];
+      json one = {{"name", cd.name}};
+      if (cd.alpha_deg) one["alpha_deg"] = *cd.alpha_deg;
+      if (cd.stiffness) one["stiffness"] = *cd.stiffness;
+      if (cd.inertia) one["inertia"] = *cd.inertia;
+      if (cd.damping) one["damping"] = *cd.damping;
+      if (best.best.conditions.size() == ts.conditions.size()) one["best_parts"] = parts_json(best.best.conditions[i]);
+      if (i < o.uncontrolled.conditions.size()) one["uncontrolled_parts"] = parts_json(o.uncontrolled.conditions[i]);
+      if (i < o.baseline.conditions.size()) one["baseline_parts"] = parts_json(o.baseline.conditions[i]);
+      cj.push_back(one);
+    }
+    sum["conditions"] = cj;
+    sum["robust"] = ts.robust == optim::Robust::worst ? "worst" : "mean";
+  }
   sum["objective"] = best.best.parts.objective;
   const bool coupled_ref = ts.fidelity != optim::Fidelity::reduced;
   sum["baseline"] = law_json(paper, ts.t0);

@@ -9,6 +9,7 @@
 
 #include "fitting/reduced_flap.hpp"
 #include "optim/tuner.hpp"
+#include "optim/tuning_study.hpp"
 
 namespace fs = std::filesystem;
 using namespace wr;
@@ -394,6 +395,107 @@ TEST(Tuner, FeedbackGainsAreTunedOnTheReducedModel) {
   EXPECT_EQ(again.entries().front().names, std::vector<std::string>{"kd"});
   EXPECT_EQ(again.entries().front().law, "feedback");
   fs::remove_all(dir);
+}
+
+// Robust design on the reduced model: the same gains scored under two stiffnesses;
+// the study's best is scored by the worst condition (or the mean), and each
+// condition's parts are the reduced model's own response under that condition.
+TEST(Tuner, RobustDesignScoresTheWorstOrMeanCondition) {
+  const fs::path dir = fresh("robust");
+  SimulationOptions sim;
+  sim.geometry.body = Body::delta;
+  sim.motion.kind = MotionKind::free_roll;
+  sim.solver.steady = false;
+  sim.dynamics.roll = RollDynamics{1.0, 0.0, 0.0};
+  sim.flaps.enabled = true;
+  sim.flaps.mass_set = true;
+  sim.flaps.mass = WingFlapProperties{1.0, 0.0, 0.0, 0.0, 0.0};
+  sim.time.dt = 0.005;
+  sim.time.t_end = 8.0;
+  Checkpoint start;
+  start.march.t = 0.5;
+  start.march.body = RollMotion{deg2rad(3.0), 0.0, 0.0};
+  TuningSettings ts;
+  ts.t0 = 0.5;
+  ts.fidelity = Fidelity::reduced;
+  ts.laws = {{FlapDecay::none, true}};
+  ts.bounds.kp = {0.0, 0.0};
+  ts.bounds.kd = {-3.0, 0.0};
+  ts.bounds.hardware.lag = 0.1;
+  ts.bounds.hardware.max_angle = deg2rad(8.0);
+  ts.objective.t0 = 0.5;
+  ts.objective.start = 3.0;
+  ts.objective.end = 8.0;
+  ts.objective.w_amplitude = 0.0;
+  ts.objective.w_rms = 1.0;
+  ts.objective.w_effort = 20.0;
+  ts.objective.max_angle_deg = 10.0;
+  ts.reduced.algorithm = Algorithm::bobyqa;
+  ts.reduced.max_evaluations = 80;
+  ts.reduced.xtol_rel = 1e-6;
+  ts.parallel = 1;
+  ReducedModelInfo model;
+  model.a[0] = -4.0;
+  model.a[1] = 0.4;
+  model.f[0] = -1.5;
+  Journal j(dir / "journal.jsonl", false);
+  TuningContext cx;
+  cx.simulation = sim;
+  cx.start = start;
+  cx.out = dir;
+  cx.journal = &j;
+  cx.model = model;
+  // Stiffer and softer structure (k = +-0.8 beside the aerodynamic 4).
+  ts.conditions = {{"soft", std::nullopt, -0.8, std::nullopt, std::nullopt},
+                   {"stiff", std::nullopt, 0.8, std::nullopt, std::nullopt}};
+  cx.condition_starts = {start, start};
+  ts.validate(sim.time.t_end);
+  const TuningOutcome worst = run_tuning_study(ts, cx);
+  const TuneResult* b = worst.best();
+  ASSERT_NE(b, nullptr);
+  ASSERT_EQ(b->best.conditions.size(), 2u);
+  // Each condition's parts, recomputed independently.
+  fitting::FlapReducedModel m;
+  m.a = model.a;
+  m.f = model.f;
+  m.props = sim.flaps.mass;
+  std::vector<double> each;
+  for (double k : {-0.8, 0.8}) {
+    m.roll = RollDynamics{1.0, 0.0, k};
+    const auto r = fitting::simulate(m, FlapFeedback(b->best_control.gains, sim.time.dt), start.march.body, 0.5, 8.0,
+                                     sim.time.dt);
+    Trace tr;
+    tr.t = r.t;
+    for (double th : r.theta) tr.theta_deg.push_back(rad2deg(th));
+    tr.flap_rad = r.flap;
+    each.push_back(ts.objective.measure(tr).objective);
+  }
+  EXPECT_NEAR(b->best.conditions[0].objective, each[0], 1e-12);
+  EXPECT_NEAR(b->best.conditions[1].objective, each[1], 1e-12);
+  EXPECT_DOUBLE_EQ(b->best.parts.objective, std::max(each[0], each[1]));
+  EXPECT_NE(each[0], each[1]);
+  // The mean over the conditions.
+  const fs::path dir2 = fresh("robust_mean");
+  Journal j2(dir2 / "journal.jsonl", false);
+  cx.journal = &j2;
+  cx.out = dir2;
+  ts.robust = Robust::mean;
+  const TuningOutcome mean = run_tuning_study(ts, cx);
+  const TuneResult* bm = mean.best();
+  ASSERT_NE(bm, nullptr);
+  ASSERT_EQ(bm->best.conditions.size(), 2u);
+  EXPECT_NEAR(bm->best.parts.objective,
+              0.5 * (bm->best.conditions[0].objective + bm->best.conditions[1].objective), 1e-12);
+  // The worst-case optimum is no better in its worst condition than the mean's is on average.
+  EXPECT_GE(b->best.parts.objective, bm->best.parts.objective - 1e-12);
+  // Bad input: a condition that changes nothing, and two of the same name.
+  TuningSettings bad = ts;
+  bad.conditions = {{"x", std::nullopt, std::nullopt, std::nullopt, std::nullopt}};
+  EXPECT_THROW(bad.validate(sim.time.t_end), InputError);
+  bad.conditions = {{"x", std::nullopt, 0.1, std::nullopt, std::nullopt}, {"x", std::nullopt, 0.2, std::nullopt, std::nullopt}};
+  EXPECT_THROW(bad.validate(sim.time.t_end), InputError);
+  fs::remove_all(dir);
+  fs::remove_all(dir2);
 }
 
 TEST(Tuner, HaltonPointsFillTheBoundsWithoutRepeats) {
