@@ -1,5 +1,6 @@
 #include "studies/fit_verb.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <cstdio>
@@ -12,6 +13,7 @@
 #include "fitting/equation_error.hpp"
 #include "fitting/output_error.hpp"
 #include "studies/plots.hpp"
+#include "studies/study.hpp"
 
 namespace fs = std::filesystem;
 using json = nlohmann::json;
@@ -145,6 +147,107 @@ std::string run_fit(const FitCommand& c) {
 
 namespace wr::study {
 
+namespace {
+
+// The bifurcation diagram in the --hopf parameter: at each of c.bifurcation values the
+// Poincare-section solver's limit cycles (stable and unstable), the equilibrium's
+// stability, the Hopf point, and CFD cycles from c.cfd.
+void write_bifurcation(const PhaseCommand& c, const fitting::ReducedModel& m,
+                       const std::function<void(fitting::ReducedModel&, double)>& set, double range,
+                       const fitting::HopfPoint& h) {
+  if (c.bifurcation < 2 || c.bifurcation > 2000)
+    throw InputError("--bifurcation", "the number of parameter values must lie in [2, 2000]");
+  const double lo = c.hopf_range[0], hi = c.hopf_range[1];
+  std::ostringstream csv, eq;
+  csv.precision(10);
+  eq.precision(10);
+  csv << "parameter,amplitude_deg,period,stable,multiplier\n";
+  eq << "parameter,growth_rate,stable\n";
+  bool any_stable = false, any_unstable = false;
+  std::vector<std::pair<std::string, double>> marks;
+  for (const std::string& mk : c.marks) {
+    const auto at = mk.rfind('=');
+    double v = 0.0;
+    try {
+      if (at == std::string::npos || at == 0) throw std::invalid_argument(mk);
+      size_t used = 0;
+      v = std::stod(mk.substr(at + 1), &used);
+      if (used != mk.size() - at - 1 || !std::isfinite(v)) throw std::invalid_argument(mk);
+    } catch (const std::exception&) {
+      throw InputError("--mark", "expected label=value, got \"" + mk + "\"");
+    }
+    marks.emplace_back(mk.substr(0, at), v);
+  }
+  for (int i = 0; i < c.bifurcation; ++i) {
+    const double p = lo + (hi - lo) * i / (c.bifurcation - 1);
+    fitting::ReducedModel x = m;
+    set(x, p);
+    for (const auto& l : fitting::find_limit_cycles(x, 1e-3 * range, range)) {
+      (l.stable ? any_stable : any_unstable) = true;
+      csv << p << ',' << rad2deg(l.amplitude) << ',' << l.period << ',' << (l.stable ? 1 : 0) << ',' << l.multiplier
+          << '\n';
+    }
+    const double g = fitting::equilibrium_growth(x);
+    eq << p << ',' << g << ',' << (g < 0.0 ? 1 : 0) << '\n';
+  }
+  fs::create_directories(c.out);
+  io::write_atomic(c.out / "bifurcation.csv", csv.str());
+  io::write_atomic(c.out / "bifurcation_equilibrium.csv", eq.str());
+  bool have_cfd = false;
+  if (!c.cfd.empty()) {
+    // Two columns: the parameter and the CFD cycle's amplitude (deg); a header line is skipped.
+    std::istringstream in(read_text(c.cfd, "CFD cycles"));
+    std::ostringstream out;
+    out << "parameter,amplitude_deg\n";
+    std::string line;
+    int n = 0, row = 0;
+    while (std::getline(in, line)) {
+      ++row;
+      if (line.empty() || line[0] == '#') continue;
+      std::replace(line.begin(), line.end(), ',', ' ');
+      std::istringstream ls(line);
+      double p = 0.0, a = 0.0;
+      if (!(ls >> p >> a)) {
+        if (row == 1) continue;  // header
+        throw InputError(c.cfd.string(), "line " + std::to_string(row) + ": expected parameter,amplitude_deg");
+      }
+      out << p << ',' << a << '\n';
+      ++n;
+    }
+    if (n == 0) throw InputError(c.cfd.string(), "no CFD cycles (lines parameter,amplitude_deg)");
+    io::write_atomic(c.out / "bifurcation_cfd.csv", out.str());
+    have_cfd = true;
+  }
+  std::ostringstream gp;
+  gp << "set terminal pngcairo size 900,650 font 'Sans,11'\nset grid\nset termoption noenhanced\n"
+     << "set datafile separator ','\nset output 'bifurcation.png'\nset title 'limit cycles of the fitted model against "
+     << c.hopf << "'\nset xlabel '" << c.hopf << "'\nset ylabel 'limit-cycle amplitude (deg)'\nset key top right\n"
+     << "set xrange [" << lo << ":" << hi << "]\nset yrange [0:*]\n";
+  for (size_t k = 0; k < marks.size(); ++k)
+    gp << "set arrow from " << marks[k].second << ", graph 0 to " << marks[k].second
+       << ", graph 0.92 nohead lw 2 dt " << (k % 3 + 2) << " lc rgb '#606060'\nset label '" << marks[k].first << "' at "
+       << marks[k].second << ", graph " << 0.95 - 0.04 * static_cast<double>(k % 3) << " center font 'Sans,9'\n";
+  gp << "plot ";
+  if (any_stable)
+    gp << "'bifurcation.csv' skip 1 using 1:($4 > 0.5 ? $2 : 1/0) with points pt 7 ps 0.8 lc rgb '#000000' title "
+          "'stable cycle (model)', ";
+  if (any_unstable)
+    gp << "'bifurcation.csv' skip 1 using 1:($4 < 0.5 ? $2 : 1/0) with points pt 6 ps 0.8 lc rgb '#c00000' title "
+          "'unstable cycle (model)', ";
+  gp << "'bifurcation_equilibrium.csv' skip 1 using 1:($3 > 0.5 ? 0 : 1/0) with lines lw 4 lc rgb '#008000' title "
+        "'theta = 0 stable', "
+     << "'bifurcation_equilibrium.csv' skip 1 using 1:($3 < 0.5 ? 0 : 1/0) with lines lw 4 dt 2 lc rgb '#c00000' title "
+        "'theta = 0 unstable'";
+  if (h.found) gp << ", '-' using 1:2 with points pt 4 ps 2.5 lw 2 lc rgb '#0050c0' title 'Hopf point (model)'";
+  if (have_cfd)
+    gp << ", 'bifurcation_cfd.csv' skip 1 using 1:2 with points pt 9 ps 2.2 lc rgb '#e08020' title 'CFD limit cycles'";
+  gp << "\n";
+  if (h.found) gp << h.parameter << ",0\ne\n";
+  gnuplot(c.out, gp.str());
+}
+
+}  // namespace
+
 std::string run_phase(const PhaseCommand& c) {
   std::ifstream in(c.model);
   if (!in) throw InputError(c.model.string(), "cannot open the model");
@@ -206,7 +309,11 @@ std::string run_phase(const PhaseCommand& c) {
     if (h.found)
       hopf_json.update({{"value", h.parameter}, {"frequency", h.frequency}, {"c3", h.c3}, {"c5", h.c5},
                         {"supercritical", h.supercritical}, {"growth_slope", h.growth_slope}});
+    if (c.bifurcation > 0)
+      write_bifurcation(c, m, set, range, h);
   }
+  if (c.bifurcation > 0 && c.hopf.empty())
+    throw InputError("--bifurcation", "give the parameter with --hopf and its range with --hopf-range");
 
   const auto eq = fitting::find_equilibria(m, range);
   const auto lcs = fitting::find_limit_cycles(m, 1e-3 * range, range);

@@ -35,6 +35,9 @@ struct PhaseCommand {
   std::filesystem::path history;  // the simulation's trajectory to overlay (default: the model's)
   std::string hopf;               // "damping", "stiffness" or "a1".."a12": the Hopf point in it
   std::vector<double> hopf_range; // [lo, hi] of that parameter
+  int bifurcation = 0;             // > 0: the limit cycles at so many values of the --hopf parameter
+  std::filesystem::path cfd;       // CSV of CFD cycles (parameter, amplitude_deg) for the bifurcation diagram
+  std::vector<std::string> marks;  // "label=value": vertical lines on the diagram (other onset estimates)
 };
 
 /// Writes portrait.csv, phase_portrait.png and summary.json (lc_amplitude_deg,

@@ -66,6 +66,9 @@ int main(int argc, char** argv) {
   phase->add_option("--t-end", phc.t_end, "portrait trajectory length (default 60)");
   phase->add_option("--hopf", phc.hopf, "find the Hopf point in damping, stiffness or a coefficient a1..a12");
   phase->add_option("--hopf-range", phc.hopf_range, "lo,hi of the --hopf parameter")->delimiter(',')->expected(2);
+  phase->add_option("--bifurcation", phc.bifurcation, "limit cycles at N values of the --hopf parameter (bifurcation diagram)");
+  phase->add_option("--cfd", phc.cfd, "CSV of CFD limit cycles (parameter,amplitude_deg) for the diagram");
+  phase->add_option("--mark", phc.marks, "label=value: a vertical line on the diagram (another onset estimate)");
   phase->add_option("--history", phc.history, "history.csv to overlay (default: the one the model was fitted to)");
   phase->add_option("--out", phc.out, "output folder (default: phase/ beside the model)");
 

@@ -55,6 +55,38 @@ print("hopf ok:", h["value"], h["frequency"], h["c3"])
 PY
 "$bin" phase "$work/fit/model.json" --hopf lambda --hopf-range 0,1 --out "$work/badh" 2> "$work/hopf.err" && fail "--hopf lambda accepted"
 grep -q "expected damping, stiffness or a1..a12" "$work/hopf.err" || fail "message: $(cat "$work/hopf.err")"
+# The bifurcation diagram of a hand-written model with a known one:
+# th'' = -th + (0.1 - lambda) th' - 0.4 th'^3 (I 1), whose cycle by averaging has
+# A^2 = 4 (0.1 - lambda) / (3 * 0.4): a stable branch from the Hopf point lambda = 0.1.
+cat > "$work/vdp.json" <<'JS'
+{"units": "rad", "coefficients": {"a1": -1.0, "a2": 0.1, "a6": -0.4},
+ "dynamics": {"inertia": 1.0, "damping": 0.0, "stiffness": 0.0}}
+JS
+printf 'damping,amplitude_deg\n0.05,20.0\n' > "$work/cfd.csv"
+"$bin" phase "$work/vdp.json" --range-deg 60 --hopf damping --hopf-range 0,0.15 --bifurcation 16 --cfd "$work/cfd.csv" \
+  --mark "forced roll=0.11" --out "$work/bif" > /dev/null || fail "phase --bifurcation"
+python3 - "$work/bif" <<'PY' || fail "bifurcation"
+import csv, json, math, sys
+d = sys.argv[1]
+h = json.load(open(d + "/summary.json"))["hopf"]
+assert abs(h["value"] - 0.1) < 1e-6 and h["supercritical"], h
+rows = list(csv.DictReader(open(d + "/bifurcation.csv")))
+worst = 0.0
+for r in rows:
+    lam, a = float(r["parameter"]), math.radians(float(r["amplitude_deg"]))
+    assert lam < 0.1 and r["stable"] == "1", r
+    exact = math.sqrt(4 * (0.1 - lam) / 1.2)
+    worst = max(worst, abs(a - exact) / exact)
+assert len(rows) == 10, len(rows)  # lambda = 0, 0.01, ..., 0.09
+assert worst < 0.02, worst          # averaging is first order in (0.1 - lambda)
+eq = list(csv.DictReader(open(d + "/bifurcation_equilibrium.csv")))
+assert all((r["stable"] == "1") == (float(r["parameter"]) > 0.1) for r in eq)
+assert open(d + "/bifurcation_cfd.csv").read().count("\n") == 2
+print("bifurcation ok: %d cycles, worst deviation from averaging %.4f" % (len(rows), worst))
+PY
+"$bin" phase "$work/vdp.json" --hopf damping --hopf-range 0,0.15 --bifurcation 16 --mark "no value" --out "$work/badb" \
+  2> "$work/bif.err" && fail "--mark without a value accepted"
+grep -q "expected label=value" "$work/bif.err" || fail "message: $(cat "$work/bif.err")"
 # Bad input: one clear line, non-zero exit.
 printf 't,theta_deg,Cr\n0,1,2\n' > "$work/bad.csv"
 "$bin" fit "$work/bad.csv" --out "$work/bad" 2> "$work/bad.err" && fail "bad history accepted"
