@@ -46,9 +46,9 @@ std::string run_compare(const CompareCommand& c) {
   if (!(c.window > 0.0 && c.window <= 1.0)) throw InputError("--window", "must lie in (0, 1]");
   json sum = json::array();
   std::ostringstream table, csv;
-  table << "run                          amplitude   mean    settling   flap effort   final\n"
-        << "                               (deg)     (deg)     time     (rad^2 t)    (deg)\n";
-  csv << "run,amplitude_deg,mean_deg,settling_time,flap_effort,theta_final_deg\n";
+  table << "run                          amplitude   mean    settling   flap effort   peak flap   final\n"
+        << "                               (deg)     (deg)     time     (rad^2 t)      (deg)     (deg)\n";
+  csv << "run,amplitude_deg,mean_deg,settling_time,flap_effort,peak_flap_deg,theta_final_deg\n";
   std::ostringstream plot;
   for (const fs::path& run : c.runs) {
     const Series s = read_run(run);
@@ -66,23 +66,25 @@ std::string run_compare(const CompareCommand& c) {
     double settle = s.t.front();
     for (size_t i = 0; i < s.t.size(); ++i)
       if (std::abs(s.theta[i] - mean) > c.band_deg) settle = s.t[i];
-    double effort = 0.0;
+    double effort = 0.0, peak = 0.0;
     for (size_t i = 1; i < s.t.size(); ++i) {
       const double a = deg2rad(s.flap[i]), b = deg2rad(s.flap[i - 1]);
       effort += 0.5 * (a * a + b * b) * (s.t[i] - s.t[i - 1]);
+      peak = std::max(peak, std::abs(s.flap[i]));
     }
     const std::string name = run.filename().empty() ? run.parent_path().filename().string() : run.filename().string();
     char row[256];
-    std::snprintf(row, sizeof row, "%-28s %9.4f %8.4f %9.3f %13.4e %9.4f\n", name.c_str(), 0.5 * (mx - mn), mean, settle,
-                  effort, s.theta.back());
+    std::snprintf(row, sizeof row, "%-28s %9.4f %8.4f %9.3f %13.4e %10.3f %9.4f\n", name.c_str(), 0.5 * (mx - mn), mean,
+                  settle, effort, peak, s.theta.back());
     table << row;
-    csv << name << ',' << 0.5 * (mx - mn) << ',' << mean << ',' << settle << ',' << effort << ',' << s.theta.back()
-        << '\n';
+    csv << name << ',' << 0.5 * (mx - mn) << ',' << mean << ',' << settle << ',' << effort << ',' << peak << ','
+        << s.theta.back() << '\n';
     sum.push_back({{"run", name},
                    {"amplitude_deg", 0.5 * (mx - mn)},
                    {"mean_deg", mean},
                    {"settling_time", settle},
                    {"flap_effort", effort},
+                   {"peak_flap_deg", peak},
                    {"theta_final_deg", s.theta.back()}});
   }
   fs::create_directories(c.out);
