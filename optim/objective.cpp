@@ -71,7 +71,12 @@ std::vector<double> ObjectiveSpec::constraints(const FlapLaw& law) const {
 
 std::vector<double> ObjectiveSpec::constraints(const FlapControl& c) const {
   if (!c.feedback) return constraints(c.law);
-  return {rad2deg(c.gains.max_angle) - max_angle_deg, rad2deg(c.gains.max_rate) - max_rate_deg};
+  // An actuator limit equal to the objective's is within it (degrees to radians and back round).
+  auto over = [](double limit_rad, double allowed_deg) {
+    const double d = rad2deg(limit_rad) - allowed_deg;
+    return std::abs(d) <= 1e-9 * std::abs(allowed_deg) ? 0.0 : d;
+  };
+  return {over(c.gains.max_angle, max_angle_deg), over(c.gains.max_rate, max_rate_deg)};
 }
 
 }  // namespace wr::optim

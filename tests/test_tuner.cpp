@@ -345,6 +345,8 @@ TEST(Tuner, FeedbackGainsAreTunedOnTheReducedModel) {
   EXPECT_NEAR(obj.constraints(c)[0], -2.0, 1e-12);
   obj.max_angle_deg = 6.0;
   EXPECT_NEAR(obj.constraints(c)[0], 2.0, 1e-12);
+  obj.max_angle_deg = 8.0;  // the actuator's limit is the objective's (deg -> rad -> deg rounds)
+  EXPECT_LE(obj.constraints(c)[0], 0.0);
   obj.max_angle_deg = 10.0;
 
   // Plant: I theta'' = +0.4 theta' - 4 theta + 1.5 theta21 (unstable without control).
