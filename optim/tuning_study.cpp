@@ -54,8 +54,6 @@ void TuningSettings::validate(double t_end) const {
         throw InputError(at + ".name", "\"" + c.name + "\" is not a folder name (letters, digits, - _ .)");
     for (size_t j = 0; j < i; ++j)
       if (conditions[j].name == c.name) throw InputError(at + ".name", "two conditions are named \"" + c.name + "\"");
-    if (!c.alpha_deg && !c.stiffness && !c.inertia && !c.damping)
-      throw InputError(at, "changes nothing: give alpha_deg, stiffness, inertia or damping");
     if (c.inertia && !(*c.inertia > 0.0)) throw InputError(at + ".inertia", "must be positive");
     if (c.alpha_deg && !(*c.alpha_deg > -60.0 && *c.alpha_deg < 60.0))
       throw InputError(at + ".alpha_deg", "must lie in (-60, 60)");

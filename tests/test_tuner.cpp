@@ -490,9 +490,11 @@ TEST(Tuner, RobustDesignScoresTheWorstOrMeanCondition) {
               0.5 * (bm->best.conditions[0].objective + bm->best.conditions[1].objective), 1e-12);
   // The worst-case optimum is no better in its worst condition than the mean's is on average.
   EXPECT_GE(b->best.parts.objective, bm->best.parts.objective - 1e-12);
-  // Bad input: a condition that changes nothing, and two of the same name.
+  // Bad input: a massless wing, a name that is not a folder, and two of the same name.
   TuningSettings bad = ts;
-  bad.conditions = {{"x", std::nullopt, std::nullopt, std::nullopt, std::nullopt}};
+  bad.conditions = {{"x", std::nullopt, std::nullopt, 0.0, std::nullopt}};
+  EXPECT_THROW(bad.validate(sim.time.t_end), InputError);
+  bad.conditions = {{"a/b", std::nullopt, 0.1, std::nullopt, std::nullopt}};
   EXPECT_THROW(bad.validate(sim.time.t_end), InputError);
   bad.conditions = {{"x", std::nullopt, 0.1, std::nullopt, std::nullopt}, {"x", std::nullopt, 0.2, std::nullopt, std::nullopt}};
   EXPECT_THROW(bad.validate(sim.time.t_end), InputError);
