@@ -143,7 +143,7 @@ std::string run_loop(const LoopCommand& c) {
        << "set datafile separator ','\nset output 'bode.png'\nset multiplot layout 2,1 title 'loop gain L(iw), broken at the "
        << "actuator (" << gains.str() << ")'\nset logscale x\nset ylabel '|L| (dB)'\n"
        << "plot 'loop_gain.csv' skip 1 using 1:2 with lines lw 2 title '|L|', 0 with lines dt 2 lc rgb 'black' notitle\n"
-       << "set xlabel 'w (rad per unit time)'\nset ylabel 'phase (deg)'\n"
+       << "set xlabel 'w (rad per unit time)'\nset ylabel 'phase (deg)'\nset key bottom left\n"
        << "plot 'loop_gain.csv' skip 1 using 1:3 with lines lw 2 title 'arg L', -180 with lines dt 2 lc rgb 'black' notitle, "
           "180 with lines dt 2 lc rgb 'black' notitle\nunset multiplot\n";
     gnuplot(c.out, gp.str());
