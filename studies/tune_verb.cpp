@@ -117,6 +117,8 @@ TuneSettings read_tune(TomlReader& r, const Study& st) {
     s.conditions.push_back(c);
   }
   r.choice("tune.robust", s.robust, {{"worst", optim::Robust::worst}, {"mean", optim::Robust::mean}});
+  if (!s.training_history.empty() && s.training_history != "base" && !fs::exists(s.training_history))
+    throw InputError("tune.training_history", "no history " + s.training_history);
   if (s.training_history == "base" && !s.checkpoint.empty())
     throw InputError("tune.training_history", "\"base\" is the run the study computes when tune.checkpoint is absent; "
                                               "give the uncontrolled history's file instead");
