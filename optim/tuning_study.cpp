@@ -66,7 +66,10 @@ void TuningSettings::validate(double t_end) const {
 SimulationOptions Condition::apply(SimulationOptions s) const {
   if (alpha_deg) s.flow.alpha_deg = *alpha_deg;
   if (stiffness) s.dynamics.roll.stiffness = *stiffness;
-  if (inertia) s.dynamics.roll.inertia = *inertia;
+  if (inertia) {  // the wing's own part changes; the flaps' mass (when given) stays
+    if (s.flaps.mass_set) s.flaps.mass.ixx1 += *inertia - s.dynamics.roll.inertia;
+    s.dynamics.roll.inertia = *inertia;
+  }
   if (damping) s.dynamics.roll.damping = *damping;
   return s;
 }

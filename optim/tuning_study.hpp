@@ -32,7 +32,8 @@ namespace wr::optim {
 enum class Fidelity { coupled, reduced, multi };
 
 /// A condition of a robust design (tune.condition): the study with these changed.
-/// The same law is scored in every condition and the scores combined (Robust).
+/// The same law is scored in every condition and the scores combined (Robust).  A
+/// changed inertia is the wing's own: explicit flap masses keep theirs (ixx1 moves with it).
 struct Condition {
   std::string name;
   std::optional<double> alpha_deg, stiffness, inertia, damping;

@@ -363,6 +363,13 @@ std::string run_tune_body(const TuneCommand& c) {
   if (st.motion.kind != MotionKind::free_roll)
     throw InputError("motion.kind", "a tuning study needs the free-rolling wing (\"free-roll\")");
   const TuneSettings ts = read_tune(reader, st);
+  for (size_t i = 0; i < ts.conditions.size(); ++i) {  // each condition's study is valid, before any run
+    try {
+      ts.conditions[i].apply(st).validate();
+    } catch (const InputError& e) {
+      throw InputError("tune.condition[" + std::to_string(i) + "]", std::string(e.what()));
+    }
+  }
   st.output.plots = false;
   st.output.vtk = false;
   st.output.checkpoints.clear();

@@ -133,6 +133,7 @@ bad unknown "tune.speed: unknown key" --set tune.speed=2
 bad cond_name "tune.condition\[0\].name" --set 'tune.condition=[{name = "a/b", stiffness = 0.1}]'
 bad cond_key "unknown key" --set 'tune.condition=[{name = "x", stifness = 0.1}]'
 bad robust "tune.robust" --set tune.robust=best
+bad cond_invalid "dynamics.stiffness" --set 'tune.condition=[{name = "soft", stiffness = -0.01}]'
 bad fb_lag "tune.feedback.lag" --set 'tune.laws=["feedback"]' --set 'tune.feedback={lag = -1.0}'
 bad history "tune.training_history" --set tune.training_history=/nonexistent/history.csv
 exit $fail

@@ -122,6 +122,15 @@ void SimulationOptions::validate() const {
     if (flaps.feedback && motion.kind != MotionKind::free_roll)
       throw InputError("flaps.law", "the feedback law measures the roll: it needs motion.kind = \"free-roll\"");
     flaps.validate(time.t_end);
+    if (flaps.mass_set && motion.kind == MotionKind::free_roll) {
+      // Eq. 15 with the flaps still must be Eq. 16: its composite inertia is the wing's.
+      const WingFlapProperties& p = flaps.mass;
+      const double composite = p.ixx1 + 2.0 * p.ixx2 - 0.5 * p.m2 * p.l2 * p.l2 - p.m2 * p.l1 * p.l2;
+      if (!(std::abs(composite - dynamics.roll.inertia) <= 1e-6 * dynamics.roll.inertia))
+        throw InputError("flaps.ixx1", "the flaps' mass gives Eq. 15 a composite inertia of " + std::to_string(composite) +
+                                           ", not dynamics.inertia = " + std::to_string(dynamics.roll.inertia) +
+                                           " (ixx1 + 2 ixx2 - m2 l2^2 / 2 - m2 l1 l2 must equal it)");
+    }
   }
   if (!(std::abs(perturbation) < 0.1))
     throw InputError("solver.perturbation", "must lie in (-0.1, 0.1), got " + std::to_string(perturbation));
