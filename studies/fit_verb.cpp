@@ -221,12 +221,12 @@ void write_bifurcation(const PhaseCommand& c, const fitting::ReducedModel& m,
   std::ostringstream gp;
   gp << "set terminal pngcairo size 900,650 font 'Sans,11'\nset grid\nset termoption noenhanced\n"
      << "set datafile separator ','\nset output 'bifurcation.png'\nset title 'limit cycles of the fitted model against "
-     << c.hopf << "'\nset xlabel '" << c.hopf << "'\nset ylabel 'limit-cycle amplitude (deg)'\nset key top right\n"
+     << c.hopf << "'\nset xlabel '" << c.hopf << "'\nset ylabel 'limit-cycle amplitude (deg)'\nset key outside bottom center horizontal\n"
      << "set xrange [" << lo << ":" << hi << "]\nset yrange [0:*]\n";
   for (size_t k = 0; k < marks.size(); ++k)
     gp << "set arrow from " << marks[k].second << ", graph 0 to " << marks[k].second
-       << ", graph 0.92 nohead lw 2 dt " << (k % 3 + 2) << " lc rgb '#606060'\nset label '" << marks[k].first << "' at "
-       << marks[k].second << ", graph " << 0.95 - 0.04 * static_cast<double>(k % 3) << " center font 'Sans,9'\n";
+       << ", graph 1 nohead lw 2 dt " << (k % 3 + 2) << " lc rgb '#606060'\nset label '" << marks[k].first << "' at "
+       << marks[k].second << ", graph 0.55 center rotate by 90 offset " << (k % 2 == 0 ? "-1.6" : "1.6") << ",0 font 'Sans,9'\n";
   gp << "plot ";
   if (any_stable)
     gp << "'bifurcation.csv' skip 1 using 1:($4 > 0.5 ? $2 : 1/0) with points pt 7 ps 0.8 lc rgb '#000000' title "
