@@ -16,17 +16,10 @@ using Mat = Eigen::MatrixXd;
 using CMat = Eigen::MatrixXcd;
 using cd = std::complex<double>;
 
-// Eq. 15's inertias: I_e = ixx1 + A (the wing-flap inertia) and A (the flap's coupling).
-void inertias(const WingFlapProperties& p, double& Ie, double& A) {
-  A = 2.0 * p.ixx2 - 0.5 * p.m2 * p.l2 * p.l2 - p.m2 * p.l1 * p.l2;
-  Ie = p.ixx1 + A;
-}
-
 // E x' = M x (+ e4 v): states theta, theta', z, d, d' and, with a delay, the Pade states.
 // closed: the actuator's command is the controller's (delayed) output; else v is free.
 void descriptor(const FlapReducedModel& m, const FeedbackGains& g, bool closed, Mat& E, Mat& M) {
-  double Ie = 0.0, A = 0.0;
-  inertias(m.props, Ie, A);
+  const double Ie = m.props.composite_inertia(), A = m.props.coupling();
   const bool pade = closed && g.delay > 0.0;
   const int n = pade ? 7 : 5;
   E = Mat::Zero(n, n);

@@ -39,6 +39,29 @@ Status parse_status(const std::string& n) {
   throw std::runtime_error("unknown status \"" + n + "\"");
 }
 
+namespace {
+
+json parts_json(const Parts& q) {
+  return {{"objective", q.objective}, {"amplitude_deg", q.amplitude_deg}, {"rms_deg", q.rms_deg},
+          {"settling_time", q.settling_time}, {"mean_deg", q.mean_deg}, {"effort", q.effort},
+          {"peak_flap_deg", q.peak_flap_deg}};
+}
+
+// The parts of a journal line (peak_flap_deg is absent from older journals).
+Parts parts_of(const json& p, double objective) {
+  Parts q;
+  q.objective = objective;
+  q.amplitude_deg = p.at("amplitude_deg").get<double>();
+  q.rms_deg = p.at("rms_deg").get<double>();
+  q.settling_time = p.at("settling_time").get<double>();
+  q.mean_deg = p.at("mean_deg").get<double>();
+  q.effort = p.at("effort").get<double>();
+  q.peak_flap_deg = p.value("peak_flap_deg", 0.0);
+  return q;
+}
+
+}  // namespace
+
 std::string to_json_line(const Evaluation& e) {
   json j;
   j["tag"] = e.tag;
@@ -50,18 +73,10 @@ std::string to_json_line(const Evaluation& e) {
   j["names"] = e.names;  // the order of x (the object above is sorted by name)
   j["x"] = e.x;
   j["objective"] = e.parts.objective;
-  j["parts"] = {{"amplitude_deg", e.parts.amplitude_deg},
-                {"rms_deg", e.parts.rms_deg},
-                {"settling_time", e.parts.settling_time},
-                {"mean_deg", e.parts.mean_deg},
-                {"effort", e.parts.effort},
-                {"peak_flap_deg", e.parts.peak_flap_deg}};
+  j["parts"] = parts_json(e.parts);
   if (!e.conditions.empty()) {
     json c = json::array();
-    for (const Parts& q : e.conditions)
-      c.push_back({{"objective", q.objective}, {"amplitude_deg", q.amplitude_deg}, {"rms_deg", q.rms_deg},
-                   {"settling_time", q.settling_time}, {"mean_deg", q.mean_deg}, {"effort", q.effort},
-                   {"peak_flap_deg", q.peak_flap_deg}});
+    for (const Parts& q : e.conditions) c.push_back(parts_json(q));
     j["conditions"] = c;
   }
   j["wall_s"] = e.wall_s;
@@ -81,26 +96,9 @@ Evaluation from_json_line(const std::string& line) {
     e.names = j.at("names").get<std::vector<std::string>>();
   else
     for (auto it = j.at("parameters").begin(); it != j.at("parameters").end(); ++it) e.names.push_back(it.key());
-  e.parts.objective = j.at("objective").get<double>();
-  const json& p = j.at("parts");
-  e.parts.amplitude_deg = p.at("amplitude_deg").get<double>();
-  e.parts.rms_deg = p.at("rms_deg").get<double>();
-  e.parts.settling_time = p.at("settling_time").get<double>();
-  e.parts.mean_deg = p.at("mean_deg").get<double>();
-  e.parts.effort = p.at("effort").get<double>();
-  e.parts.peak_flap_deg = p.value("peak_flap_deg", 0.0);
+  e.parts = parts_of(j.at("parts"), j.at("objective").get<double>());
   if (j.contains("conditions"))
-    for (const json& c : j.at("conditions")) {
-      Parts q;
-      q.objective = c.at("objective").get<double>();
-      q.amplitude_deg = c.at("amplitude_deg").get<double>();
-      q.rms_deg = c.at("rms_deg").get<double>();
-      q.settling_time = c.at("settling_time").get<double>();
-      q.mean_deg = c.at("mean_deg").get<double>();
-      q.effort = c.at("effort").get<double>();
-      q.peak_flap_deg = c.value("peak_flap_deg", 0.0);
-      e.conditions.push_back(q);
-    }
+    for (const json& c : j.at("conditions")) e.conditions.push_back(parts_of(c, c.at("objective").get<double>()));
   e.wall_s = j.at("wall_s").get<double>();
   e.status = parse_status(j.at("status").get<std::string>());
   if (j.contains("law")) e.law = j.at("law").get<std::string>();

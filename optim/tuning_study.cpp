@@ -74,6 +74,15 @@ SimulationOptions Condition::apply(SimulationOptions s) const {
   return s;
 }
 
+Trace trace_of(const fitting::FlapResponse& r) {
+  Trace tr;
+  tr.t = r.t;
+  tr.theta_deg.reserve(r.theta.size());
+  for (double th : r.theta) tr.theta_deg.push_back(rad2deg(th));
+  tr.flap_rad = r.flap;
+  return tr;
+}
+
 Parts combine(const std::vector<Parts>& v, Robust r) {
   if (v.empty()) return Parts{};
   if (r == Robust::worst)
@@ -273,11 +282,7 @@ class TuningStudy {
       o.message = "the reduced model diverged";
       return o;
     }
-    Trace tr;
-    tr.t = r.t;
-    for (double th : r.theta) tr.theta_deg.push_back(rad2deg(th));
-    tr.flap_rad = r.flap;
-    o.parts = ts_.objective.measure(tr);
+    o.parts = ts_.objective.measure(optim::trace_of(r));
     return o;
   }
 

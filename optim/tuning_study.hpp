@@ -43,6 +43,8 @@ struct Condition {
 enum class Robust { worst, mean };  // the largest objective (its parts), or the mean of each part
 /// The conditions' parts combined.
 Parts combine(const std::vector<Parts>& parts, Robust r);
+/// The objective's view of a reduced-model response (theta in degrees).
+Trace trace_of(const fitting::FlapResponse& r);
 const char* fidelity_name(Fidelity f);
 
 struct TuningSettings {

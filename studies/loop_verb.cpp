@@ -168,8 +168,7 @@ std::string run_loop(const LoopCommand& c) {
   // aerodynamic (f1 + i w f2 - w^2 f3) and inertial (+w^2 A, Eq. 15's reaction).
   {
     const double w = open.empty() ? 0.0 : std::abs(open.front().imag());
-    const auto& p = m.props;
-    const double A = 2.0 * p.ixx2 - 0.5 * p.m2 * p.l2 * p.l2 - p.m2 * p.l1 * p.l2;
+    const double A = m.props.coupling();
     const std::complex<double> aero(m.f[0] - w * w * m.f[2], w * m.f[1]), inertial(w * w * A, 0.0);
     const auto total = aero + inertial;
     sum["flap_authority"] = {{"frequency", w},
@@ -178,7 +177,7 @@ std::string run_loop(const LoopCommand& c) {
                              {"total", {total.real(), total.imag()}},
                              {"total_magnitude", std::abs(total)},
                              {"flap_coupling_A", A},
-                             {"inertia_Ie", p.ixx1 + A}};
+                             {"inertia_Ie", m.props.composite_inertia()}};
   }
   sum["notes"] = "linear: the flap angle and rate limits are not in the analysis; the delay is exact in the margins "
                  "and a (2,2) Pade approximant in the eigenvalues";

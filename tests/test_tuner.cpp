@@ -117,14 +117,7 @@ TEST(Tuner, ReducedLinearModelReachesTheSuperpositionOptimum) {
   space.frequency = {6.0, 6.0};
   space.delay = {0.0, 0.0};
   const double dt = 0.0025;
-  auto trace_of = [&](const FlapLaw& law) {
-    const auto r = fitting::simulate(m, law, start, 0.0, obj.end, dt);
-    Trace tr;
-    tr.t = r.t;
-    for (double th : r.theta) tr.theta_deg.push_back(rad2deg(th));
-    tr.flap_rad = r.flap;
-    return tr;
-  };
+  auto trace_of = [&](const FlapLaw& law) { return optim::trace_of(fitting::simulate(m, law, start, 0.0, obj.end, dt)); };
   const Trace u = trace_of(space.law({0.0}));
   const Trace u1 = trace_of(space.law({1.0}));
   double ug = 0.0, gg = 0.0, uu = 0.0, span = 0.0;
@@ -360,13 +353,8 @@ TEST(Tuner, FeedbackGainsAreTunedOnTheReducedModel) {
   const RollMotion start{deg2rad(3.0), 0.0, 0.0};
   const double dt = 0.005;
   const Evaluator ev = [&](const FlapControl& fc, const std::string&) {
-    const auto r = fitting::simulate(m, FlapFeedback(fc.gains, dt), start, 0.0, obj.end, dt);
-    Trace tr;
-    tr.t = r.t;
-    for (double th : r.theta) tr.theta_deg.push_back(rad2deg(th));
-    tr.flap_rad = r.flap;
     Outcome o;
-    o.parts = obj.measure(tr);
+    o.parts = obj.measure(trace_of(fitting::simulate(m, FlapFeedback(fc.gains, dt), start, 0.0, obj.end, dt)));
     return o;
   };
   double scan_best = 1e300, scan_kd = 0.0;
@@ -466,11 +454,7 @@ TEST(Tuner, RobustDesignScoresTheWorstOrMeanCondition) {
     m.roll = RollDynamics{1.0, 0.0, k};
     const auto r = fitting::simulate(m, FlapFeedback(b->best_control.gains, sim.time.dt), start.march.body, 0.5, 8.0,
                                      sim.time.dt);
-    Trace tr;
-    tr.t = r.t;
-    for (double th : r.theta) tr.theta_deg.push_back(rad2deg(th));
-    tr.flap_rad = r.flap;
-    each.push_back(ts.objective.measure(tr).objective);
+    each.push_back(ts.objective.measure(trace_of(r)).objective);
   }
   EXPECT_NEAR(b->best.conditions[0].objective, each[0], 1e-12);
   EXPECT_NEAR(b->best.conditions[1].objective, each[1], 1e-12);

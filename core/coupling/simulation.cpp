@@ -124,8 +124,7 @@ void SimulationOptions::validate() const {
     flaps.validate(time.t_end);
     if (flaps.mass_set && motion.kind == MotionKind::free_roll) {
       // Eq. 15 with the flaps still must be Eq. 16: its composite inertia is the wing's.
-      const WingFlapProperties& p = flaps.mass;
-      const double composite = p.ixx1 + 2.0 * p.ixx2 - 0.5 * p.m2 * p.l2 * p.l2 - p.m2 * p.l1 * p.l2;
+      const double composite = flaps.mass.composite_inertia();
       if (!(std::abs(composite - dynamics.roll.inertia) <= 1e-6 * dynamics.roll.inertia))
         throw InputError("flaps.ixx1", "the flaps' mass gives Eq. 15 a composite inertia of " + std::to_string(composite) +
                                            ", not dynamics.inertia = " + std::to_string(dynamics.roll.inertia) +

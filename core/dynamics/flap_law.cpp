@@ -42,7 +42,7 @@ void WingFlapProperties::validate() const {
   if (!(ixx1 > 0.0)) throw InputError("flaps.ixx1", "must be positive");
   if (!(ixx2 >= 0.0)) throw InputError("flaps.ixx2", "must be >= 0");
   if (!(m2 >= 0.0 && l1 >= 0.0 && l2 >= 0.0)) throw InputError("flaps.m2", "m2, l1, l2 must be >= 0");
-  if (!(ixx1 + 2 * ixx2 - m2 * l2 * l2 / 2 - m2 * l1 * l2 > 0.0))
+  if (!(composite_inertia() > 0.0))
     throw InputError("flaps.ixx1", "the wing-flap inertia of Eq. 15 must be positive");
 }
 

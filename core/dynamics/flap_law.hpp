@@ -37,6 +37,10 @@ struct WingFlapProperties {
   /// inertia at theta21 = 0, ixx1 + 2 ixx2 - m2 l2^2 / 2 - m2 l1 l2, equals the
   /// case's composite inertia: with the flaps still, Eq. 15 is Eq. 16.
   static WingFlapProperties uniform_plate(double composite_inertia, double semi_span, double hinge_fraction);
+  /// A = 2 ixx2 - m2 l2^2 / 2 - m2 l1 l2: the flaps' inertial coupling in Eq. 15 (at theta21 = 0).
+  double coupling() const { return 2.0 * ixx2 - 0.5 * m2 * l2 * l2 - m2 * l1 * l2; }
+  /// ixx1 + A: Eq. 15's inertia with the flaps still (Eq. 16's I).
+  double composite_inertia() const { return ixx1 + coupling(); }
   void validate() const;
 };
 
