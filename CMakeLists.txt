@@ -10,6 +10,7 @@ include(CTest)  # BUILD_TESTING, ON by default
 option(WINGROCK_WERROR "Treat compiler warnings as errors" ON)
 option(WINGROCK_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 option(WINGROCK_BENCHMARK "Build `wingrock bench` on Google Benchmark" ${BUILD_TESTING})
+option(WINGROCK_NATIVE "Compile for this machine's instruction set (-march=native): faster, not portable" OFF)
 
 # Every dependency comes from Debian packages; nothing is downloaded.
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -39,6 +40,11 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_L
 endif()
 if(WINGROCK_WERROR)
   target_compile_options(wingrock_settings INTERFACE -Werror)
+endif()
+# No code reads errno after a math call; without it sqrt vectorises.
+target_compile_options(wingrock_settings INTERFACE -fno-math-errno)
+if(WINGROCK_NATIVE)
+  target_compile_options(wingrock_settings INTERFACE -march=native)
 endif()
 if(WINGROCK_SANITIZE)
   target_compile_options(wingrock_settings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer

@@ -9,7 +9,9 @@ wingrock_library(core
   flow/residual.cpp
   flow/central_residual.cpp
   flow/upwind_residual.cpp
+  flow/factorization.cpp
   flow/block_factorization.cpp
+  flow/diagonal_factorization.cpp
   flow/time_levels.cpp
   flow/analysis.cpp
   dynamics/limit_cycle.cpp

@@ -3,9 +3,13 @@
 #include <benchmark/benchmark.h>
 #include <omp.h>
 
+#include <algorithm>
 #include <cstdio>
-#include <memory>
+#include <fstream>
+#include <map>
+#include <stdexcept>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "core/flow/solver.hpp"
@@ -14,57 +18,106 @@ namespace wr::study {
 
 namespace {
 
-// Steady implicit iterations of the default conical case on an ni x nj x 2 grid.
-void steady_iteration(benchmark::State& state, int ni, int nj, int threads) {
-  omp_set_num_threads(threads);
+enum class Part { iteration, residual, sweeps };
+const char* part_name(Part p) { return p == Part::iteration ? "iteration" : p == Part::residual ? "residual" : "sweeps"; }
+
+struct Config {
+  int ni, nj, threads;
+  FactorizationKind factorization;
+  Part part;
+};
+
+// The default conical case (alpha 35, M 1.4) on an ni x nj x 2 grid, 20 iterations
+// past its impulsive start, then the timed part.
+void run_part(benchmark::State& state, Config c) {
+  omp_set_num_threads(c.threads);
   GeometryOptions geo;
   GridOptions go;
-  go.ni = ni;
-  go.nj = nj;
+  go.ni = c.ni;
+  go.nj = c.nj;
   const Grid grid = Grid::conical(geo, go);
-  FlowSolver solver(grid, FlowConditions{}, SolverOptions{});
+  SolverOptions so;
+  so.factorization = c.factorization;
+  FlowSolver solver(grid, FlowConditions{}, so);
   const RollState s;
-  for (int it = 0; it < 20; ++it) solver.steady_iteration(s);  // leave the start transient
-  for (auto _ : state) benchmark::DoNotOptimize(solver.steady_iteration(s));
+  for (int it = 0; it < 20; ++it) solver.steady_iteration(s);
+  std::vector<State> R(static_cast<size_t>(grid.cells())), rhs = R;
+  solver.residual(s, R);
+  for (auto _ : state) {
+    switch (c.part) {
+      case Part::iteration: benchmark::DoNotOptimize(solver.steady_iteration(s)); break;
+      case Part::residual: solver.residual(s, R); break;
+      case Part::sweeps:
+        std::copy(R.begin(), R.end(), rhs.begin());
+        solver.factored_solve(s, rhs);
+        break;
+    }
+    benchmark::ClobberMemory();
+  }
   const double cells = static_cast<double>(grid.cells());
   state.counters["cell_steps_per_s"] =
       benchmark::Counter(cells * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
-  // Inverted rate: seconds per (cells x iterations / 1e6), i.e. microseconds per cell per iteration.
-  state.counters["us_per_cell"] = benchmark::Counter(cells * static_cast<double>(state.iterations()) / 1e6,
-                                                     benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
-  state.counters["threads"] = threads;
 }
 
-// Keeps the per-thread-count means for the closing lines.
+// Keeps the mean of each benchmark for the summary.
 class Reporter : public benchmark::ConsoleReporter {
  public:
   Reporter() : ConsoleReporter(OO_Tabular) {}
-  struct Line {
-    std::string name;
-    double cell_steps_per_s;
-  };
   void ReportRuns(const std::vector<Run>& runs) override {
     ConsoleReporter::ReportRuns(runs);
     for (const Run& r : runs)
       if ((r.run_type == Run::RT_Aggregate && r.aggregate_name == "mean") ||
           (r.run_type == Run::RT_Iteration && r.repetitions <= 1))
-        lines.push_back({r.run_name.function_name, r.counters.at("cell_steps_per_s").value});
+        rate[r.run_name.function_name] = r.counters.at("cell_steps_per_s").value;
   }
-  std::vector<Line> lines;
+  std::map<std::string, double> rate;
 };
+
+std::string name_of(const Config& c) {
+  return std::string("conical/") + (c.factorization == FactorizationKind::block ? "block" : "diagonal") + "/" +
+         part_name(c.part) + "/" + std::to_string(c.ni) + "x" + std::to_string(c.nj) + "x2/threads:" +
+         std::to_string(c.threads);
+}
 
 }  // namespace
 
 int run_bench(const BenchCommand& c) {
+  std::vector<FactorizationKind> forms;
+  if (c.factorization == "block" || c.factorization == "both") forms.push_back(FactorizationKind::block);
+  if (c.factorization == "diagonal" || c.factorization == "both") forms.push_back(FactorizationKind::diagonal);
+  if (forms.empty()) throw InputError("bench --factorization", "must be block, diagonal or both, got \"" + c.factorization + "\"");
+  std::vector<Part> parts;
+  if (c.parts == "all" || c.parts == "iteration") parts.push_back(Part::iteration);
+  if (c.parts == "all" || c.parts == "residual") parts.push_back(Part::residual);
+  if (c.parts == "all" || c.parts == "sweeps") parts.push_back(Part::sweeps);
+  if (parts.empty()) throw InputError("bench --parts", "must be all, iteration, residual or sweeps, got \"" + c.parts + "\"");
+  std::vector<std::pair<int, int>> grids;
+  if (c.ni > 0 || c.nj > 0) {
+    grids.emplace_back(c.ni > 0 ? c.ni : 64, c.nj > 0 ? c.nj : 64);
+  } else {
+    for (int n : c.sizes) grids.emplace_back(n, n);
+  }
+  for (const auto& [ni, nj] : grids)
+    if (ni < 8 || nj < 8 || ni > 2048 || nj > 2048)
+      throw InputError("bench --sizes", "grids must have 8 to 2048 cells a direction, got " + std::to_string(ni) + " x " +
+                                            std::to_string(nj));
+  if (c.iterations < 1) throw InputError("bench --iters", "must be >= 1");
+  if (c.repetitions < 1) throw InputError("bench --repetitions", "must be >= 1");
   const int maxt = omp_get_max_threads();
   std::vector<int> counts = {1};
   const int nt = c.threads > 0 ? c.threads : maxt;
   if (nt > 1) counts.push_back(nt);
-  for (int t : counts) {
-    const std::string name = "conical_steady_iteration/" + std::to_string(c.ni) + "x" + std::to_string(c.nj) +
-                             "x2/threads:" + std::to_string(t);
-    benchmark::RegisterBenchmark(name.c_str(), steady_iteration, c.ni, c.nj, t)
-        ->Iterations(c.iterations)
+
+  std::vector<Config> configs;
+  for (const auto& [ni, nj] : grids)
+    for (FactorizationKind f : forms)
+      for (Part p : parts)
+        for (int t : counts) configs.push_back({ni, nj, t, f, p});
+  for (const Config& cf : configs) {
+    // The same work per repetition at every size: iterations x cells ~ iters x 4096.
+    const long iters = std::max(3L, static_cast<long>(c.iterations) * 4096L / (static_cast<long>(cf.ni) * cf.nj));
+    benchmark::RegisterBenchmark(name_of(cf).c_str(), run_part, cf)
+        ->Iterations(iters)
         ->Repetitions(c.repetitions)
         ->ReportAggregatesOnly(true)
         ->UseRealTime()
@@ -77,9 +130,44 @@ int run_bench(const BenchCommand& c) {
   Reporter reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);
   benchmark::Shutdown();
-  for (const auto& l : reporter.lines)
-    std::printf("%s: %.3e cell-steps/s, %.3f us per cell per iteration (mean of %d)\n", l.name.c_str(),
-                l.cell_steps_per_s, 1e6 / l.cell_steps_per_s, c.repetitions);
+
+  // Summary: us per cell per iteration of each part; parallel efficiency of the iteration.
+  std::string table = "grid,factorization,threads";
+  for (Part p : parts) table += std::string(",") + part_name(p) + "_us";
+  table += ",efficiency\n";
+  std::printf("\nmicroseconds per cell per iteration (mean of %d repetitions)\n", c.repetitions);
+  std::printf("%-12s %-9s %7s", "grid", "form", "threads");
+  for (Part p : parts) std::printf(" %10s", part_name(p));
+  std::printf(" %10s\n", "efficiency");
+  for (const auto& [ni, nj] : grids)
+    for (FactorizationKind f : forms)
+      for (int t : counts) {
+        const std::string grid = std::to_string(ni) + "x" + std::to_string(nj) + "x2";
+        const char* form = f == FactorizationKind::block ? "block" : "diagonal";
+        std::printf("%-12s %-9s %7d", grid.c_str(), form, t);
+        char buf[64];
+        std::snprintf(buf, sizeof buf, "%s,%s,%d", grid.c_str(), form, t);
+        table += buf;
+        for (Part p : parts) {
+          const double r = reporter.rate[name_of({ni, nj, t, f, p})];
+          std::printf(" %10.3f", r > 0.0 ? 1e6 / r : 0.0);
+          std::snprintf(buf, sizeof buf, ",%.4f", r > 0.0 ? 1e6 / r : 0.0);
+          table += buf;
+        }
+        // Efficiency of the whole iteration (or the first part measured) against one thread.
+        const Part p0 = parts.front();
+        const double r1 = reporter.rate[name_of({ni, nj, 1, f, p0})], rt = reporter.rate[name_of({ni, nj, t, f, p0})];
+        const double eff = r1 > 0.0 ? rt / (r1 * t) : 0.0;
+        std::printf(" %9.0f%%\n", 100.0 * eff);
+        std::snprintf(buf, sizeof buf, ",%.3f\n", eff);
+        table += buf;
+      }
+  if (!c.csv.empty()) {
+    std::ofstream os(c.csv);
+    os << table;
+    if (!os) throw std::runtime_error("bench: cannot write " + c.csv);
+    std::printf("wingrock: bench summary in %s\n", c.csv.c_str());
+  }
   return 0;
 }
 

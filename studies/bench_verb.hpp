@@ -1,17 +1,28 @@
-// `wingrock bench`: the cost of the implicit factored iteration (residual,
-// dissipation, three sweeps) on a conical grid, measured by Google Benchmark on
-// one thread and on `threads` (default: all cores).  Prints Google Benchmark's
-// table plus one line per thread count with cell-steps per second and
-// microseconds per cell per iteration.
+// `wingrock bench`: the cost of the implicit factored iteration on conical
+// grids, measured by Google Benchmark: for each grid size (N x N x 2), each
+// factorisation (block, diagonal) and each thread count (one, and `threads`,
+// default all cores), three parts:
+//   iteration  a whole steady pseudo-time iteration (residual, time steps, sweeps, update)
+//   residual   the residual alone (ghosts, fluxes, dissipation, conical faces, source)
+//   sweeps     the implicit operator alone (time steps, three factored sweeps)
+// Prints Google Benchmark's table, then a summary: microseconds per cell per
+// iteration of every part, and the parallel efficiency of each iteration.
 #pragma once
+
+#include <string>
+#include <vector>
 
 namespace wr::study {
 
 struct BenchCommand {
-  int ni = 64, nj = 64;
-  int iterations = 50;  // timed iterations per repetition (after 20 untimed ones)
-  int threads = 0;      // 0: all cores
+  std::vector<int> sizes = {64};   // N of the N x N x 2 grids
+  int ni = 0, nj = 0;              // one ni x nj x 2 grid instead (both > 0)
+  std::string factorization = "both";  // "block", "diagonal" or "both"
+  std::string parts = "all";           // "all", "iteration", "residual" or "sweeps"
+  int iterations = 50;  // timed iterations per repetition at 64 x 64 (scaled by 4096 / cells)
+  int threads = 0;      // second thread count; 0: all cores
   int repetitions = 3;
+  std::string csv;      // also write the summary here
 };
 
 /// Returns the process exit code.

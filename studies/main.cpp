@@ -36,9 +36,15 @@ int main(int argc, char** argv) {
 
   wr::study::BenchCommand benchc;
   auto* bench = app.add_subcommand("bench", "cell-steps per second of the implicit iteration (Google Benchmark)");
-  bench->add_option("--ni", benchc.ni, "cells around (default 64)");
-  bench->add_option("--nj", benchc.nj, "cells normal (default 64)");
-  bench->add_option("--iters", benchc.iterations, "timed iterations per repetition (default 50)");
+  bench->add_option("--sizes", benchc.sizes, "N of the N x N x 2 grids, e.g. 32,64,128,256 (default 64)")
+      ->delimiter(',');
+  bench->add_option("--ni", benchc.ni, "one grid: cells around (instead of --sizes)");
+  bench->add_option("--nj", benchc.nj, "one grid: cells normal (instead of --sizes)");
+  bench->add_option("--factorization", benchc.factorization, "block, diagonal or both (default both)");
+  bench->add_option("--parts", benchc.parts, "all, iteration, residual or sweeps (default all)");
+  bench->add_option("--csv", benchc.csv, "also write the summary table to this CSV file");
+  bench->add_option("--iters", benchc.iterations,
+                    "timed iterations per repetition at 64 x 64, scaled with the grid (default 50)");
   bench->add_option("--threads", benchc.threads, "second thread count (default: all cores)");
   bench->add_option("--repetitions", benchc.repetitions, "repetitions (default 3)");
 

@@ -62,6 +62,8 @@ Study parse(TomlReader& r, const std::string& name, bool tune_allowed) {
   r.number("solver.implicit_dissipation", s.solver.implicit_dissipation);
   r.number("solver.martinelli_exponent", s.solver.martinelli_exponent);
   r.choice("solver.scheme", s.solver.scheme, {{"central", FluxScheme::central}, {"upwind", FluxScheme::upwind}});
+  r.choice("solver.factorization", s.solver.factorization,
+           {{"block", FactorizationKind::block}, {"diagonal", FactorizationKind::diagonal}});
   r.choice("solver.limiter", s.solver.limiter,
            {{"van-albada", Limiter::van_albada}, {"minmod", Limiter::minmod}, {"none", Limiter::none}});
   r.number("solver.perturbation", s.perturbation);

@@ -18,7 +18,8 @@ function(wingrock_test)
 endfunction()
 
 wingrock_test(NAME test_numerics LINK wingrock::core LABELS unit
-  SOURCES test_gas.cpp test_upwind.cpp test_block_tridiagonal.cpp test_grid.cpp test_theory.cpp)
+  SOURCES test_gas.cpp test_upwind.cpp test_block_tridiagonal.cpp test_characteristics.cpp test_grid.cpp
+  test_theory.cpp)
 wingrock_test(NAME test_dynamics LINK wingrock::core LABELS unit SOURCES test_dynamics.cpp test_limit_cycle.cpp test_feedback.cpp)
 wingrock_test(NAME test_history LINK wingrock::core LABELS unit SOURCES test_history.cpp)
 wingrock_test(NAME test_simulation LINK wingrock::core LABELS verification SOURCES test_simulation.cpp)

@@ -13,12 +13,14 @@ struct ConeResult {
 };
 
 ConeResult solve_cone(double mach, double half_angle, int n, const RollState& rs = {},
-                      FluxScheme scheme = FluxScheme::central) {
+                      FluxScheme scheme = FluxScheme::central,
+                      FactorizationKind factorization = FactorizationKind::block) {
   const Grid g = Grid::conical(testing::cone(half_angle), testing::grid(n, n, 1.0, 1.0));
   SolverOptions o;
   o.max_iters = 1500;
   o.residual_drop = 8.0;
   o.scheme = scheme;
+  o.factorization = factorization;
   FlowSolver s(g, testing::flow(mach, 0.0), o);
   const auto rep = s.solve_steady(rs);
   // The limited upwind scheme's residual levels off lower (the limiter switches).
@@ -59,6 +61,21 @@ TEST(Cone, UpwindSchemeMatchesTaylorMaccollAtMach2And10Degrees) {
   EXPECT_NEAR(r.cp / tm.surface_cp, 1.0, 0.01);
   EXPECT_NEAR(r.shock_deg, rad2deg(tm.shock_angle), 0.5);
   EXPECT_NEAR(r.cn, 0.0, 1e-12);
+}
+
+// The diagonal form of the factorisation: the same exact solution, and the same
+// converged state as the block form (the operator steers the iteration only).
+TEST(Cone, DiagonalFormMatchesTaylorMaccollAndTheBlockForm) {
+  const auto tm = theory::taylor_maccoll(2.0, deg2rad(10.0));
+  ASSERT_TRUE(tm.ok);
+  const ConeResult d = solve_cone(2.0, 10.0, 64, {}, FluxScheme::central, FactorizationKind::diagonal);
+  const ConeResult b = solve_cone(2.0, 10.0, 64, {}, FluxScheme::central, FactorizationKind::block);
+  std::printf("diagonal, M 2, 10 deg: Cp %.8f (block %.8f, TM %.6f), shock %.3f deg (TM %.3f)\n", d.cp, b.cp,
+              tm.surface_cp, d.shock_deg, rad2deg(tm.shock_angle));
+  EXPECT_NEAR(d.cp / tm.surface_cp, 1.0, 0.01);
+  EXPECT_NEAR(d.shock_deg, rad2deg(tm.shock_angle), 0.5);
+  EXPECT_NEAR(d.cp / b.cp, 1.0, 1e-6);
+  EXPECT_NEAR(d.cn, 0.0, 1e-12);
 }
 
 TEST(Cone, ErrorFallsWithGridRefinement) {

@@ -14,20 +14,22 @@
 namespace wr {
 namespace {
 
-double normal_force(double mach, double alpha_deg, FluxScheme scheme) {
+double normal_force(double mach, double alpha_deg, FluxScheme scheme, FactorizationKind form) {
   const auto geo = testing::delta(0.02);
   const Grid g = Grid::conical(geo, testing::grid(64, 64, 1.5));
   SolverOptions o;
   o.max_iters = 2000;
   o.residual_drop = 6.0;
   o.scheme = scheme;
+  o.factorization = form;
   FlowSolver s(g, testing::flow(mach, alpha_deg), o);
   s.solve_steady({});
   return s.loads({}, ReferenceValues{geo.planform_area(), 1.0}).CN;
 }
 
-void check_slope(double mach, double tolerance, FluxScheme scheme = FluxScheme::central) {
-  const double c1 = normal_force(mach, 1.0, scheme), c2 = normal_force(mach, 2.0, scheme);
+void check_slope(double mach, double tolerance, FluxScheme scheme = FluxScheme::central,
+                 FactorizationKind form = FactorizationKind::block) {
+  const double c1 = normal_force(mach, 1.0, scheme, form), c2 = normal_force(mach, 2.0, scheme, form);
   const double slope = (4.0 * c1 - c2) / (2.0 * deg2rad(1.0));  // linear coefficient a
   const double theory = theory::delta_wing_lift_slope(mach, deg2rad(10.0));
   std::printf("M %.1f: CN(1) %.5f CN(2) %.5f slope %.4f theory %.4f ratio %.4f\n", mach, c1, c2, slope, theory,
@@ -38,6 +40,9 @@ void check_slope(double mach, double tolerance, FluxScheme scheme = FluxScheme::
 TEST(FlatDelta, NormalForceSlopeMatchesLinearTheoryAtMach14) { check_slope(1.4, 0.05); }
 TEST(FlatDelta, NormalForceSlopeMatchesLinearTheoryAtMach2) { check_slope(2.0, 0.05); }
 TEST(FlatDelta, UpwindSchemeSlopeMatchesLinearTheoryAtMach14) { check_slope(1.4, 0.05, FluxScheme::upwind); }
+TEST(FlatDelta, DiagonalFormSlopeMatchesLinearTheoryAtMach14) {
+  check_slope(1.4, 0.05, FluxScheme::central, FactorizationKind::diagonal);
+}
 
 }  // namespace
 }  // namespace wr

@@ -57,7 +57,11 @@ TEST_F(FreeStream, ResidualVanishesAtRestInRollAndInForcedRoll) {
 // BDF2.  The far-field ghost state is the exact free stream while the interior
 // carries the time-discretisation error, so the flow is uniform in space only
 // to that error (not to round-off): the spread is bounded by it.
-class RotatingFreeStream : public FreeStream, public ::testing::WithParamInterface<FluxScheme> {};
+struct Method {
+  FluxScheme scheme;
+  FactorizationKind form;
+};
+class RotatingFreeStream : public FreeStream, public ::testing::WithParamInterface<Method> {};
 
 TEST_P(RotatingFreeStream, FollowsTheFreeStreamToSecondOrder) {
   const double T = 1.0, w = 2.0, A = deg2rad(20.0);
@@ -66,8 +70,12 @@ TEST_P(RotatingFreeStream, FollowsTheFreeStreamToSecondOrder) {
   for (int n : {10, 20, 40}) {
     SolverOptions o;
     o.far_field_wall = true;
-    o.subiterations = 20;
-    o.scheme = GetParam();
+    // The diagonal form's pseudo-time iteration converges more slowly on this
+    // rotating flow (measured: with 20 subiterations the step is not converged and
+    // the observed order falls to 1.2); 40 converge it.
+    o.subiterations = GetParam().form == FactorizationKind::diagonal ? 40 : 20;
+    o.scheme = GetParam().scheme;
+    o.factorization = GetParam().form;
     FlowSolver s(grid, testing::flow(1.4, 35.0), o);
     s.set_uniform(s.flow().state(0.0));
     const double dt = T / n;
@@ -90,8 +98,14 @@ TEST_P(RotatingFreeStream, FollowsTheFreeStreamToSecondOrder) {
   EXPECT_LT(p2, 2.5);
 }
 
-INSTANTIATE_TEST_SUITE_P(Schemes, RotatingFreeStream, ::testing::Values(FluxScheme::central, FluxScheme::upwind),
-                         [](const auto& p) { return p.param == FluxScheme::central ? "central" : "upwind"; });
+INSTANTIATE_TEST_SUITE_P(Schemes, RotatingFreeStream,
+                         ::testing::Values(Method{FluxScheme::central, FactorizationKind::block},
+                                           Method{FluxScheme::upwind, FactorizationKind::block},
+                                           Method{FluxScheme::central, FactorizationKind::diagonal}),
+                         [](const auto& p) {
+                           return std::string(p.param.scheme == FluxScheme::central ? "central" : "upwind") +
+                                  (p.param.form == FactorizationKind::diagonal ? "_diagonal" : "");
+                         });
 
 }  // namespace
 }  // namespace wr

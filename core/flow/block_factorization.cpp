@@ -17,7 +17,6 @@ void BlockFactorization::solve(const Grid& grid_, const FlowField& f, const Grid
   auto cell = [&f](int i, int j, int k) { return f.cell(i, j, k); };
   auto gfi = [&](const Vec3& w, int i, int j, int k) { return gf.i(grid_, w, i, j, k); };
   auto gfj = [&](const Vec3& w, int i, int j, int k) { return gf.j(grid_, w, i, j, k); };
-  auto gfk = [&](const Vec3& w, int i, int j, int k) { return gf.k(grid_, w, i, j, k); };
   const double eimp = 0.5 * options_.implicit_dissipation;
 
   auto lam_face = [&](const State& qL, const State& qR, const Vec3& S, double sg) {
@@ -99,24 +98,7 @@ void BlockFactorization::solve(const Grid& grid_, const FlowField& f, const Grid
         solve_block_tridiagonal(nj, lo, di, up, r);
         for (int j = 0; j < nj; ++j) rhs[cell(i, j, k)] = a[cell(i, j, k)] * r[j];
       }
-    // Sweep k: the conical layer is one cell, so a pointwise block solve.
-#pragma omp for schedule(static)
-    for (int j = 0; j < nj; ++j)
-      for (int k = 0; k < nk; ++k)
-        for (int i = 0; i < ni; ++i) {
-          const State& qc = q(i, j, k);
-          const Vec3 dS = grid_.face_k(i, j, k + 1) - grid_.face_k(i, j, k);
-          const double dsg = (gfk(omega, i, j, k + 1) - gfk(omega, i, j, k));
-          Block D = gas::flux_jacobian(qc, dS, dsg, g);
-          const double V = grid_.volume(i, j, k);
-          // Frame source Jacobian: V [omega x] on the momentum rows.
-          D(2, 3) -= V * omega.x();
-          D(3, 2) += V * omega.x();
-          D.diagonal().array() += a[cell(i, j, k)];
-          BlockFactor lu;
-          lu.factor(D);
-          lu.solve(rhs[cell(i, j, k)]);
-        }
+    solve_conical_layer(grid_, f, gf, omega, a, rhs);
   }
 }
 

@@ -53,8 +53,10 @@ void Residual::cell_terms(const Grid& grid_, const FlowField& f, const GridFluxe
         lam_j_[c] = lj;
         if (scaled) {
           // Direction scaling (Martinelli): lambda_i (1 + (lambda_j / lambda_i)^sigma), once per cell.
-          scaled_i_[c] = li * (1.0 + std::pow(lj / li, sigma));
-          scaled_j_[c] = lj * (1.0 + std::pow(li / lj, sigma));
+          // sigma = 0.5 (the default) by sqrt: pow took a tenth of the iteration.
+          const double ri = sigma == 0.5 ? std::sqrt(lj / li) : std::pow(lj / li, sigma);
+          scaled_i_[c] = li * (1.0 + ri);
+          scaled_j_[c] = lj * (1.0 + (sigma == 0.5 ? 1.0 / ri : std::pow(li / lj, sigma)));
         }
       }
 }

@@ -17,7 +17,7 @@ FlowSolver::FlowSolver(const Grid& grid, const FlowConditions& flow, const Solve
       options_(options),
       field_(grid.ni(), grid.nj(), grid.nk()),
       residual_(Residual::make((options.validate(), field_), options, flow.gamma)),
-      factorization_(options, flow.gamma) {
+      factorization_(Factorization::make(options, flow.gamma)) {
   flow_.validate();
   if (!grid_.is_conical()) throw std::invalid_argument("FlowSolver: only conical grids so far");
   R_.assign(grid.cells(), State::Zero());
@@ -131,11 +131,19 @@ double FlowSolver::steady_iteration(const RollState& s) {
         sum += rr * rr;
         dq_[c] = -R_[c];
       }
-  factorization_.solve(grid_, field_, gf_, s.omega(), diag_, dq_);
+  factorization_->solve(grid_, field_, gf_, s.omega(), diag_, dq_);
   for (int k = 0; k < grid_.nk(); ++k)
     for (int j = 0; j < grid_.nj(); ++j)
       for (int i = 0; i < grid_.ni(); ++i) q(i, j, k) += dq_[cell(i, j, k)];
   return std::sqrt(sum / static_cast<double>(n));
+}
+
+void FlowSolver::factored_solve(const RollState& s, std::vector<State>& rhs) {
+  local_time_steps(grid_, field_, *residual_, gf_, s.omega(), flow_.gamma, cfl_now_, dtau_);
+  for (int k = 0; k < grid_.nk(); ++k)
+    for (int j = 0; j < grid_.nj(); ++j)
+      for (int i = 0; i < grid_.ni(); ++i) diag_[cell(i, j, k)] = grid_.volume(i, j, k) / dtau_[cell(i, j, k)];
+  factorization_->solve(grid_, field_, gf_, s.omega(), diag_, rhs);
 }
 
 SteadyReport FlowSolver::solve_steady(const RollState& s, const std::function<void(int, double)>& progress) {
@@ -235,7 +243,7 @@ double FlowSolver::unsteady_step(double dt, const std::function<RollState(int)>&
     const double r = time_.assemble(grid_, field_, R_, dtau_, dt, diag_, dq_);
     if (m == 0) r_first = r;
     r_last = r;
-    factorization_.solve(grid_, field_, gf_, s_new.omega(), diag_, dq_);
+    factorization_->solve(grid_, field_, gf_, s_new.omega(), diag_, dq_);
     for (int k = 0; k < nk; ++k)
       for (int j = 0; j < nj; ++j)
         for (int i = 0; i < ni; ++i) q(i, j, k) += dq_[cell(i, j, k)];

@@ -2,7 +2,7 @@
 // method's parts, each a class of its own (siblings can replace them):
 //   FlowField, GridFluxes (field.hpp)   the state with ghosts, the faces' grid fluxes
 //   Residual (residual, central_residual, upwind_residual)  the flux schemes
-//   BlockFactorization                  the approximately factored implicit sweeps
+//   Factorization (block or diagonal)   the approximately factored implicit sweeps
 //   DualTime, local_time_steps          BDF2 dual time, steady local stepping
 // and the boundary conditions (slip wall, characteristic far field, periodic
 // seam, conical similarity), loads and checks here.
@@ -26,7 +26,7 @@
 #include <string>
 #include <vector>
 
-#include "core/flow/block_factorization.hpp"
+#include "core/flow/factorization.hpp"
 #include "core/flow/residual.hpp"
 #include "core/flow/field.hpp"
 #include "core/flow/solver_options.hpp"
@@ -90,6 +90,10 @@ class FlowSolver {
   /// Finite-volume residual  R = sum of outward face fluxes - V * source, per cell
   /// (so dQ/dt = -R / V; the Residual of solver.scheme).  Fills the ghost cells first.
   void residual(const RollState& s, std::vector<State>& R);
+
+  /// The implicit operator alone (for benchmarks): local pseudo-time steps from the
+  /// spectral radii of the last residual(), then the factored solve of `rhs` in place.
+  void factored_solve(const RollState& s, std::vector<State>& rhs);
 
   /// One implicit pseudo-time iteration; returns the RMS density residual R/V.
   double steady_iteration(const RollState& s);
@@ -159,7 +163,7 @@ class FlowSolver {
   FlowField field_;
   GridFluxes gf_;
   std::unique_ptr<Residual> residual_;
-  BlockFactorization factorization_;
+  std::unique_ptr<Factorization> factorization_;
   DualTime time_;
   long steps_ = 0;
   double cfl_now_ = 1.0;

@@ -6,10 +6,12 @@
 namespace wr {
 
 enum class FluxScheme { central, upwind };
+enum class FactorizationKind { block, diagonal };  // the implicit operator (factorization.hpp)
 enum class Limiter { van_albada, minmod, none };  // MUSCL slope limiter of the upwind scheme
 
 struct SolverOptions {
   FluxScheme scheme = FluxScheme::central;
+  FactorizationKind factorization = FactorizationKind::block;
   Limiter limiter = Limiter::van_albada;
   bool steady = true;
   int max_iters = 3000;            // steady iterations

@@ -89,7 +89,8 @@ class Grid {
   double min_volume() const;
   double axial_step() const { return conical_ ? point(0, 0, 1).x() - point(0, 0, 0).x() : 0.0; }
 
-  int wrap(int i) const { return ((i % ni_) + ni_) % ni_; }
+  /// i wrapped into [0, ni): for i in [-ni, 2 ni), as every stencil asks (no division).
+  int wrap(int i) const { return i < 0 ? i + ni_ : i >= ni_ ? i - ni_ : i; }
 
  private:
   long pidx(int i, int j, int k) const { return i + static_cast<long>(ni_) * (j + (nj_ + 1L) * k); }

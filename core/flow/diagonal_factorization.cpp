@@ -1,0 +1,257 @@
+#include "core/flow/diagonal_factorization.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/flow/characteristics.hpp"
+#include "core/flow/scalar_tridiagonal.hpp"
+
+namespace wr {
+
+namespace {
+constexpr int W = DiagonalFactorization::kLanes;
+}
+
+void DiagonalFactorization::Bundle::resize(int n) {
+  const size_t m = static_cast<size_t>(n) * W, m1 = m + W;
+  for (auto* arr : {&rho, &u, &v, &w, &c, &nx, &ny, &nz, &lam, &cs, &sigma, &a, &w0, &w1, &w2, &w3, &w4, &lo, &di,
+                    &up, &cp, &z, &kx, &ky, &kz, &ksg})
+    arr->resize(m);
+  lm.resize(m1);
+  cell.resize(m);
+}
+
+void DiagonalFactorization::to_waves(Bundle& b, int p) const {
+  // On entry: rho..c hold the conservative state, nx..nz the direction S, lam its
+  // grid flux, w0..w4 the conservative rhs.  On exit: the frame, U, c|S|, sigma, waves.
+  const double g = gamma_, g1 = g - 1.0;
+  const int o = p * W;
+  double *__restrict rho = &b.rho[o], *__restrict u = &b.u[o], *__restrict v = &b.v[o], *__restrict w = &b.w[o],
+                     *__restrict c = &b.c[o], *__restrict nx = &b.nx[o], *__restrict ny = &b.ny[o],
+                     *__restrict nz = &b.nz[o], *__restrict lam = &b.lam[o], *__restrict cs = &b.cs[o],
+                     *__restrict sigma = &b.sigma[o], *__restrict w0 = &b.w0[o], *__restrict w1 = &b.w1[o],
+                     *__restrict w2 = &b.w2[o], *__restrict w3 = &b.w3[o], *__restrict w4 = &b.w4[o];
+#pragma omp simd
+  for (int l = 0; l < W; ++l) {
+    const double r = rho[l], ir = 1.0 / r;
+    const double uu = u[l] * ir, vv = v[l] * ir, ww = w[l] * ir;
+    const double pr = g1 * (c[l] - 0.5 * r * (uu * uu + vv * vv + ww * ww));
+    const double cc = std::sqrt(g * pr * ir);
+    const double Sx = nx[l], Sy = ny[l], Sz = nz[l];
+    const double area = std::sqrt(Sx * Sx + Sy * Sy + Sz * Sz), ia = 1.0 / area;
+    const characteristics::Frame f{r, uu, vv, ww, cc, Sx * ia, Sy * ia, Sz * ia};
+    const double U = uu * Sx + vv * Sy + ww * Sz - lam[l];
+    u[l] = uu;
+    v[l] = vv;
+    w[l] = ww;
+    c[l] = cc;
+    nx[l] = f.nx;
+    ny[l] = f.ny;
+    nz[l] = f.nz;
+    lam[l] = U;
+    cs[l] = cc * area;
+    sigma[l] = std::abs(U) + cc * area;
+    const double rr[5] = {w0[l], w1[l], w2[l], w3[l], w4[l]};
+    double wc[5];
+    characteristics::to_characteristic(f, g1, rr, wc);
+    w0[l] = wc[0];
+    w1[l] = wc[1];
+    w2[l] = wc[2];
+    w3[l] = wc[3];
+    w4[l] = wc[4];
+  }
+}
+
+void DiagonalFactorization::solve_bundle(Bundle& b, int n, bool periodic, int lanes, bool conical,
+                                         std::vector<State>& rhs) const {
+  double *lo = b.lo.data(), *di = b.di.data(), *up = b.up.data(), *cp = b.cp.data(), *z = b.z.data();
+  const double *lam = b.lam.data(), *cs = b.cs.data(), *a = b.a.data(), *lm = b.lm.data();
+  for (int p = 0; p < n; ++p)
+#pragma omp simd
+    for (int l = 0; l < W; ++l) di[p * W + l] = a[p * W + l] + lm[p * W + l] + lm[(p + 1) * W + l];
+  // The matrix of the wave of speed U + s c|S|.
+  auto build = [&](double s) {
+    for (int p = 1; p < n; ++p)
+#pragma omp simd
+      for (int l = 0; l < W; ++l) {
+        const int e = p * W + l;
+        lo[e] = -0.5 * (lam[e - W] + s * cs[e - W]) - lm[e];
+      }
+    for (int p = 0; p + 1 < n; ++p)
+#pragma omp simd
+      for (int l = 0; l < W; ++l) {
+        const int e = p * W + l;
+        up[e] = 0.5 * (lam[e + W] + s * cs[e + W]) - lm[e + W];
+      }
+    const int last = (n - 1) * W;
+    for (int l = 0; l < W; ++l) {
+      lo[l] = periodic ? -0.5 * (lam[last + l] + s * cs[last + l]) - lm[l] : 0.0;
+      up[last + l] = periodic ? 0.5 * (lam[l] + s * cs[l]) - lm[n * W + l] : 0.0;
+    }
+  };
+  build(0.0);
+  if (periodic)
+    solve_periodic_tridiagonal<3, W>(n, lo, di, up, {b.w0.data(), b.w1.data(), b.w2.data()}, cp, z);
+  else
+    solve_tridiagonal<3, W>(n, lo, di, up, {b.w0.data(), b.w1.data(), b.w2.data()}, cp);
+  build(1.0);
+  if (periodic)
+    solve_periodic_tridiagonal<1, W>(n, lo, di, up, {b.w3.data()}, cp, z);
+  else
+    solve_tridiagonal<1, W>(n, lo, di, up, {b.w3.data()}, cp);
+  build(-1.0);
+  if (periodic)
+    solve_periodic_tridiagonal<1, W>(n, lo, di, up, {b.w4.data()}, cp, z);
+  else
+    solve_tridiagonal<1, W>(n, lo, di, up, {b.w4.data()}, cp);
+
+  const double g1 = gamma_ - 1.0;
+  for (int p = 0; p < n; ++p) {
+    const int o = p * W;
+    double *__restrict w0 = &b.w0[o], *__restrict w1 = &b.w1[o], *__restrict w2 = &b.w2[o],
+                       *__restrict w3 = &b.w3[o], *__restrict w4 = &b.w4[o];
+    const double *rho = &b.rho[o], *u = &b.u[o], *v = &b.v[o], *w = &b.w[o], *c = &b.c[o], *nx = &b.nx[o],
+                 *ny = &b.ny[o], *nz = &b.nz[o], *ap = &a[o];
+    const double *kx = &b.kx[o], *ky = &b.ky[o], *kz = &b.kz[o], *ksg = &b.ksg[o];
+#pragma omp simd
+    for (int l = 0; l < W; ++l) {
+      const characteristics::Frame f{rho[l], u[l], v[l], w[l], c[l], nx[l], ny[l], nz[l]};
+      const double wc[5] = {w0[l], w1[l], w2[l], w3[l], w4[l]};
+      double r[5];
+      characteristics::from_characteristic(f, g1, wc, r);
+      for (double& x : r) x *= ap[l];
+      if (conical) {
+        // (aI + dF/dQ(dS_k)) dQ = r, diagonalised in the normal of dS_k.
+        const double area = std::sqrt(kx[l] * kx[l] + ky[l] * ky[l] + kz[l] * kz[l]), ia = 1.0 / area;
+        const characteristics::Frame fk{rho[l], u[l], v[l], w[l], c[l], kx[l] * ia, ky[l] * ia, kz[l] * ia};
+        const double U = u[l] * kx[l] + v[l] * ky[l] + w[l] * kz[l] - ksg[l];
+        const double ck = c[l] * area;
+        double wk[5];
+        characteristics::to_characteristic(fk, g1, r, wk);
+        const double d0 = 1.0 / (ap[l] + U);
+        wk[0] *= d0;
+        wk[1] *= d0;
+        wk[2] *= d0;
+        wk[3] /= ap[l] + U + ck;
+        wk[4] /= ap[l] + U - ck;
+        characteristics::from_characteristic(fk, g1, wk, r);
+      }
+      w0[l] = r[0];
+      w1[l] = r[1];
+      w2[l] = r[2];
+      w3[l] = r[3];
+      w4[l] = r[4];
+    }
+    for (int l = 0; l < lanes; ++l) {
+      State& out = rhs[b.cell[o + l]];
+      out[0] = w0[l];
+      out[1] = w1[l];
+      out[2] = w2[l];
+      out[3] = w3[l];
+      out[4] = w4[l];
+    }
+  }
+}
+
+void DiagonalFactorization::solve(const Grid& grid, const FlowField& f, const GridFluxes& gf, const Vec3& omega,
+                                  const std::vector<double>& a, std::vector<State>& rhs) {
+  const int ni = grid.ni(), nj = grid.nj(), nk = grid.nk();
+  const double eimp = 0.5 * options_.implicit_dissipation;
+  const int nmax = std::max(ni, nj);
+  const size_t threads = static_cast<size_t>(omp_get_max_threads());
+  if (bundles_.size() < threads || bundles_[0].rho.size() < static_cast<size_t>(nmax) * W) {
+    bundles_.resize(std::max(threads, bundles_.size()));
+    for (auto& b : bundles_) b.resize(nmax);
+  }
+  // The conical layer is one cell in k: its step is pointwise and fuses with the
+  // j sweep.  (More cells in k: the block form's pointwise layer.)
+  const bool fused_k = nk == 1;
+  // Gathers cell (i, j, k) into position p, lane l of a bundle: the state, the
+  // direction's mean face S and grid flux, a, and the rhs.
+  auto gather = [&](Bundle& b, int p, int l, int i, int j, int k, const Vec3& S, double sg) {
+    const int e = p * W + l;
+    const State& q = f.q(i, j, k);
+    const long c = f.cell(i, j, k);
+    const State& r = rhs[c];
+    b.rho[e] = q[0];
+    b.u[e] = q[1];
+    b.v[e] = q[2];
+    b.w[e] = q[3];
+    b.c[e] = q[4];
+    b.nx[e] = S[0];
+    b.ny[e] = S[1];
+    b.nz[e] = S[2];
+    b.lam[e] = sg;
+    b.a[e] = a[c];
+    b.w0[e] = r[0];
+    b.w1[e] = r[1];
+    b.w2[e] = r[2];
+    b.w3[e] = r[3];
+    b.w4[e] = r[4];
+    b.cell[e] = c;
+  };
+  const int bundles_i = (nj * nk + W - 1) / W, bundles_j = (ni * nk + W - 1) / W;
+#pragma omp parallel
+  {
+    Bundle& b = bundles_[static_cast<size_t>(omp_get_thread_num())];
+    // Sweep i: periodic lines of constant (j, k), W of them a bundle.
+#pragma omp for schedule(static)
+    for (int bi = 0; bi < bundles_i; ++bi) {
+      const int first = bi * W, lanes = std::min(W, nj * nk - first);
+      for (int i = 0; i < ni; ++i) {
+        for (int l = 0; l < W; ++l) {
+          const int line = first + std::min(l, lanes - 1), j = line % nj, k = line / nj;
+          const Vec3 S = 0.5 * (grid.face_i(i, j, k) + grid.face_i(i + 1, j, k));
+          const double sg = 0.5 * (gf.i(grid, omega, i, j, k) + gf.i(grid, omega, i + 1, j, k));
+          gather(b, i, l, i, j, k, S, sg);
+        }
+        to_waves(b, i);
+      }
+      const double* sigma = b.sigma.data();
+      double* lm = b.lm.data();
+      for (int l = 0; l < W; ++l) lm[l] = eimp * 0.5 * (sigma[(ni - 1) * W + l] + sigma[l]);
+      for (int i = 1; i < ni; ++i)
+#pragma omp simd
+        for (int l = 0; l < W; ++l) lm[i * W + l] = eimp * 0.5 * (sigma[(i - 1) * W + l] + sigma[i * W + l]);
+      for (int l = 0; l < W; ++l) lm[ni * W + l] = lm[l];
+      solve_bundle(b, ni, true, lanes, false, rhs);
+    }
+    // Sweep j: lines of constant (i, k) from the wall to the far field.
+#pragma omp for schedule(static)
+    for (int bj = 0; bj < bundles_j; ++bj) {
+      const int first = bj * W, lanes = std::min(W, ni * nk - first);
+      for (int j = 0; j < nj; ++j) {
+        for (int l = 0; l < W; ++l) {
+          const int line = first + std::min(l, lanes - 1), i = line % ni, k = line / ni;
+          const Vec3 S = 0.5 * (grid.face_j(i, j, k) + grid.face_j(i, j + 1, k));
+          const double sg = 0.5 * (gf.j(grid, omega, i, j, k) + gf.j(grid, omega, i, j + 1, k));
+          gather(b, j, l, i, j, k, S, sg);
+          if (fused_k) {
+            const Vec3 dS = grid.face_k(i, j, k + 1) - grid.face_k(i, j, k);
+            const int e = j * W + l;
+            b.kx[e] = dS[0];
+            b.ky[e] = dS[1];
+            b.kz[e] = dS[2];
+            b.ksg[e] = gf.k(grid, omega, i, j, k + 1) - gf.k(grid, omega, i, j, k);
+          }
+        }
+        to_waves(b, j);
+      }
+      const double* sigma = b.sigma.data();
+      double* lm = b.lm.data();
+      // The wall cell: its own spectral radius on the diagonal in place of the
+      // slip Jacobian (an explicit wall alone lets the iteration overshoot there).
+      for (int l = 0; l < W; ++l) lm[l] = eimp * sigma[l];
+      for (int j = 1; j < nj; ++j)
+#pragma omp simd
+        for (int l = 0; l < W; ++l) lm[j * W + l] = eimp * 0.5 * (sigma[(j - 1) * W + l] + sigma[j * W + l]);
+      for (int l = 0; l < W; ++l) lm[nj * W + l] = eimp * sigma[(nj - 1) * W + l];
+      solve_bundle(b, nj, false, lanes, fused_k, rhs);
+    }
+    if (!fused_k) solve_conical_layer(grid, f, gf, omega, a, rhs);
+  }
+}
+
+}  // namespace wr

@@ -1,0 +1,64 @@
+// The diagonal form of the factorisation (solver.factorization "diagonal",
+// Pulliam and Chaussee 1981).  In each sweep the flux Jacobian of a cell is
+// replaced by its characteristic decomposition T diag(lambda) T^-1 in the
+// cell's mean face normal of that direction (characteristics.hpp), with T taken
+// constant along the line:
+//
+//   aI + L_i  ~  T_i (aI + Lambda_i) T_i^-1,
+//
+// so a sweep is: w = T^-1 rhs per cell; a scalar tridiagonal line solve for each
+// wave (the three waves of speed U share one matrix; U + c|S| and U - c|S| one
+// each); rhs = a T w.  The implicit dissipation is the block form's:
+// `implicit_dissipation` x lambda/2 on each face, lambda the mean of the two
+// cells' spectral radii; the wall cell takes its own spectral radius in place of
+// the slip Jacobian.  The central difference's own diagonal term (the flux
+// Jacobian of the cell's S_+ - S_-) is left out, as in the finite-difference
+// form: kept, projected on the line's normal, it stalled the steady iteration.
+//
+// The conical layer (one cell in k) is a pointwise step diagonalised in the
+// normal of its k faces' difference, fused with the j sweep; the frame source's
+// Jacobian (a rotation of the momentum, not diagonal in any wave basis) is left
+// explicit there.
+//
+// Lines are solved kLanes at a time (adjacent lines side by side in memory,
+// structure of arrays), so that the transforms and the recurrences vectorise
+// across lines; a short last bundle repeats its last line in the idle lanes.
+#pragma once
+
+#include <vector>
+
+#include "core/flow/factorization.hpp"
+
+namespace wr {
+
+class DiagonalFactorization final : public Factorization {
+ public:
+  static constexpr int kLanes = 8;
+
+  DiagonalFactorization(const SolverOptions& options, double gamma) : Factorization(options, gamma) {}
+
+  void solve(const Grid& grid, const FlowField& field, const GridFluxes& gf, const Vec3& omega,
+             const std::vector<double>& a, std::vector<State>& rhs) override;
+
+ private:
+  // Per-thread buffers of a bundle of lines: element (p, lane) at p * kLanes + lane.
+  struct Bundle {
+    std::vector<double> rho, u, v, w, c, nx, ny, nz;  // the transforms' frame per cell
+    std::vector<double> lam, cs, sigma, a;            // U, c |S|, spectral radius, a
+    std::vector<double> w0, w1, w2, w3, w4;           // characteristic increments
+    std::vector<double> lm;                           // face dissipation below p (n + 1)
+    std::vector<double> lo, di, up, cp, z;            // one wave's matrix and scratch
+    std::vector<double> kx, ky, kz, ksg;              // conical layer: dS_k, its grid flux
+    std::vector<long> cell;                           // interior index per (p, lane)
+    void resize(int n);
+  };
+  /// Transforms the gathered conservative rhs (in w0..w4) of position p to waves.
+  void to_waves(Bundle& b, int p) const;
+  /// Solves the three wave systems of a gathered bundle, then rhs = a T w (and,
+  /// with `conical`, the conical layer's step) for the lanes below `lanes`.
+  void solve_bundle(Bundle& b, int n, bool periodic, int lanes, bool conical, std::vector<State>& rhs) const;
+
+  std::vector<Bundle> bundles_;
+};
+
+}  // namespace wr

@@ -1,0 +1,154 @@
+// The diagonal form's pieces: the characteristic decomposition of the flux
+// Jacobian, and the scalar (periodic) tridiagonal solves, against dense algebra.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <random>
+
+#include "core/flow/characteristics.hpp"
+#include "core/flow/gas.hpp"
+#include "core/flow/scalar_tridiagonal.hpp"
+
+namespace wr {
+namespace {
+
+constexpr double kGamma = 1.4;
+
+// T diag(lambda) T^-1 r for the frame of q and S, sg.
+State apply_decomposition(const State& q, const Vec3& S, double sg, const State& r) {
+  const double rho = q[0];
+  const Vec3 u = q.segment<3>(1) / rho;
+  const double c = gas::sound_speed(q, kGamma);
+  const Vec3 n = S.normalized();
+  const characteristics::Frame f{rho, u.x(), u.y(), u.z(), c, n.x(), n.y(), n.z()};
+  double w[5];
+  characteristics::to_characteristic(f, kGamma - 1.0, r.data(), w);
+  const double U = u.dot(S) - sg, cs = c * S.norm();
+  const double lam[5] = {U, U, U, U + cs, U - cs};
+  for (int k = 0; k < 5; ++k) w[k] *= lam[k];
+  State out;
+  characteristics::from_characteristic(f, kGamma - 1.0, w, out.data());
+  return out;
+}
+
+TEST(Characteristics, DecompositionReproducesTheFluxJacobian) {
+  std::mt19937 gen(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int trial = 0; trial < 50; ++trial) {
+    const State q = gas::conservative(0.5 + std::abs(u(gen)), Vec3(2 * u(gen), u(gen), u(gen)),
+                                      0.3 + std::abs(u(gen)), kGamma);
+    const Vec3 S(u(gen), u(gen), u(gen));
+    const double sg = 0.3 * u(gen);
+    const Block A = gas::flux_jacobian(q, S, sg, kGamma);
+    for (int col = 0; col < 5; ++col) {
+      const State e = State::Unit(col);
+      const State got = apply_decomposition(q, S, sg, e);
+      EXPECT_LT((got - A * e).norm(), 1e-12 * (1.0 + A.norm())) << "trial " << trial << " column " << col;
+    }
+  }
+}
+
+TEST(Characteristics, TransformsAreInverse) {
+  const State q = gas::conservative(1.3, Vec3(0.8, -0.2, 0.5), 0.9, kGamma);
+  const Vec3 n = Vec3(0.3, -0.7, 0.2).normalized();
+  const Vec3 uq = q.segment<3>(1) / q[0];
+  const characteristics::Frame f{q[0], uq.x(), uq.y(), uq.z(), gas::sound_speed(q, kGamma), n.x(), n.y(), n.z()};
+  const State r = (State() << 0.1, -0.4, 0.25, 0.7, -1.1).finished();
+  double w[5], back[5];
+  characteristics::to_characteristic(f, kGamma - 1.0, r.data(), w);
+  characteristics::from_characteristic(f, kGamma - 1.0, w, back);
+  for (int k = 0; k < 5; ++k) EXPECT_NEAR(back[k], r[k], 1e-14);
+}
+
+struct Tri {
+  std::vector<double> lo, di, up, r1, r2;
+};
+
+Tri random_tri(int n, unsigned seed) {
+  std::mt19937 gen(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Tri t;
+  for (int i = 0; i < n; ++i) {
+    t.lo.push_back(u(gen));
+    t.up.push_back(u(gen));
+    t.di.push_back(3.0 + u(gen));
+    t.r1.push_back(u(gen));
+    t.r2.push_back(u(gen));
+  }
+  return t;
+}
+
+Eigen::MatrixXd dense(const Tri& t, bool periodic) {
+  const int n = static_cast<int>(t.di.size());
+  Eigen::MatrixXd M = Eigen::MatrixXd::Zero(n, n);
+  for (int i = 0; i < n; ++i) {
+    M(i, i) = t.di[i];
+    if (i > 0) M(i, i - 1) = t.lo[i];
+    else if (periodic) M(0, n - 1) = t.lo[0];
+    if (i + 1 < n) M(i, i + 1) = t.up[i];
+    else if (periodic) M(i, 0) = t.up[i];
+  }
+  return M;
+}
+
+// W systems side by side (lanes), each against its own dense solve.
+template <int W>
+void check_lanes(bool periodic, int n) {
+  std::vector<Tri> sys;
+  for (int l = 0; l < W; ++l) sys.push_back(random_tri(n, static_cast<unsigned>(1000 + 31 * l + n + periodic)));
+  std::vector<double> lo(n * W), di(n * W), up(n * W), r1(n * W), r2(n * W), cp(n * W), z(n * W);
+  for (int c = 0; c < n; ++c)
+    for (int l = 0; l < W; ++l) {
+      lo[c * W + l] = sys[l].lo[c];
+      di[c * W + l] = sys[l].di[c];
+      up[c * W + l] = sys[l].up[c];
+      r1[c * W + l] = sys[l].r1[c];
+      r2[c * W + l] = sys[l].r2[c];
+    }
+  if (periodic)
+    solve_periodic_tridiagonal<2, W>(n, lo.data(), di.data(), up.data(), {r1.data(), r2.data()}, cp.data(),
+                                     z.data());
+  else
+    solve_tridiagonal<2, W>(n, lo.data(), di.data(), up.data(), {r1.data(), r2.data()}, cp.data());
+  for (int l = 0; l < W; ++l) {
+    const Eigen::MatrixXd M = dense(sys[l], periodic);
+    Eigen::VectorXd x1(n), x2(n);
+    for (int c = 0; c < n; ++c) {
+      x1[c] = r1[c * W + l];
+      x2[c] = r2[c * W + l];
+    }
+    const Eigen::Map<const Eigen::VectorXd> b1(sys[l].r1.data(), n), b2(sys[l].r2.data(), n);
+    EXPECT_LT((M * x1 - b1).norm(), 1e-13) << "lane " << l << " n " << n << " periodic " << periodic;
+    EXPECT_LT((M * x2 - b2).norm(), 1e-13) << "lane " << l << " n " << n << " periodic " << periodic;
+  }
+}
+
+TEST(ScalarTridiagonal, LanesSolveTheirOwnSystems) {
+  for (const bool periodic : {false, true})
+    for (const int n : {3, 17, 64}) {
+      check_lanes<4>(periodic, n);
+      check_lanes<8>(periodic, n);
+    }
+}
+
+TEST(ScalarTridiagonal, PlainAndPeriodicSolvesSatisfyTheSystem) {
+  for (const bool periodic : {false, true})
+    for (const int n : {3, 4, 17, 64}) {
+      const Tri t = random_tri(n, static_cast<unsigned>(n) + (periodic ? 100u : 0u));
+      Tri w = t;
+      std::vector<double> cp(n), z(n);
+      if (periodic)
+        solve_periodic_tridiagonal<2>(n, w.lo.data(), w.di.data(), w.up.data(), {w.r1.data(), w.r2.data()},
+                                      cp.data(), z.data());
+      else
+        solve_tridiagonal<2>(n, w.lo.data(), w.di.data(), w.up.data(), {w.r1.data(), w.r2.data()}, cp.data());
+      const Eigen::MatrixXd M = dense(t, periodic);
+      const Eigen::Map<const Eigen::VectorXd> x1(w.r1.data(), n), x2(w.r2.data(), n);
+      const Eigen::Map<const Eigen::VectorXd> b1(t.r1.data(), n), b2(t.r2.data(), n);
+      EXPECT_LT((M * x1 - b1).norm(), 1e-13) << "n " << n << " periodic " << periodic;
+      EXPECT_LT((M * x2 - b2).norm(), 1e-13) << "n " << n << " periodic " << periodic;
+    }
+}
+
+}  // namespace
+}  // namespace wr
