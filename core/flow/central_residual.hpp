@@ -15,6 +15,9 @@ class CentralResidual : public Residual {
       : Residual(layout, options, gamma) {}
   void evaluate(const Grid& grid, const FlowField& field, const GridFluxes& gf, const Vec3& omega,
                 std::vector<State>& R) override;
+
+ private:
+  std::vector<std::vector<double>> sensor_;  // per thread: the pressure sensor along a line
 };
 
 }  // namespace wr

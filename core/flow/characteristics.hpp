@@ -9,10 +9,9 @@
 // tangential part the two shear waves, no tangent basis to choose) and the two
 // acoustic waves dp / (rho c) +- n . du; T undoes it.  The eigenvectors depend on
 // the unit normal n = S / |S| only; the grid flux sg and |S| enter lambda alone.
-// Scalar code on doubles, so that loops over a line of cells vectorise.
+// Scalar code on doubles passed one by one, so that a loop over lines of cells
+// vectorises (GCC does not vectorise through the struct and the arrays).
 #pragma once
-
-#include <cmath>
 
 namespace wr::characteristics {
 
@@ -22,39 +21,63 @@ struct Frame {
   double rho, u, v, w, c, nx, ny, nz;
 };
 
+/// (w0..w4) = T^-1 (r0..r4): a conservative increment to waves.
+inline void to_waves(double rho, double u, double v, double w, double c, double nx, double ny, double nz, double g1,
+                     double r0, double r1, double r2, double r3, double r4, double& w0, double& w1, double& w2,
+                     double& w3, double& w4) {
+  const double ir = 1.0 / rho;
+  const double du = (r1 - u * r0) * ir, dv = (r2 - v * r0) * ir, dw = (r3 - w * r0) * ir;
+  const double dp = g1 * (r4 - u * r1 - v * r2 - w * r3 + 0.5 * (u * u + v * v + w * w) * r0);
+  const double s = r0 - dp / (c * c);
+  const double un = nx * du + ny * dv + nz * dw;
+  const double pa = dp * ir / c;
+  w0 = nx * s + rho * (ny * dw - nz * dv);
+  w1 = ny * s + rho * (nz * du - nx * dw);
+  w2 = nz * s + rho * (nx * dv - ny * du);
+  w3 = pa + un;
+  w4 = pa - un;
+}
+
+/// (r0..r4) = T (w0..w4): waves back to a conservative increment.
+inline void from_waves(double rho, double u, double v, double w, double c, double nx, double ny, double nz,
+                       double g1, double w0, double w1, double w2, double w3, double w4, double& r0, double& r1,
+                       double& r2, double& r3, double& r4) {
+  const double un = 0.5 * (w3 - w4);
+  const double dp = 0.5 * rho * c * (w3 + w4);
+  const double s = nx * w0 + ny * w1 + nz * w2;
+  const double drho = s + dp / (c * c);
+  // du = n un - (n x v) / rho
+  const double ir = 1.0 / rho;
+  const double du = nx * un - ir * (ny * w2 - nz * w1);
+  const double dv = ny * un - ir * (nz * w0 - nx * w2);
+  const double dw = nz * un - ir * (nx * w1 - ny * w0);
+  r0 = drho;
+  r1 = u * drho + rho * du;
+  r2 = v * drho + rho * dv;
+  r3 = w * drho + rho * dw;
+  r4 = 0.5 * (u * u + v * v + w * w) * drho + rho * (u * du + v * dv + w * dw) + dp / g1;
+}
+
 /// w = T^-1 r (r a conservative increment, w characteristic).  r and w may alias.
 inline void to_characteristic(const Frame& f, double g1, const double r[5], double w[5]) {
-  const double drho = r[0];
-  const double du = (r[1] - f.u * r[0]) / f.rho, dv = (r[2] - f.v * r[0]) / f.rho, dw = (r[3] - f.w * r[0]) / f.rho;
-  const double q2 = f.u * f.u + f.v * f.v + f.w * f.w;
-  const double dp = g1 * (r[4] - f.u * r[1] - f.v * r[2] - f.w * r[3] + 0.5 * q2 * r[0]);
-  const double s = drho - dp / (f.c * f.c);
-  const double un = f.nx * du + f.ny * dv + f.nz * dw;
-  const double pa = dp / (f.rho * f.c);
-  w[0] = f.nx * s + f.rho * (f.ny * dw - f.nz * dv);
-  w[1] = f.ny * s + f.rho * (f.nz * du - f.nx * dw);
-  w[2] = f.nz * s + f.rho * (f.nx * dv - f.ny * du);
-  w[3] = pa + un;
-  w[4] = pa - un;
+  double a0, a1, a2, a3, a4;
+  to_waves(f.rho, f.u, f.v, f.w, f.c, f.nx, f.ny, f.nz, g1, r[0], r[1], r[2], r[3], r[4], a0, a1, a2, a3, a4);
+  w[0] = a0;
+  w[1] = a1;
+  w[2] = a2;
+  w[3] = a3;
+  w[4] = a4;
 }
 
 /// r = T w.  w and r may alias.
 inline void from_characteristic(const Frame& f, double g1, const double w[5], double r[5]) {
-  const double un = 0.5 * (w[3] - w[4]);
-  const double dp = 0.5 * f.rho * f.c * (w[3] + w[4]);
-  const double s = f.nx * w[0] + f.ny * w[1] + f.nz * w[2];
-  const double drho = s + dp / (f.c * f.c);
-  // du = n un - (n x v) / rho
-  const double ir = 1.0 / f.rho;
-  const double du = f.nx * un - ir * (f.ny * w[2] - f.nz * w[1]);
-  const double dv = f.ny * un - ir * (f.nz * w[0] - f.nx * w[2]);
-  const double dw = f.nz * un - ir * (f.nx * w[1] - f.ny * w[0]);
-  const double q2 = f.u * f.u + f.v * f.v + f.w * f.w;
-  r[0] = drho;
-  r[1] = f.u * drho + f.rho * du;
-  r[2] = f.v * drho + f.rho * dv;
-  r[3] = f.w * drho + f.rho * dw;
-  r[4] = 0.5 * q2 * drho + f.rho * (f.u * du + f.v * dv + f.w * dw) + dp / g1;
+  double a0, a1, a2, a3, a4;
+  from_waves(f.rho, f.u, f.v, f.w, f.c, f.nx, f.ny, f.nz, g1, w[0], w[1], w[2], w[3], w[4], a0, a1, a2, a3, a4);
+  r[0] = a0;
+  r[1] = a1;
+  r[2] = a2;
+  r[3] = a3;
+  r[4] = a4;
 }
 
 }  // namespace wr::characteristics

@@ -41,26 +41,20 @@ void DiagonalFactorization::to_waves(Bundle& b, int p) const {
     const double cc = std::sqrt(g * pr * ir);
     const double Sx = nx[l], Sy = ny[l], Sz = nz[l];
     const double area = std::sqrt(Sx * Sx + Sy * Sy + Sz * Sz), ia = 1.0 / area;
-    const characteristics::Frame f{r, uu, vv, ww, cc, Sx * ia, Sy * ia, Sz * ia};
+    const double ex = Sx * ia, ey = Sy * ia, ez = Sz * ia;
     const double U = uu * Sx + vv * Sy + ww * Sz - lam[l];
     u[l] = uu;
     v[l] = vv;
     w[l] = ww;
     c[l] = cc;
-    nx[l] = f.nx;
-    ny[l] = f.ny;
-    nz[l] = f.nz;
+    nx[l] = ex;
+    ny[l] = ey;
+    nz[l] = ez;
     lam[l] = U;
     cs[l] = cc * area;
     sigma[l] = std::abs(U) + cc * area;
-    const double rr[5] = {w0[l], w1[l], w2[l], w3[l], w4[l]};
-    double wc[5];
-    characteristics::to_characteristic(f, g1, rr, wc);
-    w0[l] = wc[0];
-    w1[l] = wc[1];
-    w2[l] = wc[2];
-    w3[l] = wc[3];
-    w4[l] = wc[4];
+    characteristics::to_waves(r, uu, vv, ww, cc, ex, ey, ez, g1, w0[l], w1[l], w2[l], w3[l], w4[l], w0[l], w1[l],
+                              w2[l], w3[l], w4[l]);
   }
 }
 
@@ -115,34 +109,38 @@ void DiagonalFactorization::solve_bundle(Bundle& b, int n, bool periodic, int la
     const double *rho = &b.rho[o], *u = &b.u[o], *v = &b.v[o], *w = &b.w[o], *c = &b.c[o], *nx = &b.nx[o],
                  *ny = &b.ny[o], *nz = &b.nz[o], *ap = &a[o];
     const double *kx = &b.kx[o], *ky = &b.ky[o], *kz = &b.kz[o], *ksg = &b.ksg[o];
+    if (conical) {
 #pragma omp simd
-    for (int l = 0; l < W; ++l) {
-      const characteristics::Frame f{rho[l], u[l], v[l], w[l], c[l], nx[l], ny[l], nz[l]};
-      const double wc[5] = {w0[l], w1[l], w2[l], w3[l], w4[l]};
-      double r[5];
-      characteristics::from_characteristic(f, g1, wc, r);
-      for (double& x : r) x *= ap[l];
-      if (conical) {
-        // (aI + dF/dQ(dS_k)) dQ = r, diagonalised in the normal of dS_k.
+      for (int l = 0; l < W; ++l) {
+        double r0, r1, r2, r3, r4;
+        characteristics::from_waves(rho[l], u[l], v[l], w[l], c[l], nx[l], ny[l], nz[l], g1, w0[l], w1[l], w2[l],
+                                    w3[l], w4[l], r0, r1, r2, r3, r4);
+        const double al = ap[l];
+        // (aI + dF/dQ(dS_k)) dQ = a r, diagonalised in the normal of dS_k.
         const double area = std::sqrt(kx[l] * kx[l] + ky[l] * ky[l] + kz[l] * kz[l]), ia = 1.0 / area;
-        const characteristics::Frame fk{rho[l], u[l], v[l], w[l], c[l], kx[l] * ia, ky[l] * ia, kz[l] * ia};
+        const double ex = kx[l] * ia, ey = ky[l] * ia, ez = kz[l] * ia;
         const double U = u[l] * kx[l] + v[l] * ky[l] + w[l] * kz[l] - ksg[l];
         const double ck = c[l] * area;
-        double wk[5];
-        characteristics::to_characteristic(fk, g1, r, wk);
-        const double d0 = 1.0 / (ap[l] + U);
-        wk[0] *= d0;
-        wk[1] *= d0;
-        wk[2] *= d0;
-        wk[3] /= ap[l] + U + ck;
-        wk[4] /= ap[l] + U - ck;
-        characteristics::from_characteristic(fk, g1, wk, r);
+        double k0, k1, k2, k3, k4;
+        characteristics::to_waves(rho[l], u[l], v[l], w[l], c[l], ex, ey, ez, g1, al * r0, al * r1, al * r2,
+                                  al * r3, al * r4, k0, k1, k2, k3, k4);
+        const double d0 = 1.0 / (al + U);
+        characteristics::from_waves(rho[l], u[l], v[l], w[l], c[l], ex, ey, ez, g1, k0 * d0, k1 * d0, k2 * d0,
+                                    k3 / (al + U + ck), k4 / (al + U - ck), w0[l], w1[l], w2[l], w3[l], w4[l]);
       }
-      w0[l] = r[0];
-      w1[l] = r[1];
-      w2[l] = r[2];
-      w3[l] = r[3];
-      w4[l] = r[4];
+    } else {
+#pragma omp simd
+      for (int l = 0; l < W; ++l) {
+        double r0, r1, r2, r3, r4;
+        characteristics::from_waves(rho[l], u[l], v[l], w[l], c[l], nx[l], ny[l], nz[l], g1, w0[l], w1[l], w2[l],
+                                    w3[l], w4[l], r0, r1, r2, r3, r4);
+        const double al = ap[l];
+        w0[l] = al * r0;
+        w1[l] = al * r1;
+        w2[l] = al * r2;
+        w3[l] = al * r3;
+        w4[l] = al * r4;
+      }
     }
     for (int l = 0; l < lanes; ++l) {
       State& out = rhs[b.cell[o + l]];

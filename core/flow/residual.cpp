@@ -24,6 +24,7 @@ Residual::Residual(const FlowField& layout, const SolverOptions& options, double
     : options_(options), gamma_(gamma) {
   const size_t padded = layout.data().size();
   p_.assign(padded, 0.0);
+  vel_.assign(padded, Vec3::Zero());
   lam_i_.assign(padded, 0.0);
   lam_j_.assign(padded, 0.0);
   scaled_i_.assign(padded, 0.0);
@@ -42,6 +43,7 @@ void Residual::cell_terms(const Grid& grid_, const FlowField& f, const GridFluxe
         const State& qc = f.q(i, j, k);
         const long c = f.idx(i, j, k);
         p_[c] = gas::pressure(qc, g);
+        vel_[c] = qc.segment<3>(1) / qc[0];
         const int jj = std::clamp(j, 0, nj - 1);
         const int ii = grid_.wrap(i);
         const Vec3 Si = 0.5 * (grid_.face_i(ii, jj, k) + grid_.face_i(ii + 1, jj, k));

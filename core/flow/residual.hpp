@@ -36,7 +36,7 @@ class Residual {
 
  protected:
   Residual(const FlowField& layout, const SolverOptions& options, double gamma);
-  /// Pressure and spectral radii of every cell, ghosts included; with `scaled`,
+  /// Pressure, velocity and spectral radii of every cell, ghosts included; with `scaled`,
   /// also the direction-scaled radii lambda_i (1 + (lambda_j / lambda_i)^sigma).
   void cell_terms(const Grid& grid, const FlowField& f, const GridFluxes& gf, const Vec3& omega, bool scaled);
   /// The slip wall's pressure flux (0, p_w S, p_w sg) of face (i, 0, k), subtracted.
@@ -49,6 +49,7 @@ class Residual {
   SolverOptions options_;
   double gamma_;
   std::vector<double> p_, lam_i_, lam_j_;    // padded, per cell
+  std::vector<Vec3> vel_;                    // padded, per cell: the velocity
   std::vector<double> scaled_i_, scaled_j_;  // direction-scaled spectral radii (central scheme)
 };
 
