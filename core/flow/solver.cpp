@@ -4,6 +4,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "core/flow/parallel.hpp"
+
 namespace wr {
 
 double SteadyReport::drop() const {
@@ -90,6 +92,7 @@ void FlowSolver::fill_ghosts(const RollState& s) {
       q(ni, j, k) = q(0, j, k);
       q(ni + 1, j, k) = q(1, j, k);
     }
+#pragma omp parallel for schedule(static)
     for (int i = 0; i < ni; ++i) {
       const Vec3& Sw = grid_.face_j(i, 0, k);
       const double sgw = gfj(omega, i, 0, k);
@@ -116,32 +119,39 @@ void FlowSolver::residual(const RollState& s, std::vector<State>& R) {
 double FlowSolver::steady_iteration(const RollState& s) {
   residual(s, R_);
   local_time_steps(grid_, field_, *residual_, gf_, s.omega(), flow_.gamma, cfl_now_, dtau_);
-  const long n = grid_.cells();
-  double sum = 0.0;
-  for (long c = 0; c < n; ++c) {
-    diag_[c] = 0.0;
-  }
-  for (int k = 0; k < grid_.nk(); ++k)
-    for (int j = 0; j < grid_.nj(); ++j)
-      for (int i = 0; i < grid_.ni(); ++i) {
-        const long c = cell(i, j, k);
-        const double V = grid_.volume(i, j, k);
-        diag_[c] = V / dtau_[c];
-        const double rr = R_[c][0] / V;
-        sum += rr * rr;
-        dq_[c] = -R_[c];
-      }
+  const int ni = grid_.ni(), nj = grid_.nj();
+  const double sum = ordered_sum(nj * grid_.nk(), row_sums_, [&](int row) {
+    const int j = row % nj, k = row / nj;
+    double part = 0.0;
+    for (int i = 0; i < ni; ++i) {
+      const long c = cell(i, j, k);
+      const double V = grid_.volume(i, j, k);
+      diag_[c] = V / dtau_[c];
+      const double rr = R_[c][0] / V;
+      part += rr * rr;
+      dq_[c] = -R_[c];
+    }
+    return part;
+  });
   factorization_->solve(grid_, field_, gf_, s.omega(), diag_, dq_);
-  for (int k = 0; k < grid_.nk(); ++k)
-    for (int j = 0; j < grid_.nj(); ++j)
-      for (int i = 0; i < grid_.ni(); ++i) q(i, j, k) += dq_[cell(i, j, k)];
-  return std::sqrt(sum / static_cast<double>(n));
+  update_state();
+  return std::sqrt(sum / static_cast<double>(grid_.cells()));
+}
+
+void FlowSolver::update_state() {
+  const int ni = grid_.ni(), nj = grid_.nj(), nk = grid_.nk();
+#pragma omp parallel for schedule(static)
+  for (int row = 0; row < nj * nk; ++row) {
+    const int j = row % nj, k = row / nj;
+    for (int i = 0; i < ni; ++i) q(i, j, k) += dq_[cell(i, j, k)];
+  }
 }
 
 void FlowSolver::factored_solve(const RollState& s, std::vector<State>& rhs) {
   local_time_steps(grid_, field_, *residual_, gf_, s.omega(), flow_.gamma, cfl_now_, dtau_);
-  for (int k = 0; k < grid_.nk(); ++k)
-    for (int j = 0; j < grid_.nj(); ++j)
+#pragma omp parallel for schedule(static)
+  for (int j = 0; j < grid_.nj(); ++j)
+    for (int k = 0; k < grid_.nk(); ++k)
       for (int i = 0; i < grid_.ni(); ++i) diag_[cell(i, j, k)] = grid_.volume(i, j, k) / dtau_[cell(i, j, k)];
   factorization_->solve(grid_, field_, gf_, s.omega(), diag_, rhs);
 }
@@ -232,7 +242,6 @@ void FlowSolver::restore(const Snapshot& s) {
 }
 
 double FlowSolver::unsteady_step(double dt, const std::function<RollState(int)>& frame) {
-  const int ni = grid_.ni(), nj = grid_.nj(), nk = grid_.nk();
   cfl_now_ = options_.effective_cfl();
   time_.begin_step(grid_, field_, dt, gf_);
   double r_first = 0.0, r_last = 0.0;
@@ -240,13 +249,11 @@ double FlowSolver::unsteady_step(double dt, const std::function<RollState(int)>&
     const RollState s_new = frame(m);
     residual(s_new, R_);
     local_time_steps(grid_, field_, *residual_, gf_, s_new.omega(), flow_.gamma, cfl_now_, dtau_);
-    const double r = time_.assemble(grid_, field_, R_, dtau_, dt, diag_, dq_);
+    const double r = time_.assemble(grid_, field_, R_, dtau_, dt, diag_, dq_, row_sums_);
     if (m == 0) r_first = r;
     r_last = r;
     factorization_->solve(grid_, field_, gf_, s_new.omega(), diag_, dq_);
-    for (int k = 0; k < nk; ++k)
-      for (int j = 0; j < nj; ++j)
-        for (int i = 0; i < ni; ++i) q(i, j, k) += dq_[cell(i, j, k)];
+    update_state();
   }
   ++steps_;
   time_.end_step(grid_, gf_);

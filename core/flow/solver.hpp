@@ -152,6 +152,7 @@ class FlowSolver {
   long idx(int i, int j, int k) const { return field_.idx(i, j, k); }
   long cell(int i, int j, int k) const { return field_.cell(i, j, k); }
   void fill_ghosts(const RollState& s);
+  void update_state();  // q += dq_ in every interior cell
   State mirror(const State& q, const Vec3& S, double sg) const;
   State far_field_state(const State& qi, const Vec3& S, double sg, const State& qinf) const;
   double wall_pressure(int i, int k) const { return wr::wall_pressure(field_, i, k, flow_.gamma); }
@@ -169,6 +170,7 @@ class FlowSolver {
   double cfl_now_ = 1.0;
   std::vector<State> R_, dq_;  // per interior cell
   std::vector<double> dtau_, diag_;
+  std::vector<double> row_sums_;   // ordered_sum's partials
   std::vector<Vec3> prev_points_;  // move_grid's level-n points (storage reused)
 };
 

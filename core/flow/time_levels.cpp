@@ -4,14 +4,16 @@
 #include <cmath>
 
 #include "core/flow/gas.hpp"
+#include "core/flow/parallel.hpp"
 
 namespace wr {
 
 void local_time_steps(const Grid& grid_, const FlowField& f, const Residual& res, const GridFluxes& gf,
                       const Vec3& omega, double g, double cfl, std::vector<double>& dtau) {
   const int ni = grid_.ni(), nj = grid_.nj(), nk = grid_.nk();
-  for (int k = 0; k < nk; ++k)
-    for (int j = 0; j < nj; ++j)
+#pragma omp parallel for schedule(static)
+  for (int j = 0; j < nj; ++j)
+    for (int k = 0; k < nk; ++k)
       for (int i = 0; i < ni; ++i) {
         const long c = f.idx(i, j, k);
         const Vec3 dS = grid_.face_k(i, j, k + 1) - grid_.face_k(i, j, k);
@@ -44,8 +46,9 @@ void DualTime::begin_step(const Grid& grid_, const FlowField& f, double dt, Grid
     qnm1.resize(n);
   }
   // Shift time levels.
-  for (int k = 0; k < nk; ++k)
-    for (int j = 0; j < nj; ++j)
+#pragma omp parallel for schedule(static)
+  for (int j = 0; j < nj; ++j)
+    for (int k = 0; k < nk; ++k)
       for (int i = 0; i < ni; ++i) {
         const long c = f.cell(i, j, k);
         qnm1[c] = have_history ? qn[c] : f.q(i, j, k);
@@ -75,12 +78,12 @@ void DualTime::begin_step(const Grid& grid_, const FlowField& f, double dt, Grid
 
 double DualTime::assemble(const Grid& grid_, const FlowField& f, const std::vector<State>& R,
                           const std::vector<double>& dtau, double dt, std::vector<double>& diag,
-                          std::vector<State>& dq) const {
+                          std::vector<State>& dq, std::vector<double>& row_sums) const {
   const int ni = grid_.ni(), nj = grid_.nj(), nk = grid_.nk();
   const double c0 = bdf2_ ? 1.5 : 1.0, c1 = bdf2_ ? -2.0 : -1.0, c2 = bdf2_ ? 0.5 : 0.0;
-  double sum = 0.0;
-  for (int k = 0; k < nk; ++k)
-    for (int j = 0; j < nj; ++j)
+  const double sum = ordered_sum(nj * nk, row_sums, [&](int row) {
+    const int j = row % nj, k = row / nj;
+    double sum_row = 0.0;
       for (int i = 0; i < ni; ++i) {
         const long c = f.cell(i, j, k);
         const double V = grid_.volume(i, j, k);
@@ -90,8 +93,10 @@ double DualTime::assemble(const Grid& grid_, const FlowField& f, const std::vect
         diag[c] = V / dtau[c] + c0 * V / dt;
         dq[c] = -rs;
         const double rr = rs[0] / V;
-        sum += rr * rr;
+        sum_row += rr * rr;
       }
+    return sum_row;
+  });
   return std::sqrt(sum / static_cast<double>(grid_.cells()));
 }
 

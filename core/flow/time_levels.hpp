@@ -32,7 +32,7 @@ class DualTime {
   /// into dq (negated), the diagonal a into diag; returns the RMS density residual.
   double assemble(const Grid& grid, const FlowField& field, const std::vector<State>& R,
                   const std::vector<double>& dtau, double dt, std::vector<double>& diag,
-                  std::vector<State>& dq) const;
+                  std::vector<State>& dq, std::vector<double>& row_sums) const;
   /// Ends the step: level n+1 is reached (its volumes become level n's).
   void end_step(const Grid& grid, GridFluxes& gf);
 
