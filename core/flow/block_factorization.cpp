@@ -3,10 +3,25 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <cmath>
 
+#include "core/flow/block_lanes.hpp"
 #include "core/flow/gas.hpp"
 
 namespace wr {
+
+namespace {
+constexpr int W = BlockFactorization::kLanes;
+
+// Scatter of a 5 x 5 block and a 5-vector into lane l of the lane layout.
+inline void put(const Block& b, double* dst, int l) {
+  for (int r = 0; r < 5; ++r)
+    for (int s = 0; s < 5; ++s) dst[(r * 5 + s) * W + l] = b(r, s);
+}
+inline void put(const State& v, double* dst, int l) {
+  for (int r = 0; r < 5; ++r) dst[r * W + l] = v[r];
+}
+}  // namespace
 
 void BlockFactorization::solve(const Grid& grid_, const FlowField& f, const GridFluxes& gf, const Vec3& omega,
                                const std::vector<double>& a, std::vector<State>& rhs) {
@@ -22,6 +37,52 @@ void BlockFactorization::solve(const Grid& grid_, const FlowField& f, const Grid
   auto lam_face = [&](const State& qL, const State& qR, const Vec3& S, double sg) {
     return 0.5 * (gas::spectral_radius(qL, S, sg, g) + gas::spectral_radius(qR, S, sg, g));
   };
+  // Row i of the periodic i line (j, k).
+  auto row_i = [&](int i, int j, int k, Block& lo, Block& di, Block& up) {
+    const State& qc = q(i, j, k);
+    const State& qm = q(i - 1, j, k);
+    const State& qp = q(i + 1, j, k);
+    const Vec3& Sm = grid_.face_i(i, j, k);
+    const Vec3& Sp = grid_.face_i(i + 1, j, k);
+    const double sgm = gfi(omega, i, j, k);
+    const double sgp = gfi(omega, i + 1, j, k);
+    const double lm = eimp * lam_face(qm, qc, Sm, sgm), lp = eimp * lam_face(qc, qp, Sp, sgp);
+    di = 0.5 * gas::flux_jacobian(qc, Sp - Sm, sgp - sgm, g);
+    di.diagonal().array() += a[cell(i, j, k)] + lm + lp;
+    lo = -0.5 * gas::flux_jacobian(qm, Sm, sgm, g);
+    lo.diagonal().array() -= lm;
+    up = 0.5 * gas::flux_jacobian(qp, Sp, sgp, g);
+    up.diagonal().array() -= lp;
+  };
+  // Row j of the j line (i, k), wall (its slip Jacobian) to far field.
+  auto row_j = [&](int i, int j, int k, Block& lo, Block& di, Block& up) {
+    const State& qc = q(i, j, k);
+    const Vec3& Sm = grid_.face_j(i, j, k);
+    const Vec3& Sp = grid_.face_j(i, j + 1, k);
+    const double sgm = gfj(omega, i, j, k);
+    const double sgp = gfj(omega, i, j + 1, k);
+    const State& qp = q(i, j + 1, k);
+    const double lp = eimp * lam_face(qc, qp, Sp, sgp);
+    di = 0.5 * gas::flux_jacobian(qc, Sp, sgp, g);
+    di.diagonal().array() += a[cell(i, j, k)] + lp;
+    if (j == 0 && !options_.far_field_wall) {
+      di -= gas::wall_flux_jacobian(qc, Sm, sgm, g);
+      lo.setZero();
+    } else {
+      const State& qm = q(i, j - 1, k);
+      const double lm = eimp * lam_face(qm, qc, Sm, sgm);
+      di -= 0.5 * gas::flux_jacobian(qc, Sm, sgm, g);
+      di.diagonal().array() += lm;
+      lo = -0.5 * gas::flux_jacobian(qm, Sm, sgm, g);
+      lo.diagonal().array() -= lm;
+    }
+    if (j + 1 < nj) {
+      up = 0.5 * gas::flux_jacobian(qp, Sp, sgp, g);
+      up.diagonal().array() -= lp;
+    } else {
+      up.setZero();
+    }
+  };
 
   const int nmax = std::max(ni, nj);
   const size_t threads = static_cast<size_t>(omp_get_max_threads());
@@ -33,71 +94,192 @@ void BlockFactorization::solve(const Grid& grid_, const FlowField& f, const Grid
       b.up.resize(nmax);
       b.r.resize(nmax);
       b.periodic.reserve(nmax);
+      const size_t blocks = static_cast<size_t>(nmax) * 25 * W;
+      for (auto* v : {&b.llo, &b.ldi, &b.lup, &b.lz}) v->resize(blocks);
+      b.lr.resize(static_cast<size_t>(nmax) * 5 * W);
+      b.prims.resize(nmax);
     }
   }
-  // Sweep i: periodic lines.
+  const int bundles_i = (nj * nk + W - 1) / W, bundles_j = (ni * nk + W - 1) / W;
+  const double g1 = g - 1.0;
 #pragma omp parallel
   {
     LineBuffers& buf = buffers_[static_cast<size_t>(omp_get_thread_num())];
     Block *lo = buf.lo.data(), *di = buf.di.data(), *up = buf.up.data();
     State* r = buf.r.data();
-    BlockLineScratch& scratch = buf.periodic;
+    double *llo = buf.llo.data(), *ldi = buf.ldi.data(), *lup = buf.lup.data(), *lr = buf.lr.data(),
+           *lz = buf.lz.data();
+    Prims& P = buf.prims;
+    Block L, D, U;
+    // Gathers cell (i, j, k) at position p, lane l: primitive state, the line's
+    // two faces of the cell, a, rhs.
+    auto gather = [&](int p, int l, int i, int j, int k, const Vec3& Sm, double sgm, const Vec3& Sp, double sgp) {
+      const int e = p * W + l;
+      const State& qc = q(i, j, k);
+      const double ir = 1.0 / qc[0];
+      P.rho[e] = qc[0];
+      P.u[e] = qc[1] * ir;
+      P.v[e] = qc[2] * ir;
+      P.w[e] = qc[3] * ir;
+      P.H[e] = (qc[4] + gas::pressure(qc, g)) * ir;
+      P.smx[e] = Sm[0];
+      P.smy[e] = Sm[1];
+      P.smz[e] = Sm[2];
+      P.sgm[e] = sgm;
+      P.spx[e] = Sp[0];
+      P.spy[e] = Sp[1];
+      P.spz[e] = Sp[2];
+      P.sgp[e] = sgp;
+      const long c = cell(i, j, k);
+      P.a[e] = a[c];
+      put(rhs[c], lanes::vec<W>(lr, p), l);
+    };
+    // The spectral radii of each cell on its two faces.
+    auto radii = [&](int n) {
+      for (int e0 = 0; e0 < n * W; e0 += W)
+#pragma omp simd
+        for (int l = 0; l < W; ++l) {
+          const int e = e0 + l;
+          const double uu = P.u[e], vv = P.v[e], ww = P.w[e];
+          const double c = std::sqrt(g1 * (P.H[e] - 0.5 * (uu * uu + vv * vv + ww * ww)));
+          const double am = std::sqrt(P.smx[e] * P.smx[e] + P.smy[e] * P.smy[e] + P.smz[e] * P.smz[e]);
+          const double ap = std::sqrt(P.spx[e] * P.spx[e] + P.spy[e] * P.spy[e] + P.spz[e] * P.spz[e]);
+          P.rm[e] = std::abs(uu * P.smx[e] + vv * P.smy[e] + ww * P.smz[e] - P.sgm[e]) + c * am;
+          P.rp[e] = std::abs(uu * P.spx[e] + vv * P.spy[e] + ww * P.spz[e] - P.sgp[e]) + c * ap;
+        }
+    };
+    // Rows p0 .. n-1 of the line: di from the cell's own faces, up from the next
+    // cell on the face above, lo from the previous one on the face below (np, pp:
+    // the next and previous positions, wrapped on a periodic line).
+    auto build = [&](int p0, int n, bool periodic) {
+      const double* lf = P.lf.data();
+      for (int p = p0; p < n; ++p) {
+        const int o = p * W;
+        const int pn = p + 1 < n ? p + 1 : (periodic ? 0 : -1), pp = p > 0 ? p - 1 : (periodic ? n - 1 : -1);
+        double *Dg = lanes::blk<W>(ldi, p), *Lo = lanes::blk<W>(llo, p), *Up = lanes::blk<W>(lup, p);
+#pragma omp simd
+        for (int l = 0; l < W; ++l) {
+          const int e = o + l;
+          lanes::jacobian<W>(P.u[e], P.v[e], P.w[e], P.H[e], P.spx[e] - P.smx[e], P.spy[e] - P.smy[e],
+                             P.spz[e] - P.smz[e], P.sgp[e] - P.sgm[e], g, 0.5, P.a[e] + lf[e] + lf[e + W], Dg, l);
+        }
+        if (pn >= 0) {
+#pragma omp simd
+          for (int l = 0; l < W; ++l) {
+            const int e = o + l, en = pn * W + l;
+            lanes::jacobian<W>(P.u[en], P.v[en], P.w[en], P.H[en], P.spx[e], P.spy[e], P.spz[e], P.sgp[e], g, 0.5,
+                               -lf[e + W], Up, l);
+          }
+        }
+        if (pp >= 0) {
+#pragma omp simd
+          for (int l = 0; l < W; ++l) {
+            const int e = o + l, ep = pp * W + l;
+            lanes::jacobian<W>(P.u[ep], P.v[ep], P.w[ep], P.H[ep], P.smx[e], P.smy[e], P.smz[e], P.sgm[e], g,
+                               -0.5, -lf[e], Lo, l);
+          }
+        }
+      }
+    };
+    // Sweep i: periodic lines of constant (j, k), W of them a bundle.
 #pragma omp for schedule(static)
-    for (int j = 0; j < nj; ++j)
-      for (int k = 0; k < nk; ++k) {
+    for (int bi = 0; bi < bundles_i; ++bi) {
+      const int first = bi * W, lanes = std::min(W, nj * nk - first);
+      for (int i = 0; i < ni; ++i)
+        for (int l = 0; l < W; ++l) {
+          const int line = first + std::min(l, lanes - 1), j = line % nj, k = line / nj;
+          gather(i, l, i, j, k, grid_.face_i(i, j, k), gfi(omega, i, j, k), grid_.face_i(i + 1, j, k),
+                 gfi(omega, i + 1, j, k));
+        }
+      radii(ni);
+      double* lf = P.lf.data();
+      for (int fc = 0; fc <= ni; ++fc)
+#pragma omp simd
+        for (int l = 0; l < W; ++l) {
+          const int below = (fc == 0 ? ni - 1 : fc - 1) * W + l, above = (fc == ni ? 0 : fc) * W + l;
+          lf[fc * W + l] = eimp * 0.5 * (P.rp[below] + P.rm[above]);
+        }
+      build(0, ni, true);
+      if (lanes::solve_periodic_block_tridiagonal<W>(ni, llo, ldi, lup, lr, lz)) {
+        for (int l = 0; l < lanes; ++l) {
+          const int line = first + l, j = line % nj, k = line / nj;
+          for (int i = 0; i < ni; ++i) {
+            const long c = cell(i, j, k);
+            for (int e = 0; e < 5; ++e) rhs[c][e] = a[c] * lanes::vec<W>(lr, i)[e * W + l];
+          }
+        }
+        continue;
+      }
+      // A small pivot: these lines again, one by one, with pivoting where needed
+      // (the rhs was not yet overwritten).
+      for (int l = 0; l < lanes; ++l) {
+        const int line = first + l, j = line % nj, k = line / nj;
         for (int i = 0; i < ni; ++i) {
-          const State& qc = q(i, j, k);
-          const State& qm = q(i - 1, j, k);
-          const State& qp = q(i + 1, j, k);
-          const Vec3& Sm = grid_.face_i(i, j, k);
-          const Vec3& Sp = grid_.face_i(i + 1, j, k);
-          const double sgm = gfi(omega, i, j, k);
-          const double sgp = gfi(omega, i + 1, j, k);
-          const double lm = eimp * lam_face(qm, qc, Sm, sgm), lp = eimp * lam_face(qc, qp, Sp, sgp);
-          di[i] = 0.5 * gas::flux_jacobian(qc, Sp - Sm, sgp - sgm, g);
-          di[i].diagonal().array() += a[cell(i, j, k)] + lm + lp;
-          lo[i] = -0.5 * gas::flux_jacobian(qm, Sm, sgm, g);
-          lo[i].diagonal().array() -= lm;
-          up[i] = 0.5 * gas::flux_jacobian(qp, Sp, sgp, g);
-          up[i].diagonal().array() -= lp;
+          row_i(i, j, k, lo[i], di[i], up[i]);
           r[i] = rhs[cell(i, j, k)];
         }
-        solve_periodic_block_tridiagonal(ni, lo, di, up, r, scratch);
+        solve_periodic_block_tridiagonal(ni, lo, di, up, r, buf.periodic);
         for (int i = 0; i < ni; ++i) rhs[cell(i, j, k)] = a[cell(i, j, k)] * r[i];
       }
-    // Sweep j: wall to far field.
+    }
+    // Sweep j: lines of constant (i, k), wall to far field.
 #pragma omp for schedule(static)
-    for (int i = 0; i < ni; ++i)
-      for (int k = 0; k < nk; ++k) {
+    for (int bj = 0; bj < bundles_j; ++bj) {
+      const int first = bj * W, lanes = std::min(W, ni * nk - first);
+      for (int j = 0; j < nj; ++j)
+        for (int l = 0; l < W; ++l) {
+          const int line = first + std::min(l, lanes - 1), i = line % ni, k = line / ni;
+          gather(j, l, i, j, k, grid_.face_j(i, j, k), gfj(omega, i, j, k), grid_.face_j(i, j + 1, k),
+                 gfj(omega, i, j + 1, k));
+        }
+      radii(nj);
+      double* lf = P.lf.data();
+      for (int fc = 1; fc < nj; ++fc)
+#pragma omp simd
+        for (int l = 0; l < W; ++l) lf[fc * W + l] = eimp * 0.5 * (P.rp[(fc - 1) * W + l] + P.rm[fc * W + l]);
+      for (int l = 0; l < W; ++l) {
+        // The far-field face (and the wall face in verification mode) with its ghost.
+        const int line = first + std::min(l, lanes - 1), i = line % ni, k = line / ni;
+        lf[nj * W + l] = eimp * 0.5 *
+                         (P.rp[(nj - 1) * W + l] +
+                          gas::spectral_radius(q(i, nj, k), grid_.face_j(i, nj, k), gfj(omega, i, nj, k), g));
+        lf[l] = options_.far_field_wall
+                    ? eimp * 0.5 *
+                          (gas::spectral_radius(q(i, -1, k), grid_.face_j(i, 0, k), gfj(omega, i, 0, k), g) + P.rm[l])
+                    : 0.0;
+      }
+      if (options_.far_field_wall) {
+        build(0, nj, false);
+      } else {
+        // The wall row: the slip Jacobian of the wall face, no dissipation there.
+        for (int l = 0; l < W; ++l) {
+          const int line = first + std::min(l, lanes - 1), i = line % ni, k = line / ni;
+          row_j(i, 0, k, L, D, U);
+          put(D, lanes::blk<W>(ldi, 0), l);
+          put(U, lanes::blk<W>(lup, 0), l);
+        }
+        build(1, nj, false);
+      }
+      if (lanes::solve_block_tridiagonal<W>(nj, llo, ldi, lup, lr)) {
+        for (int l = 0; l < lanes; ++l) {
+          const int line = first + l, i = line % ni, k = line / ni;
+          for (int j = 0; j < nj; ++j) {
+            const long c = cell(i, j, k);
+            for (int e = 0; e < 5; ++e) rhs[c][e] = a[c] * lanes::vec<W>(lr, j)[e * W + l];
+          }
+        }
+        continue;
+      }
+      for (int l = 0; l < lanes; ++l) {
+        const int line = first + l, i = line % ni, k = line / ni;
         for (int j = 0; j < nj; ++j) {
-          const State& qc = q(i, j, k);
-          const Vec3& Sm = grid_.face_j(i, j, k);
-          const Vec3& Sp = grid_.face_j(i, j + 1, k);
-          const double sgm = gfj(omega, i, j, k);
-          const double sgp = gfj(omega, i, j + 1, k);
-          const State& qp = q(i, j + 1, k);
-          const double lp = eimp * lam_face(qc, qp, Sp, sgp);
-          di[j] = 0.5 * gas::flux_jacobian(qc, Sp, sgp, g);
-          di[j].diagonal().array() += a[cell(i, j, k)] + lp;
-          if (j == 0 && !options_.far_field_wall) {
-            di[j] -= gas::wall_flux_jacobian(qc, Sm, sgm, g);
-          } else {
-            const State& qm = q(i, j - 1, k);
-            const double lm = eimp * lam_face(qm, qc, Sm, sgm);
-            di[j] -= 0.5 * gas::flux_jacobian(qc, Sm, sgm, g);
-            di[j].diagonal().array() += lm;
-            lo[j] = -0.5 * gas::flux_jacobian(qm, Sm, sgm, g);
-            lo[j].diagonal().array() -= lm;
-          }
-          if (j + 1 < nj) {
-            up[j] = 0.5 * gas::flux_jacobian(qp, Sp, sgp, g);
-            up[j].diagonal().array() -= lp;
-          }
+          row_j(i, j, k, lo[j], di[j], up[j]);
           r[j] = rhs[cell(i, j, k)];
         }
         solve_block_tridiagonal(nj, lo, di, up, r);
         for (int j = 0; j < nj; ++j) rhs[cell(i, j, k)] = a[cell(i, j, k)] * r[j];
       }
+    }
     solve_conical_layer(grid_, f, gf, omega, a, rhs);
   }
 }
