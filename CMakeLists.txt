@@ -45,6 +45,11 @@ endif()
 target_compile_options(wingrock_settings INTERFACE -fno-math-errno)
 if(WINGROCK_NATIVE)
   target_compile_options(wingrock_settings INTERFACE -march=native)
+  # GCC 12 reports a false "may be used uninitialized" inside its own AVX-512
+  # intrinsics as Eigen's matrix products inline them.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    target_compile_options(wingrock_settings INTERFACE -Wno-maybe-uninitialized)
+  endif()
 endif()
 if(WINGROCK_SANITIZE)
   target_compile_options(wingrock_settings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
