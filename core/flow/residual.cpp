@@ -27,6 +27,7 @@ Residual::Residual(const FlowField& layout, const SolverOptions& options, double
   vel_.assign(padded, Vec3::Zero());
   lam_i_.assign(padded, 0.0);
   lam_j_.assign(padded, 0.0);
+  lam_k_.assign(padded, 0.0);
   scaled_i_.assign(padded, 0.0);
   scaled_j_.assign(padded, 0.0);
 }
@@ -75,20 +76,29 @@ void Residual::add_wall_face(const Grid& grid_, const FlowField& f, const GridFl
 }
 
 void Residual::add_conical_faces_and_source(const Grid& grid_, const FlowField& f, const GridFluxes& gf,
-                                            const Vec3& omega, std::vector<State>& R) const {
+                                            const Vec3& omega, std::vector<State>& R) {
   const int ni = grid_.ni(), nj = grid_.nj(), nk = grid_.nk();
+  const double cg = gamma_;
   // k faces (conical similarity: both faces carry the cell's own state) and the
-  // frame source  -rho omega x u  (moved to the residual side with + sign).
+  // frame source  -rho omega x u  (moved to the residual side with + sign), from
+  // the cell's velocity and pressure of cell_terms(); also the k faces' spectral
+  // radius for the local time step.
 #pragma omp parallel for schedule(static)
   for (int j = 0; j < nj; ++j)
     for (int k = 0; k < nk; ++k)
       for (int i = 0; i < ni; ++i) {
-        const State& qc = f.q(i, j, k);
+        const long c = f.idx(i, j, k);
+        const State& qc = f[c];
+        const Vec3& u = vel_[c];
+        const double p = p_[c];
         const Vec3 dS = grid_.face_k(i, j, k + 1) - grid_.face_k(i, j, k);
-        const double dsg = (gf.k(grid_, omega, i, j, k + 1) - gf.k(grid_, omega, i, j, k));
+        const double dsg = gf.k(grid_, omega, i, j, k + 1) - gf.k(grid_, omega, i, j, k);
+        const double Un = u.dot(dS);
         State& r = R[f.cell(i, j, k)];
-        r += gas::flux(qc, dS, dsg, gamma_);
-        r.segment<3>(1) += grid_.volume(i, j, k) * omega.cross(Vec3(qc.segment<3>(1)));
+        r += (Un - dsg) * qc;
+        r.segment<3>(1) += p * dS + grid_.volume(i, j, k) * omega.cross(Vec3(qc.segment<3>(1)));
+        r[4] += p * Un;
+        lam_k_[c] = std::abs(Un - dsg) + std::sqrt(cg * p / qc[0] * dS.squaredNorm());
       }
 }
 

@@ -33,6 +33,8 @@ class Residual {
   /// The directional spectral radii of the last evaluate(), per padded cell.
   double lambda_i(long padded) const { return lam_i_[padded]; }
   double lambda_j(long padded) const { return lam_j_[padded]; }
+  /// The spectral radius on the conical layer's k faces' difference (interior cells).
+  double lambda_k(long padded) const { return lam_k_[padded]; }
 
  protected:
   Residual(const FlowField& layout, const SolverOptions& options, double gamma);
@@ -42,13 +44,14 @@ class Residual {
   /// The slip wall's pressure flux (0, p_w S, p_w sg) of face (i, 0, k), subtracted.
   void add_wall_face(const Grid& grid, const FlowField& f, const GridFluxes& gf, const Vec3& omega, int i, int k,
                      std::vector<State>& R) const;
-  /// The k faces of the conical layer and the frame source, added to R.
+  /// The k faces of the conical layer and the frame source, added to R (after
+  /// cell_terms()); also their spectral radius.
   void add_conical_faces_and_source(const Grid& grid, const FlowField& f, const GridFluxes& gf, const Vec3& omega,
-                                    std::vector<State>& R) const;
+                                    std::vector<State>& R);
 
   SolverOptions options_;
   double gamma_;
-  std::vector<double> p_, lam_i_, lam_j_;    // padded, per cell
+  std::vector<double> p_, lam_i_, lam_j_, lam_k_;  // padded, per cell
   std::vector<Vec3> vel_;                    // padded, per cell: the velocity
   std::vector<double> scaled_i_, scaled_j_;  // direction-scaled spectral radii (central scheme)
 };

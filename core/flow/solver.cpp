@@ -118,7 +118,7 @@ void FlowSolver::residual(const RollState& s, std::vector<State>& R) {
 
 double FlowSolver::steady_iteration(const RollState& s) {
   residual(s, R_);
-  local_time_steps(grid_, field_, *residual_, gf_, s.omega(), flow_.gamma, cfl_now_, dtau_);
+  local_time_steps(grid_, field_, *residual_, cfl_now_, dtau_);
   const int ni = grid_.ni(), nj = grid_.nj();
   const double sum = ordered_sum(nj * grid_.nk(), row_sums_, [&](int row) {
     const int j = row % nj, k = row / nj;
@@ -148,7 +148,7 @@ void FlowSolver::update_state() {
 }
 
 void FlowSolver::factored_solve(const RollState& s, std::vector<State>& rhs) {
-  local_time_steps(grid_, field_, *residual_, gf_, s.omega(), flow_.gamma, cfl_now_, dtau_);
+  local_time_steps(grid_, field_, *residual_, cfl_now_, dtau_);
 #pragma omp parallel for schedule(static)
   for (int j = 0; j < grid_.nj(); ++j)
     for (int k = 0; k < grid_.nk(); ++k)
@@ -248,7 +248,7 @@ double FlowSolver::unsteady_step(double dt, const std::function<RollState(int)>&
   for (int m = 0; m < options_.subiterations; ++m) {
     const RollState s_new = frame(m);
     residual(s_new, R_);
-    local_time_steps(grid_, field_, *residual_, gf_, s_new.omega(), flow_.gamma, cfl_now_, dtau_);
+    local_time_steps(grid_, field_, *residual_, cfl_now_, dtau_);
     const double r = time_.assemble(grid_, field_, R_, dtau_, dt, diag_, dq_, row_sums_);
     if (m == 0) r_first = r;
     r_last = r;

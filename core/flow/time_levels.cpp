@@ -8,17 +8,15 @@
 
 namespace wr {
 
-void local_time_steps(const Grid& grid_, const FlowField& f, const Residual& res, const GridFluxes& gf,
-                      const Vec3& omega, double g, double cfl, std::vector<double>& dtau) {
+void local_time_steps(const Grid& grid_, const FlowField& f, const Residual& res, double cfl,
+                      std::vector<double>& dtau) {
   const int ni = grid_.ni(), nj = grid_.nj(), nk = grid_.nk();
 #pragma omp parallel for schedule(static)
   for (int j = 0; j < nj; ++j)
     for (int k = 0; k < nk; ++k)
       for (int i = 0; i < ni; ++i) {
         const long c = f.idx(i, j, k);
-        const Vec3 dS = grid_.face_k(i, j, k + 1) - grid_.face_k(i, j, k);
-        const double dsg = (gf.k(grid_, omega, i, j, k + 1) - gf.k(grid_, omega, i, j, k));
-        const double lam = res.lambda_i(c) + res.lambda_j(c) + gas::spectral_radius(f[c], dS, dsg, g);
+        const double lam = res.lambda_i(c) + res.lambda_j(c) + res.lambda_k(c);
         dtau[f.cell(i, j, k)] = cfl * grid_.volume(i, j, k) / lam;
       }
 }

@@ -20,8 +20,8 @@
 namespace wr {
 
 /// dtau per interior cell from the residual's spectral radii (its last evaluate()).
-void local_time_steps(const Grid& grid, const FlowField& field, const Residual& residual,
-                      const GridFluxes& gf, const Vec3& omega, double gamma, double cfl, std::vector<double>& dtau);
+void local_time_steps(const Grid& grid, const FlowField& field, const Residual& residual, double cfl,
+                      std::vector<double>& dtau);
 
 class DualTime {
  public:
