@@ -66,7 +66,7 @@ class Reporter : public benchmark::ConsoleReporter {
   void ReportRuns(const std::vector<Run>& runs) override {
     ConsoleReporter::ReportRuns(runs);
     for (const Run& r : runs)
-      if ((r.run_type == Run::RT_Aggregate && r.aggregate_name == "mean") ||
+      if ((r.run_type == Run::RT_Aggregate && r.aggregate_name == "median") ||
           (r.run_type == Run::RT_Iteration && r.repetitions <= 1))
         rate[r.run_name.function_name] = r.counters.at("cell_steps_per_s").value;
   }
@@ -135,7 +135,7 @@ int run_bench(const BenchCommand& c) {
   std::string table = "grid,factorization,threads";
   for (Part p : parts) table += std::string(",") + part_name(p) + "_us";
   table += ",efficiency\n";
-  std::printf("\nmicroseconds per cell per iteration (mean of %d repetitions)\n", c.repetitions);
+  std::printf("\nmicroseconds per cell per iteration (median of %d repetitions)\n", c.repetitions);
   std::printf("%-12s %-9s %7s", "grid", "form", "threads");
   for (Part p : parts) std::printf(" %10s", part_name(p));
   std::printf(" %10s\n", "efficiency");

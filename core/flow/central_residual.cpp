@@ -24,22 +24,22 @@ inline double sensor(double pm, double p0, double pp) {
 
 }  // namespace
 
-void CentralResidual::evaluate(const Grid& grid_, const FlowField& f, const GridFluxes& gf, const Vec3& omega,
-                               std::vector<State>& R) {
+void CentralResidual::evaluate(const Grid& grid_, const FlowField& f, const GridFluxes& gf,
+                               const Vec3& omega, std::vector<State>& R) {
   const int ni = grid_.ni(), nj = grid_.nj(), nk = grid_.nk();
   const std::vector<State>& q_ = f.data();
   auto idx = [&f](int i, int j, int k) { return f.idx(i, j, k); };
   auto cell = [&f](int i, int j, int k) { return f.cell(i, j, k); };
 
-  cell_terms(grid_, f, gf, omega, true);
   const size_t threads = static_cast<size_t>(omp_get_max_threads());
   const size_t line = static_cast<size_t>(std::max(ni, nj)) + 4;
-  if (sensor_.size() < threads || sensor_[0].size() < line) sensor_.assign(std::max(threads, sensor_.size()), std::vector<double>(line));
+  if (sensor_.size() < threads || sensor_[0].size() < line)
+    sensor_.assign(std::max(threads, sensor_.size()), std::vector<double>(line));
 
   // The face flux 0.5 (F(qL) + F(qR)) from the cells' velocity and pressure, minus
   // the blended 2nd/4th differences of the dissipated vector.
-  auto face_flux = [&](long LL, long L, long Rr, long RR, double lamf, const Vec3& S, double sg, double nuL,
-                       double nuR) -> State {
+  auto face_flux = [&](long LL, long L, long Rr, long RR, double lamf, const Vec3& S, double sg,
+                       double nuL, double nuR) -> State {
     const State &qL = q_[L], &qR = q_[Rr];
     const double pL = p_[L], pR = p_[Rr];
     const double UnL = vel_[L].dot(S), UnR = vel_[Rr].dot(S);
@@ -48,14 +48,17 @@ void CentralResidual::evaluate(const Grid& grid_, const FlowField& f, const Grid
     fl[4] += 0.5 * (pL * UnL + pR * UnR);
     const double eps2 = options_.k2 * lamf * std::max(nuL, nuR);
     const double eps4 = std::max(0.0, options_.k4 * lamf - eps2);
-    const State wLL = diss_vector(q_[LL], p_[LL]), wL = diss_vector(qL, pL), wR = diss_vector(qR, pR),
-                wRR = diss_vector(q_[RR], p_[RR]);
+    const State wLL = diss_vector(q_[LL], p_[LL]), wL = diss_vector(qL, pL),
+                wR = diss_vector(qR, pR), wRR = diss_vector(q_[RR], p_[RR]);
     fl -= eps2 * (wR - wL) - eps4 * (wRR - 3.0 * wR + 3.0 * wL - wLL);
     return fl;
   };
 
+  // One parallel region for the whole residual: the cell terms, the i and j
+  // faces, the conical faces (each loop work-shared, a barrier after each).
 #pragma omp parallel
   {
+    cell_terms(grid_, f, gf, omega, true);
     double* nu = sensor_[static_cast<size_t>(omp_get_thread_num())].data() + 1;  // nu[-1 .. n]
     // i faces: lines of constant (j, k).
 #pragma omp for schedule(static)
@@ -65,15 +68,16 @@ void CentralResidual::evaluate(const Grid& grid_, const FlowField& f, const Grid
           nu[i] = sensor(p_[idx(i - 1, j, k)], p_[idx(i, j, k)], p_[idx(i + 1, j, k)]);
         for (int i = 0; i < ni; ++i) R[cell(i, j, k)].setZero();
         for (int fc = 0; fc < ni; ++fc) {
-          const long LL = idx(fc - 2, j, k), L = idx(fc - 1, j, k), Rr = idx(fc, j, k), RR = idx(fc + 1, j, k);
+          const long LL = idx(fc - 2, j, k), L = idx(fc - 1, j, k), Rr = idx(fc, j, k),
+                     RR = idx(fc + 1, j, k);
           const double lamf = 0.5 * (scaled_i_[L] + scaled_i_[Rr]);
-          const State F = face_flux(LL, L, Rr, RR, lamf, grid_.face_i(fc, j, k), gf.i(grid_, omega, fc, j, k),
-                                    nu[fc - 1], nu[fc]);
+          const State F = face_flux(LL, L, Rr, RR, lamf, grid_.face_i(fc, j, k),
+                                    gf.i(grid_, omega, fc, j, k), nu[fc - 1], nu[fc]);
           R[cell(fc == 0 ? ni - 1 : fc - 1, j, k)] += F;
           R[cell(fc, j, k)] -= F;
         }
       }
-    // j faces: lines of constant (i, k).
+      // j faces: lines of constant (i, k).
 #pragma omp for schedule(static)
     for (int i = 0; i < ni; ++i)
       for (int k = 0; k < nk; ++k) {
@@ -94,17 +98,19 @@ void CentralResidual::evaluate(const Grid& grid_, const FlowField& f, const Grid
           add_wall_face(grid_, f, gf, omega, i, k, R);
         }
         for (int fc = 1; fc <= nj; ++fc) {
-          const long LL = idx(i, fc - 2, k), L = idx(i, fc - 1, k), Rr = idx(i, fc, k), RR = idx(i, fc + 1, k);
+          const long LL = idx(i, fc - 2, k), L = idx(i, fc - 1, k), Rr = idx(i, fc, k),
+                     RR = idx(i, fc + 1, k);
           const double lamf = fc < nj ? 0.5 * (scaled_j_[L] + scaled_j_[Rr]) : scaled_j_[L];
           // Near the wall the 4th difference reaches the mirrored ghost; that is intended.
-          const State F = face_flux(LL, L, Rr, RR, lamf, grid_.face_j(i, fc, k), gf.j(grid_, omega, i, fc, k),
-                                    nu[fc - 1], fc < nj ? nu[fc] : 0.0);
+          const State F =
+              face_flux(LL, L, Rr, RR, lamf, grid_.face_j(i, fc, k), gf.j(grid_, omega, i, fc, k),
+                        nu[fc - 1], fc < nj ? nu[fc] : 0.0);
           R[cell(i, fc - 1, k)] += F;
           if (fc < nj) R[cell(i, fc, k)] -= F;
         }
       }
+    add_conical_faces_and_source(grid_, f, gf, omega, R);
   }
-  add_conical_faces_and_source(grid_, f, gf, omega, R);
 }
 
 }  // namespace wr

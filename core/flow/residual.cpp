@@ -37,7 +37,7 @@ void Residual::cell_terms(const Grid& grid_, const FlowField& f, const GridFluxe
   const int ni = grid_.ni(), nj = grid_.nj(), nk = grid_.nk();
   const double g = gamma_;
   const double sigma = options_.martinelli_exponent;
-#pragma omp parallel for schedule(static)
+#pragma omp for schedule(static)
   for (int j = -2; j < nj + 2; ++j)
     for (int k = 0; k < nk; ++k)
       for (int i = -2; i < ni + 2; ++i) {
@@ -83,7 +83,7 @@ void Residual::add_conical_faces_and_source(const Grid& grid_, const FlowField& 
   // frame source  -rho omega x u  (moved to the residual side with + sign), from
   // the cell's velocity and pressure of cell_terms(); also the k faces' spectral
   // radius for the local time step.
-#pragma omp parallel for schedule(static)
+#pragma omp for schedule(static)
   for (int j = 0; j < nj; ++j)
     for (int k = 0; k < nk; ++k)
       for (int i = 0; i < ni; ++i) {

@@ -38,6 +38,9 @@ class Residual {
 
  protected:
   Residual(const FlowField& layout, const SolverOptions& options, double gamma);
+  // cell_terms() and add_conical_faces_and_source() are work-shared loops (omp for):
+  // called inside a parallel region their cells are shared among its threads.
+
   /// Pressure, velocity and spectral radii of every cell, ghosts included; with `scaled`,
   /// also the direction-scaled radii lambda_i (1 + (lambda_j / lambda_i)^sigma).
   void cell_terms(const Grid& grid, const FlowField& f, const GridFluxes& gf, const Vec3& omega, bool scaled);

@@ -62,7 +62,8 @@ State roe_from_primitive(const State& wL, const State& wR, const Vec3& S, double
   State D;
   D[0] = l1 * a1 + l2 * a2 + l3 * a3;
   D.segment<3>(1) = l1 * a1 * (u - c * n) + l2 * (a2 * u + rho * dut) + l3 * a3 * (u + c * n);
-  D[4] = l1 * a1 * (H - c * qn) + l2 * (a2 * 0.5 * u.squaredNorm() + rho * u.dot(dut)) + l3 * a3 * (H + c * qn);
+  D[4] = l1 * a1 * (H - c * qn) + l2 * (a2 * 0.5 * u.squaredNorm() + rho * u.dot(dut)) +
+         l3 * a3 * (H + c * qn);
   return 0.5 * (FL + FR) - 0.5 * A * D;
 }
 
@@ -81,15 +82,12 @@ State roe_flux(const State& qL, const State& qR, const Vec3& S, double sg, doubl
 UpwindResidual::UpwindResidual(const FlowField& layout, const SolverOptions& options, double gamma)
     : Residual(layout, options, gamma), w_(layout.data().size(), State::Zero()) {}
 
-void UpwindResidual::evaluate(const Grid& grid_, const FlowField& f, const GridFluxes& gf, const Vec3& omega,
-                              std::vector<State>& R) {
+void UpwindResidual::evaluate(const Grid& grid_, const FlowField& f, const GridFluxes& gf,
+                              const Vec3& omega, std::vector<State>& R) {
   const int ni = grid_.ni(), nj = grid_.nj(), nk = grid_.nk();
   const double g = gamma_;
   const Limiter lim = options_.limiter;
-  cell_terms(grid_, f, gf, omega, false);
   const std::vector<State>& q = f.data();
-#pragma omp parallel for schedule(static)
-  for (long c = 0; c < static_cast<long>(q.size()); ++c) w_[c] = q[c][0] > 0.0 ? primitive(q[c], g) : State::Zero();
 
   // Face states of the MUSCL reconstruction between cells L and R (neighbours LL, RR);
   // the cell values where the reconstruction is not positive.
@@ -104,37 +102,48 @@ void UpwindResidual::evaluate(const Grid& grid_, const FlowField& f, const GridF
     return roe_from_primitive(wl, wr, S, sg, g);
   };
 
-  // i faces: lines of constant (j, k).
-#pragma omp parallel for schedule(static)
-  for (int j = 0; j < nj; ++j)
-    for (int k = 0; k < nk; ++k) {
-      for (int i = 0; i < ni; ++i) R[f.cell(i, j, k)].setZero();
-      for (int fc = 0; fc < ni; ++fc) {
-        const State F = face_flux(f.idx(fc - 2, j, k), f.idx(fc - 1, j, k), f.idx(fc, j, k), f.idx(fc + 1, j, k),
-                                  grid_.face_i(fc, j, k), gf.i(grid_, omega, fc, j, k));
-        R[f.cell(grid_.wrap(fc - 1), j, k)] += F;
-        R[f.cell(fc, j, k)] -= F;
+  // One parallel region for the whole residual (each loop work-shared).
+#pragma omp parallel
+  {
+    cell_terms(grid_, f, gf, omega, false);
+#pragma omp for schedule(static)
+    for (long c = 0; c < static_cast<long>(q.size()); ++c)
+      w_[c] = q[c][0] > 0.0 ? primitive(q[c], g) : State::Zero();
+      // i faces: lines of constant (j, k).
+#pragma omp for schedule(static)
+    for (int j = 0; j < nj; ++j)
+      for (int k = 0; k < nk; ++k) {
+        for (int i = 0; i < ni; ++i) R[f.cell(i, j, k)].setZero();
+        for (int fc = 0; fc < ni; ++fc) {
+          const State F =
+              face_flux(f.idx(fc - 2, j, k), f.idx(fc - 1, j, k), f.idx(fc, j, k),
+                        f.idx(fc + 1, j, k), grid_.face_i(fc, j, k), gf.i(grid_, omega, fc, j, k));
+          R[f.cell(grid_.wrap(fc - 1), j, k)] += F;
+          R[f.cell(fc, j, k)] -= F;
+        }
       }
-    }
-  // j faces: lines of constant (i, k); the wall face carries pressure only.
-#pragma omp parallel for schedule(static)
-  for (int i = 0; i < ni; ++i)
-    for (int k = 0; k < nk; ++k) {
-      if (options_.far_field_wall) {
-        const State F = face_flux(f.idx(i, -2, k), f.idx(i, -1, k), f.idx(i, 0, k), f.idx(i, 1, k),
-                                  grid_.face_j(i, 0, k), gf.j(grid_, omega, i, 0, k));
-        R[f.cell(i, 0, k)] -= F;
-      } else {
-        add_wall_face(grid_, f, gf, omega, i, k, R);
+      // j faces: lines of constant (i, k); the wall face carries pressure only.
+#pragma omp for schedule(static)
+    for (int i = 0; i < ni; ++i)
+      for (int k = 0; k < nk; ++k) {
+        if (options_.far_field_wall) {
+          const State F =
+              face_flux(f.idx(i, -2, k), f.idx(i, -1, k), f.idx(i, 0, k), f.idx(i, 1, k),
+                        grid_.face_j(i, 0, k), gf.j(grid_, omega, i, 0, k));
+          R[f.cell(i, 0, k)] -= F;
+        } else {
+          add_wall_face(grid_, f, gf, omega, i, k, R);
+        }
+        for (int fc = 1; fc <= nj; ++fc) {
+          const State F =
+              face_flux(f.idx(i, fc - 2, k), f.idx(i, fc - 1, k), f.idx(i, fc, k),
+                        f.idx(i, fc + 1, k), grid_.face_j(i, fc, k), gf.j(grid_, omega, i, fc, k));
+          R[f.cell(i, fc - 1, k)] += F;
+          if (fc < nj) R[f.cell(i, fc, k)] -= F;
+        }
       }
-      for (int fc = 1; fc <= nj; ++fc) {
-        const State F = face_flux(f.idx(i, fc - 2, k), f.idx(i, fc - 1, k), f.idx(i, fc, k), f.idx(i, fc + 1, k),
-                                  grid_.face_j(i, fc, k), gf.j(grid_, omega, i, fc, k));
-        R[f.cell(i, fc - 1, k)] += F;
-        if (fc < nj) R[f.cell(i, fc, k)] -= F;
-      }
-    }
-  add_conical_faces_and_source(grid_, f, gf, omega, R);
+    add_conical_faces_and_source(grid_, f, gf, omega, R);
+  }
 }
 
 }  // namespace wr
