@@ -19,7 +19,9 @@ namespace wr::study {
 namespace {
 
 enum class Part { iteration, residual, sweeps };
-const char* part_name(Part p) { return p == Part::iteration ? "iteration" : p == Part::residual ? "residual" : "sweeps"; }
+const char* part_name(Part p) {
+  return p == Part::iteration ? "iteration" : p == Part::residual ? "residual" : "sweeps";
+}
 
 struct Config {
   int ni, nj, threads;
@@ -45,8 +47,12 @@ void run_part(benchmark::State& state, Config c) {
   solver.residual(s, R);
   for (auto _ : state) {
     switch (c.part) {
-      case Part::iteration: benchmark::DoNotOptimize(solver.steady_iteration(s)); break;
-      case Part::residual: solver.residual(s, R); break;
+      case Part::iteration:
+        benchmark::DoNotOptimize(solver.steady_iteration(s));
+        break;
+      case Part::residual:
+        solver.residual(s, R);
+        break;
       case Part::sweeps:
         std::copy(R.begin(), R.end(), rhs.begin());
         solver.factored_solve(s, rhs);
@@ -55,8 +61,8 @@ void run_part(benchmark::State& state, Config c) {
     benchmark::ClobberMemory();
   }
   const double cells = static_cast<double>(grid.cells());
-  state.counters["cell_steps_per_s"] =
-      benchmark::Counter(cells * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["cell_steps_per_s"] = benchmark::Counter(
+      cells * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 
 // Keeps the mean of each benchmark for the summary.
@@ -74,23 +80,30 @@ class Reporter : public benchmark::ConsoleReporter {
 };
 
 std::string name_of(const Config& c) {
-  return std::string("conical/") + (c.factorization == FactorizationKind::block ? "block" : "diagonal") + "/" +
-         part_name(c.part) + "/" + std::to_string(c.ni) + "x" + std::to_string(c.nj) + "x2/threads:" +
-         std::to_string(c.threads);
+  return std::string("conical/") +
+         (c.factorization == FactorizationKind::block ? "block" : "diagonal") + "/" +
+         part_name(c.part) + "/" + std::to_string(c.ni) + "x" + std::to_string(c.nj) +
+         "x2/threads:" + std::to_string(c.threads);
 }
 
 }  // namespace
 
 int run_bench(const BenchCommand& c) {
   std::vector<FactorizationKind> forms;
-  if (c.factorization == "block" || c.factorization == "both") forms.push_back(FactorizationKind::block);
-  if (c.factorization == "diagonal" || c.factorization == "both") forms.push_back(FactorizationKind::diagonal);
-  if (forms.empty()) throw InputError("bench --factorization", "must be block, diagonal or both, got \"" + c.factorization + "\"");
+  if (c.factorization == "block" || c.factorization == "both")
+    forms.push_back(FactorizationKind::block);
+  if (c.factorization == "diagonal" || c.factorization == "both")
+    forms.push_back(FactorizationKind::diagonal);
+  if (forms.empty())
+    throw InputError("bench --factorization",
+                     "must be block, diagonal or both, got \"" + c.factorization + "\"");
   std::vector<Part> parts;
   if (c.parts == "all" || c.parts == "iteration") parts.push_back(Part::iteration);
   if (c.parts == "all" || c.parts == "residual") parts.push_back(Part::residual);
   if (c.parts == "all" || c.parts == "sweeps") parts.push_back(Part::sweeps);
-  if (parts.empty()) throw InputError("bench --parts", "must be all, iteration, residual or sweeps, got \"" + c.parts + "\"");
+  if (parts.empty())
+    throw InputError("bench --parts",
+                     "must be all, iteration, residual or sweeps, got \"" + c.parts + "\"");
   std::vector<std::pair<int, int>> grids;
   if (c.ni > 0 || c.nj > 0) {
     grids.emplace_back(c.ni > 0 ? c.ni : 64, c.nj > 0 ? c.nj : 64);
@@ -99,8 +112,8 @@ int run_bench(const BenchCommand& c) {
   }
   for (const auto& [ni, nj] : grids)
     if (ni < 8 || nj < 8 || ni > 2048 || nj > 2048)
-      throw InputError("bench --sizes", "grids must have 8 to 2048 cells a direction, got " + std::to_string(ni) + " x " +
-                                            std::to_string(nj));
+      throw InputError("bench --sizes", "grids must have 8 to 2048 cells a direction, got " +
+                                            std::to_string(ni) + " x " + std::to_string(nj));
   if (c.iterations < 1) throw InputError("bench --iters", "must be >= 1");
   if (c.repetitions < 1) throw InputError("bench --repetitions", "must be >= 1");
   const int maxt = omp_get_max_threads();
@@ -115,7 +128,8 @@ int run_bench(const BenchCommand& c) {
         for (int t : counts) configs.push_back({ni, nj, t, f, p});
   for (const Config& cf : configs) {
     // The same work per repetition at every size: iterations x cells ~ iters x 4096.
-    const long iters = std::max(3L, static_cast<long>(c.iterations) * 4096L / (static_cast<long>(cf.ni) * cf.nj));
+    const long iters =
+        std::max(3L, static_cast<long>(c.iterations) * 4096L / (static_cast<long>(cf.ni) * cf.nj));
     benchmark::RegisterBenchmark(name_of(cf).c_str(), run_part, cf)
         ->Iterations(iters)
         ->Repetitions(c.repetitions)
@@ -156,7 +170,8 @@ int run_bench(const BenchCommand& c) {
         }
         // Efficiency of the whole iteration (or the first part measured) against one thread.
         const Part p0 = parts.front();
-        const double r1 = reporter.rate[name_of({ni, nj, 1, f, p0})], rt = reporter.rate[name_of({ni, nj, t, f, p0})];
+        const double r1 = reporter.rate[name_of({ni, nj, 1, f, p0})],
+                     rt = reporter.rate[name_of({ni, nj, t, f, p0})];
         const double eff = r1 > 0.0 ? rt / (r1 * t) : 0.0;
         std::printf(" %9.0f%%\n", 100.0 * eff);
         std::snprintf(buf, sizeof buf, ",%.3f\n", eff);

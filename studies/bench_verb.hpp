@@ -15,14 +15,14 @@
 namespace wr::study {
 
 struct BenchCommand {
-  std::vector<int> sizes = {64};   // N of the N x N x 2 grids
-  int ni = 0, nj = 0;              // one ni x nj x 2 grid instead (both > 0)
+  std::vector<int> sizes = {64};       // N of the N x N x 2 grids
+  int ni = 0, nj = 0;                  // one ni x nj x 2 grid instead (both > 0)
   std::string factorization = "both";  // "block", "diagonal" or "both"
   std::string parts = "all";           // "all", "iteration", "residual" or "sweeps"
   int iterations = 50;  // timed iterations per repetition at 64 x 64 (scaled by 4096 / cells)
   int threads = 0;      // second thread count; 0: all cores
   int repetitions = 3;
-  std::string csv;      // also write the summary here
+  std::string csv;  // also write the summary here
 };
 
 /// Returns the process exit code.

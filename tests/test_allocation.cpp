@@ -22,8 +22,12 @@ void* operator new(std::size_t n) {
   if (void* p = std::malloc(n ? n : 1)) return p;
   throw std::bad_alloc();
 }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
 
 namespace wr {
 namespace {
@@ -55,8 +59,11 @@ TEST_P(Allocation, SteadyIterationsAndTimeStepsAllocateNothing) {
   EXPECT_EQ(g_allocations.load() - before, 0) << "time steps";
 }
 
-INSTANTIATE_TEST_SUITE_P(Forms, Allocation, ::testing::Values(FactorizationKind::block, FactorizationKind::diagonal),
-                         [](const auto& p) { return p.param == FactorizationKind::block ? "block" : "diagonal"; });
+INSTANTIATE_TEST_SUITE_P(Forms, Allocation,
+                         ::testing::Values(FactorizationKind::block, FactorizationKind::diagonal),
+                         [](const auto& p) {
+                           return p.param == FactorizationKind::block ? "block" : "diagonal";
+                         });
 
 }  // namespace
 }  // namespace wr

@@ -43,7 +43,8 @@ TEST(Characteristics, DecompositionReproducesTheFluxJacobian) {
     for (int col = 0; col < 5; ++col) {
       const State e = State::Unit(col);
       const State got = apply_decomposition(q, S, sg, e);
-      EXPECT_LT((got - A * e).norm(), 1e-12 * (1.0 + A.norm())) << "trial " << trial << " column " << col;
+      EXPECT_LT((got - A * e).norm(), 1e-12 * (1.0 + A.norm()))
+          << "trial " << trial << " column " << col;
     }
   }
 }
@@ -52,7 +53,8 @@ TEST(Characteristics, TransformsAreInverse) {
   const State q = gas::conservative(1.3, Vec3(0.8, -0.2, 0.5), 0.9, kGamma);
   const Vec3 n = Vec3(0.3, -0.7, 0.2).normalized();
   const Vec3 uq = q.segment<3>(1) / q[0];
-  const characteristics::Frame f{q[0], uq.x(), uq.y(), uq.z(), gas::sound_speed(q, kGamma), n.x(), n.y(), n.z()};
+  const characteristics::Frame f{q[0],  uq.x(), uq.y(), uq.z(), gas::sound_speed(q, kGamma),
+                                 n.x(), n.y(),  n.z()};
   const State r = (State() << 0.1, -0.4, 0.25, 0.7, -1.1).finished();
   double w[5], back[5];
   characteristics::to_characteristic(f, kGamma - 1.0, r.data(), w);
@@ -83,10 +85,14 @@ Eigen::MatrixXd dense(const Tri& t, bool periodic) {
   Eigen::MatrixXd M = Eigen::MatrixXd::Zero(n, n);
   for (int i = 0; i < n; ++i) {
     M(i, i) = t.di[i];
-    if (i > 0) M(i, i - 1) = t.lo[i];
-    else if (periodic) M(0, n - 1) = t.lo[0];
-    if (i + 1 < n) M(i, i + 1) = t.up[i];
-    else if (periodic) M(i, 0) = t.up[i];
+    if (i > 0)
+      M(i, i - 1) = t.lo[i];
+    else if (periodic)
+      M(0, n - 1) = t.lo[0];
+    if (i + 1 < n)
+      M(i, i + 1) = t.up[i];
+    else if (periodic)
+      M(i, 0) = t.up[i];
   }
   return M;
 }
@@ -95,7 +101,8 @@ Eigen::MatrixXd dense(const Tri& t, bool periodic) {
 template <int W>
 void check_lanes(bool periodic, int n) {
   std::vector<Tri> sys;
-  for (int l = 0; l < W; ++l) sys.push_back(random_tri(n, static_cast<unsigned>(1000 + 31 * l + n + periodic)));
+  for (int l = 0; l < W; ++l)
+    sys.push_back(random_tri(n, static_cast<unsigned>(1000 + 31 * l + n + periodic)));
   std::vector<double> lo(n * W), di(n * W), up(n * W), r1(n * W), r2(n * W), cp(n * W), z(n * W);
   for (int c = 0; c < n; ++c)
     for (int l = 0; l < W; ++l) {
@@ -106,8 +113,8 @@ void check_lanes(bool periodic, int n) {
       r2[c * W + l] = sys[l].r2[c];
     }
   if (periodic)
-    solve_periodic_tridiagonal<2, W>(n, lo.data(), di.data(), up.data(), {r1.data(), r2.data()}, cp.data(),
-                                     z.data());
+    solve_periodic_tridiagonal<2, W>(n, lo.data(), di.data(), up.data(), {r1.data(), r2.data()},
+                                     cp.data(), z.data());
   else
     solve_tridiagonal<2, W>(n, lo.data(), di.data(), up.data(), {r1.data(), r2.data()}, cp.data());
   for (int l = 0; l < W; ++l) {
@@ -118,8 +125,10 @@ void check_lanes(bool periodic, int n) {
       x2[c] = r2[c * W + l];
     }
     const Eigen::Map<const Eigen::VectorXd> b1(sys[l].r1.data(), n), b2(sys[l].r2.data(), n);
-    EXPECT_LT((M * x1 - b1).norm(), 1e-13) << "lane " << l << " n " << n << " periodic " << periodic;
-    EXPECT_LT((M * x2 - b2).norm(), 1e-13) << "lane " << l << " n " << n << " periodic " << periodic;
+    EXPECT_LT((M * x1 - b1).norm(), 1e-13)
+        << "lane " << l << " n " << n << " periodic " << periodic;
+    EXPECT_LT((M * x2 - b2).norm(), 1e-13)
+        << "lane " << l << " n " << n << " periodic " << periodic;
   }
 }
 
@@ -138,10 +147,11 @@ TEST(ScalarTridiagonal, PlainAndPeriodicSolvesSatisfyTheSystem) {
       Tri w = t;
       std::vector<double> cp(n), z(n);
       if (periodic)
-        solve_periodic_tridiagonal<2>(n, w.lo.data(), w.di.data(), w.up.data(), {w.r1.data(), w.r2.data()},
-                                      cp.data(), z.data());
+        solve_periodic_tridiagonal<2>(n, w.lo.data(), w.di.data(), w.up.data(),
+                                      {w.r1.data(), w.r2.data()}, cp.data(), z.data());
       else
-        solve_tridiagonal<2>(n, w.lo.data(), w.di.data(), w.up.data(), {w.r1.data(), w.r2.data()}, cp.data());
+        solve_tridiagonal<2>(n, w.lo.data(), w.di.data(), w.up.data(), {w.r1.data(), w.r2.data()},
+                             cp.data());
       const Eigen::MatrixXd M = dense(t, periodic);
       const Eigen::Map<const Eigen::VectorXd> x1(w.r1.data(), n), x2(w.r2.data(), n);
       const Eigen::Map<const Eigen::VectorXd> b1(t.r1.data(), n), b2(t.r2.data(), n);

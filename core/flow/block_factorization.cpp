@@ -23,8 +23,9 @@ inline void put(const State& v, double* dst, int l) {
 }
 }  // namespace
 
-void BlockFactorization::solve(const Grid& grid_, const FlowField& f, const GridFluxes& gf, const Vec3& omega,
-                               const std::vector<double>& a, std::vector<State>& rhs) {
+void BlockFactorization::solve(const Grid& grid_, const FlowField& f, const GridFluxes& gf,
+                               const Vec3& omega, const std::vector<double>& a,
+                               std::vector<State>& rhs) {
   // (aI + L_i) a^-1 (aI + L_j) a^-1 (aI + L_k) dQ = rhs,  in three sweeps.
   const int ni = grid_.ni(), nj = grid_.nj(), nk = grid_.nk();
   const double g = gamma_;
@@ -113,7 +114,8 @@ void BlockFactorization::solve(const Grid& grid_, const FlowField& f, const Grid
     Block L, D, U;
     // Gathers cell (i, j, k) at position p, lane l: primitive state, the line's
     // two faces of the cell, a, rhs.
-    auto gather = [&](int p, int l, int i, int j, int k, const Vec3& Sm, double sgm, const Vec3& Sp, double sgp) {
+    auto gather = [&](int p, int l, int i, int j, int k, const Vec3& Sm, double sgm, const Vec3& Sp,
+                      double sgp) {
       const int e = p * W + l;
       const State& qc = q(i, j, k);
       const double ir = 1.0 / qc[0];
@@ -142,8 +144,10 @@ void BlockFactorization::solve(const Grid& grid_, const FlowField& f, const Grid
           const int e = e0 + l;
           const double uu = P.u[e], vv = P.v[e], ww = P.w[e];
           const double c = std::sqrt(g1 * (P.H[e] - 0.5 * (uu * uu + vv * vv + ww * ww)));
-          const double am = std::sqrt(P.smx[e] * P.smx[e] + P.smy[e] * P.smy[e] + P.smz[e] * P.smz[e]);
-          const double ap = std::sqrt(P.spx[e] * P.spx[e] + P.spy[e] * P.spy[e] + P.spz[e] * P.spz[e]);
+          const double am =
+              std::sqrt(P.smx[e] * P.smx[e] + P.smy[e] * P.smy[e] + P.smz[e] * P.smz[e]);
+          const double ap =
+              std::sqrt(P.spx[e] * P.spx[e] + P.spy[e] * P.spy[e] + P.spz[e] * P.spz[e]);
           P.rm[e] = std::abs(uu * P.smx[e] + vv * P.smy[e] + ww * P.smz[e] - P.sgm[e]) + c * am;
           P.rp[e] = std::abs(uu * P.spx[e] + vv * P.spy[e] + ww * P.spz[e] - P.sgp[e]) + c * ap;
         }
@@ -155,28 +159,31 @@ void BlockFactorization::solve(const Grid& grid_, const FlowField& f, const Grid
       const double* lf = P.lf.data();
       for (int p = p0; p < n; ++p) {
         const int o = p * W;
-        const int pn = p + 1 < n ? p + 1 : (periodic ? 0 : -1), pp = p > 0 ? p - 1 : (periodic ? n - 1 : -1);
-        double *Dg = lanes::blk<W>(ldi, p), *Lo = lanes::blk<W>(llo, p), *Up = lanes::blk<W>(lup, p);
+        const int pn = p + 1 < n ? p + 1 : (periodic ? 0 : -1),
+                  pp = p > 0 ? p - 1 : (periodic ? n - 1 : -1);
+        double *Dg = lanes::blk<W>(ldi, p), *Lo = lanes::blk<W>(llo, p),
+               *Up = lanes::blk<W>(lup, p);
 #pragma omp simd
         for (int l = 0; l < W; ++l) {
           const int e = o + l;
-          lanes::jacobian<W>(P.u[e], P.v[e], P.w[e], P.H[e], P.spx[e] - P.smx[e], P.spy[e] - P.smy[e],
-                             P.spz[e] - P.smz[e], P.sgp[e] - P.sgm[e], g, 0.5, P.a[e] + lf[e] + lf[e + W], Dg, l);
+          lanes::jacobian<W>(P.u[e], P.v[e], P.w[e], P.H[e], P.spx[e] - P.smx[e],
+                             P.spy[e] - P.smy[e], P.spz[e] - P.smz[e], P.sgp[e] - P.sgm[e], g, 0.5,
+                             P.a[e] + lf[e] + lf[e + W], Dg, l);
         }
         if (pn >= 0) {
 #pragma omp simd
           for (int l = 0; l < W; ++l) {
             const int e = o + l, en = pn * W + l;
-            lanes::jacobian<W>(P.u[en], P.v[en], P.w[en], P.H[en], P.spx[e], P.spy[e], P.spz[e], P.sgp[e], g, 0.5,
-                               -lf[e + W], Up, l);
+            lanes::jacobian<W>(P.u[en], P.v[en], P.w[en], P.H[en], P.spx[e], P.spy[e], P.spz[e],
+                               P.sgp[e], g, 0.5, -lf[e + W], Up, l);
           }
         }
         if (pp >= 0) {
 #pragma omp simd
           for (int l = 0; l < W; ++l) {
             const int e = o + l, ep = pp * W + l;
-            lanes::jacobian<W>(P.u[ep], P.v[ep], P.w[ep], P.H[ep], P.smx[e], P.smy[e], P.smz[e], P.sgm[e], g,
-                               -0.5, -lf[e], Lo, l);
+            lanes::jacobian<W>(P.u[ep], P.v[ep], P.w[ep], P.H[ep], P.smx[e], P.smy[e], P.smz[e],
+                               P.sgm[e], g, -0.5, -lf[e], Lo, l);
           }
         }
       }
@@ -188,15 +195,16 @@ void BlockFactorization::solve(const Grid& grid_, const FlowField& f, const Grid
       for (int i = 0; i < ni; ++i)
         for (int l = 0; l < W; ++l) {
           const int line = first + std::min(l, lanes - 1), j = line % nj, k = line / nj;
-          gather(i, l, i, j, k, grid_.face_i(i, j, k), gfi(omega, i, j, k), grid_.face_i(i + 1, j, k),
-                 gfi(omega, i + 1, j, k));
+          gather(i, l, i, j, k, grid_.face_i(i, j, k), gfi(omega, i, j, k),
+                 grid_.face_i(i + 1, j, k), gfi(omega, i + 1, j, k));
         }
       radii(ni);
       double* lf = P.lf.data();
       for (int fc = 0; fc <= ni; ++fc)
 #pragma omp simd
         for (int l = 0; l < W; ++l) {
-          const int below = (fc == 0 ? ni - 1 : fc - 1) * W + l, above = (fc == ni ? 0 : fc) * W + l;
+          const int below = (fc == 0 ? ni - 1 : fc - 1) * W + l,
+                    above = (fc == ni ? 0 : fc) * W + l;
           lf[fc * W + l] = eimp * 0.5 * (P.rp[below] + P.rm[above]);
         }
       build(0, ni, true);
@@ -229,23 +237,27 @@ void BlockFactorization::solve(const Grid& grid_, const FlowField& f, const Grid
       for (int j = 0; j < nj; ++j)
         for (int l = 0; l < W; ++l) {
           const int line = first + std::min(l, lanes - 1), i = line % ni, k = line / ni;
-          gather(j, l, i, j, k, grid_.face_j(i, j, k), gfj(omega, i, j, k), grid_.face_j(i, j + 1, k),
-                 gfj(omega, i, j + 1, k));
+          gather(j, l, i, j, k, grid_.face_j(i, j, k), gfj(omega, i, j, k),
+                 grid_.face_j(i, j + 1, k), gfj(omega, i, j + 1, k));
         }
       radii(nj);
       double* lf = P.lf.data();
       for (int fc = 1; fc < nj; ++fc)
 #pragma omp simd
-        for (int l = 0; l < W; ++l) lf[fc * W + l] = eimp * 0.5 * (P.rp[(fc - 1) * W + l] + P.rm[fc * W + l]);
+        for (int l = 0; l < W; ++l)
+          lf[fc * W + l] = eimp * 0.5 * (P.rp[(fc - 1) * W + l] + P.rm[fc * W + l]);
       for (int l = 0; l < W; ++l) {
         // The far-field face (and the wall face in verification mode) with its ghost.
         const int line = first + std::min(l, lanes - 1), i = line % ni, k = line / ni;
-        lf[nj * W + l] = eimp * 0.5 *
-                         (P.rp[(nj - 1) * W + l] +
-                          gas::spectral_radius(q(i, nj, k), grid_.face_j(i, nj, k), gfj(omega, i, nj, k), g));
+        lf[nj * W + l] =
+            eimp * 0.5 *
+            (P.rp[(nj - 1) * W + l] +
+             gas::spectral_radius(q(i, nj, k), grid_.face_j(i, nj, k), gfj(omega, i, nj, k), g));
         lf[l] = options_.far_field_wall
                     ? eimp * 0.5 *
-                          (gas::spectral_radius(q(i, -1, k), grid_.face_j(i, 0, k), gfj(omega, i, 0, k), g) + P.rm[l])
+                          (gas::spectral_radius(q(i, -1, k), grid_.face_j(i, 0, k),
+                                                gfj(omega, i, 0, k), g) +
+                           P.rm[l])
                     : 0.0;
       }
       if (options_.far_field_wall) {

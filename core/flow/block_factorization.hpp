@@ -33,7 +33,8 @@ class BlockFactorization final : public Factorization {
   struct Prims {
     std::vector<double> rho, u, v, w, H, smx, smy, smz, sgm, spx, spy, spz, sgp, a, rm, rp, lf;
     void resize(int n) {
-      for (auto* x : {&rho, &u, &v, &w, &H, &smx, &smy, &smz, &sgm, &spx, &spy, &spz, &sgp, &a, &rm, &rp})
+      for (auto* x :
+           {&rho, &u, &v, &w, &H, &smx, &smy, &smz, &sgm, &spx, &spy, &spz, &sgp, &a, &rm, &rp})
         x->resize(static_cast<size_t>(n) * kLanes);
       lf.resize(static_cast<size_t>(n + 1) * kLanes);
     }

@@ -18,9 +18,13 @@
 namespace wr::lanes {
 
 template <int W>
-inline double* blk(double* a, int c) { return a + static_cast<long>(c) * 25 * W; }
+inline double* blk(double* a, int c) {
+  return a + static_cast<long>(c) * 25 * W;
+}
 template <int W>
-inline double* vec(double* a, int c) { return a + static_cast<long>(c) * 5 * W; }
+inline double* vec(double* a, int c) {
+  return a + static_cast<long>(c) * 5 * W;
+}
 
 /// C -= A B (5 x 5 blocks).
 template <int W>
@@ -129,7 +133,8 @@ inline bool solve_block_tridiagonal(int n, double* lo, double* di, double* up, d
 
 /// Periodic: the last unknown s = x[n-1] eliminated, x = y - Z s (as the one-line form).
 template <int W>
-inline bool solve_periodic_block_tridiagonal(int n, double* lo, double* di, double* up, double* rhs, double* z) {
+inline bool solve_periodic_block_tridiagonal(int n, double* lo, double* di, double* up, double* rhs,
+                                             double* z) {
   const int m = n - 1;
   bool ok = true;
   for (long e = 0; e < static_cast<long>(m) * 25 * W; ++e) z[e] = 0.0;
@@ -169,8 +174,9 @@ inline bool solve_periodic_block_tridiagonal(int n, double* lo, double* di, doub
 /// generalised Euler Jacobian of gas::flux_jacobian, from the primitive state
 /// (rho, u, v, w, H), for a lane loop to vectorise.
 template <int W>
-inline void jacobian(double u, double v, double w, double H, double Sx, double Sy, double Sz, double sg,
-                     double gamma, double scale, double add, double* __restrict out, int l) {
+inline void jacobian(double u, double v, double w, double H, double Sx, double Sy, double Sz,
+                     double sg, double gamma, double scale, double add, double* __restrict out,
+                     int l) {
   const double g1 = gamma - 1.0;
   const double th = u * Sx + v * Sy + w * Sz;
   const double phi2 = 0.5 * g1 * (u * u + v * v + w * w);

@@ -22,9 +22,9 @@ struct Frame {
 };
 
 /// (w0..w4) = T^-1 (r0..r4): a conservative increment to waves.
-inline void to_waves(double rho, double u, double v, double w, double c, double nx, double ny, double nz, double g1,
-                     double r0, double r1, double r2, double r3, double r4, double& w0, double& w1, double& w2,
-                     double& w3, double& w4) {
+inline void to_waves(double rho, double u, double v, double w, double c, double nx, double ny,
+                     double nz, double g1, double r0, double r1, double r2, double r3, double r4,
+                     double& w0, double& w1, double& w2, double& w3, double& w4) {
   const double ir = 1.0 / rho;
   const double du = (r1 - u * r0) * ir, dv = (r2 - v * r0) * ir, dw = (r3 - w * r0) * ir;
   const double dp = g1 * (r4 - u * r1 - v * r2 - w * r3 + 0.5 * (u * u + v * v + w * w) * r0);
@@ -39,9 +39,9 @@ inline void to_waves(double rho, double u, double v, double w, double c, double 
 }
 
 /// (r0..r4) = T (w0..w4): waves back to a conservative increment.
-inline void from_waves(double rho, double u, double v, double w, double c, double nx, double ny, double nz,
-                       double g1, double w0, double w1, double w2, double w3, double w4, double& r0, double& r1,
-                       double& r2, double& r3, double& r4) {
+inline void from_waves(double rho, double u, double v, double w, double c, double nx, double ny,
+                       double nz, double g1, double w0, double w1, double w2, double w3, double w4,
+                       double& r0, double& r1, double& r2, double& r3, double& r4) {
   const double un = 0.5 * (w3 - w4);
   const double dp = 0.5 * rho * c * (w3 + w4);
   const double s = nx * w0 + ny * w1 + nz * w2;
@@ -61,7 +61,8 @@ inline void from_waves(double rho, double u, double v, double w, double c, doubl
 /// w = T^-1 r (r a conservative increment, w characteristic).  r and w may alias.
 inline void to_characteristic(const Frame& f, double g1, const double r[5], double w[5]) {
   double a0, a1, a2, a3, a4;
-  to_waves(f.rho, f.u, f.v, f.w, f.c, f.nx, f.ny, f.nz, g1, r[0], r[1], r[2], r[3], r[4], a0, a1, a2, a3, a4);
+  to_waves(f.rho, f.u, f.v, f.w, f.c, f.nx, f.ny, f.nz, g1, r[0], r[1], r[2], r[3], r[4], a0, a1,
+           a2, a3, a4);
   w[0] = a0;
   w[1] = a1;
   w[2] = a2;
@@ -72,7 +73,8 @@ inline void to_characteristic(const Frame& f, double g1, const double r[5], doub
 /// r = T w.  w and r may alias.
 inline void from_characteristic(const Frame& f, double g1, const double w[5], double r[5]) {
   double a0, a1, a2, a3, a4;
-  from_waves(f.rho, f.u, f.v, f.w, f.c, f.nx, f.ny, f.nz, g1, w[0], w[1], w[2], w[3], w[4], a0, a1, a2, a3, a4);
+  from_waves(f.rho, f.u, f.v, f.w, f.c, f.nx, f.ny, f.nz, g1, w[0], w[1], w[2], w[3], w[4], a0, a1,
+             a2, a3, a4);
   r[0] = a0;
   r[1] = a1;
   r[2] = a2;

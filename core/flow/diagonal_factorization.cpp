@@ -16,8 +16,8 @@ constexpr int W = DiagonalFactorization::kLanes;
 
 void DiagonalFactorization::Bundle::resize(int n) {
   const size_t m = static_cast<size_t>(n) * W, m1 = m + W;
-  for (auto* arr : {&rho, &u, &v, &w, &c, &nx, &ny, &nz, &lam, &cs, &sigma, &a, &w0, &w1, &w2, &w3, &w4, &lo, &di,
-                    &up, &cp, &z, &kx, &ky, &kz, &ksg})
+  for (auto* arr : {&rho, &u,  &v,  &w,  &c,  &nx, &ny, &nz, &lam, &cs, &sigma, &a,  &w0,
+                    &w1,  &w2, &w3, &w4, &lo, &di, &up, &cp, &z,   &kx, &ky,    &kz, &ksg})
     arr->resize(m);
   lm.resize(m1);
   cell.resize(m);
@@ -28,11 +28,7 @@ void DiagonalFactorization::to_waves(Bundle& b, int p) const {
   // grid flux, w0..w4 the conservative rhs.  On exit: the frame, U, c|S|, sigma, waves.
   const double g = gamma_, g1 = g - 1.0;
   const int o = p * W;
-  double *__restrict rho = &b.rho[o], *__restrict u = &b.u[o], *__restrict v = &b.v[o], *__restrict w = &b.w[o],
-                     *__restrict c = &b.c[o], *__restrict nx = &b.nx[o], *__restrict ny = &b.ny[o],
-                     *__restrict nz = &b.nz[o], *__restrict lam = &b.lam[o], *__restrict cs = &b.cs[o],
-                     *__restrict sigma = &b.sigma[o], *__restrict w0 = &b.w0[o], *__restrict w1 = &b.w1[o],
-                     *__restrict w2 = &b.w2[o], *__restrict w3 = &b.w3[o], *__restrict w4 = &b.w4[o];
+  double* __restrict rho = &b.rho[o], * __restrict u = &b.u[o], * __restrict v = &b.v[o], * __restrict w = &b.w[o], * __restrict c = &b.c[o], * __restrict nx = &b.nx[o], * __restrict ny = &b.ny[o], * __restrict nz = &b.nz[o], * __restrict lam = &b.lam[o], * __restrict cs = &b.cs[o], * __restrict sigma = &b.sigma[o], * __restrict w0 = &b.w0[o], * __restrict w1 = &b.w1[o], * __restrict w2 = &b.w2[o], * __restrict w3 = &b.w3[o], * __restrict w4 = &b.w4[o];
 #pragma omp simd
   for (int l = 0; l < W; ++l) {
     const double r = rho[l], ir = 1.0 / r;
@@ -53,14 +49,15 @@ void DiagonalFactorization::to_waves(Bundle& b, int p) const {
     lam[l] = U;
     cs[l] = cc * area;
     sigma[l] = std::abs(U) + cc * area;
-    characteristics::to_waves(r, uu, vv, ww, cc, ex, ey, ez, g1, w0[l], w1[l], w2[l], w3[l], w4[l], w0[l], w1[l],
-                              w2[l], w3[l], w4[l]);
+    characteristics::to_waves(r, uu, vv, ww, cc, ex, ey, ez, g1, w0[l], w1[l], w2[l], w3[l], w4[l],
+                              w0[l], w1[l], w2[l], w3[l], w4[l]);
   }
 }
 
 void DiagonalFactorization::solve_bundle(Bundle& b, int n, bool periodic, int lanes, bool conical,
                                          std::vector<State>& rhs) const {
-  double *lo = b.lo.data(), *di = b.di.data(), *up = b.up.data(), *cp = b.cp.data(), *z = b.z.data();
+  double *lo = b.lo.data(), *di = b.di.data(), *up = b.up.data(), *cp = b.cp.data(),
+         *z = b.z.data();
   const double *lam = b.lam.data(), *cs = b.cs.data(), *a = b.a.data(), *lm = b.lm.data();
   for (int p = 0; p < n; ++p)
 #pragma omp simd
@@ -104,36 +101,37 @@ void DiagonalFactorization::solve_bundle(Bundle& b, int n, bool periodic, int la
   const double g1 = gamma_ - 1.0;
   for (int p = 0; p < n; ++p) {
     const int o = p * W;
-    double *__restrict w0 = &b.w0[o], *__restrict w1 = &b.w1[o], *__restrict w2 = &b.w2[o],
-                       *__restrict w3 = &b.w3[o], *__restrict w4 = &b.w4[o];
-    const double *rho = &b.rho[o], *u = &b.u[o], *v = &b.v[o], *w = &b.w[o], *c = &b.c[o], *nx = &b.nx[o],
-                 *ny = &b.ny[o], *nz = &b.nz[o], *ap = &a[o];
+    double* __restrict w0 = &b.w0[o], * __restrict w1 = &b.w1[o], * __restrict w2 = &b.w2[o], * __restrict w3 = &b.w3[o], * __restrict w4 = &b.w4[o];
+    const double *rho = &b.rho[o], *u = &b.u[o], *v = &b.v[o], *w = &b.w[o], *c = &b.c[o],
+                 *nx = &b.nx[o], *ny = &b.ny[o], *nz = &b.nz[o], *ap = &a[o];
     const double *kx = &b.kx[o], *ky = &b.ky[o], *kz = &b.kz[o], *ksg = &b.ksg[o];
     if (conical) {
 #pragma omp simd
       for (int l = 0; l < W; ++l) {
         double r0, r1, r2, r3, r4;
-        characteristics::from_waves(rho[l], u[l], v[l], w[l], c[l], nx[l], ny[l], nz[l], g1, w0[l], w1[l], w2[l],
-                                    w3[l], w4[l], r0, r1, r2, r3, r4);
+        characteristics::from_waves(rho[l], u[l], v[l], w[l], c[l], nx[l], ny[l], nz[l], g1, w0[l],
+                                    w1[l], w2[l], w3[l], w4[l], r0, r1, r2, r3, r4);
         const double al = ap[l];
         // (aI + dF/dQ(dS_k)) dQ = a r, diagonalised in the normal of dS_k.
-        const double area = std::sqrt(kx[l] * kx[l] + ky[l] * ky[l] + kz[l] * kz[l]), ia = 1.0 / area;
+        const double area = std::sqrt(kx[l] * kx[l] + ky[l] * ky[l] + kz[l] * kz[l]),
+                     ia = 1.0 / area;
         const double ex = kx[l] * ia, ey = ky[l] * ia, ez = kz[l] * ia;
         const double U = u[l] * kx[l] + v[l] * ky[l] + w[l] * kz[l] - ksg[l];
         const double ck = c[l] * area;
         double k0, k1, k2, k3, k4;
-        characteristics::to_waves(rho[l], u[l], v[l], w[l], c[l], ex, ey, ez, g1, al * r0, al * r1, al * r2,
-                                  al * r3, al * r4, k0, k1, k2, k3, k4);
+        characteristics::to_waves(rho[l], u[l], v[l], w[l], c[l], ex, ey, ez, g1, al * r0, al * r1,
+                                  al * r2, al * r3, al * r4, k0, k1, k2, k3, k4);
         const double d0 = 1.0 / (al + U);
-        characteristics::from_waves(rho[l], u[l], v[l], w[l], c[l], ex, ey, ez, g1, k0 * d0, k1 * d0, k2 * d0,
-                                    k3 / (al + U + ck), k4 / (al + U - ck), w0[l], w1[l], w2[l], w3[l], w4[l]);
+        characteristics::from_waves(rho[l], u[l], v[l], w[l], c[l], ex, ey, ez, g1, k0 * d0,
+                                    k1 * d0, k2 * d0, k3 / (al + U + ck), k4 / (al + U - ck), w0[l],
+                                    w1[l], w2[l], w3[l], w4[l]);
       }
     } else {
 #pragma omp simd
       for (int l = 0; l < W; ++l) {
         double r0, r1, r2, r3, r4;
-        characteristics::from_waves(rho[l], u[l], v[l], w[l], c[l], nx[l], ny[l], nz[l], g1, w0[l], w1[l], w2[l],
-                                    w3[l], w4[l], r0, r1, r2, r3, r4);
+        characteristics::from_waves(rho[l], u[l], v[l], w[l], c[l], nx[l], ny[l], nz[l], g1, w0[l],
+                                    w1[l], w2[l], w3[l], w4[l], r0, r1, r2, r3, r4);
         const double al = ap[l];
         w0[l] = al * r0;
         w1[l] = al * r1;
@@ -153,8 +151,9 @@ void DiagonalFactorization::solve_bundle(Bundle& b, int n, bool periodic, int la
   }
 }
 
-void DiagonalFactorization::solve(const Grid& grid, const FlowField& f, const GridFluxes& gf, const Vec3& omega,
-                                  const std::vector<double>& a, std::vector<State>& rhs) {
+void DiagonalFactorization::solve(const Grid& grid, const FlowField& f, const GridFluxes& gf,
+                                  const Vec3& omega, const std::vector<double>& a,
+                                  std::vector<State>& rhs) {
   const int ni = grid.ni(), nj = grid.nj(), nk = grid.nk();
   const double eimp = 0.5 * options_.implicit_dissipation;
   const int nmax = std::max(ni, nj);
@@ -212,7 +211,8 @@ void DiagonalFactorization::solve(const Grid& grid, const FlowField& f, const Gr
       for (int l = 0; l < W; ++l) lm[l] = eimp * 0.5 * (sigma[(ni - 1) * W + l] + sigma[l]);
       for (int i = 1; i < ni; ++i)
 #pragma omp simd
-        for (int l = 0; l < W; ++l) lm[i * W + l] = eimp * 0.5 * (sigma[(i - 1) * W + l] + sigma[i * W + l]);
+        for (int l = 0; l < W; ++l)
+          lm[i * W + l] = eimp * 0.5 * (sigma[(i - 1) * W + l] + sigma[i * W + l]);
       for (int l = 0; l < W; ++l) lm[ni * W + l] = lm[l];
       solve_bundle(b, ni, true, lanes, false, rhs);
     }
@@ -244,7 +244,8 @@ void DiagonalFactorization::solve(const Grid& grid, const FlowField& f, const Gr
       for (int l = 0; l < W; ++l) lm[l] = eimp * sigma[l];
       for (int j = 1; j < nj; ++j)
 #pragma omp simd
-        for (int l = 0; l < W; ++l) lm[j * W + l] = eimp * 0.5 * (sigma[(j - 1) * W + l] + sigma[j * W + l]);
+        for (int l = 0; l < W; ++l)
+          lm[j * W + l] = eimp * 0.5 * (sigma[(j - 1) * W + l] + sigma[j * W + l]);
       for (int l = 0; l < W; ++l) lm[nj * W + l] = eimp * sigma[(nj - 1) * W + l];
       solve_bundle(b, nj, false, lanes, fused_k, rhs);
     }

@@ -35,7 +35,8 @@ class DiagonalFactorization final : public Factorization {
  public:
   static constexpr int kLanes = 8;
 
-  DiagonalFactorization(const SolverOptions& options, double gamma) : Factorization(options, gamma) {}
+  DiagonalFactorization(const SolverOptions& options, double gamma)
+      : Factorization(options, gamma) {}
 
   void solve(const Grid& grid, const FlowField& field, const GridFluxes& gf, const Vec3& omega,
              const std::vector<double>& a, std::vector<State>& rhs) override;
@@ -56,7 +57,8 @@ class DiagonalFactorization final : public Factorization {
   void to_waves(Bundle& b, int p) const;
   /// Solves the three wave systems of a gathered bundle, then rhs = a T w (and,
   /// with `conical`, the conical layer's step) for the lanes below `lanes`.
-  void solve_bundle(Bundle& b, int n, bool periodic, int lanes, bool conical, std::vector<State>& rhs) const;
+  void solve_bundle(Bundle& b, int n, bool periodic, int lanes, bool conical,
+                    std::vector<State>& rhs) const;
 
   std::vector<Bundle> bundles_;
 };

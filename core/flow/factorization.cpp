@@ -50,7 +50,8 @@ void Factorization::solve_conical_layer(const Grid& grid, const FlowField& f, co
     const int lanes_used = static_cast<int>(std::min<long>(W, n - first));
     for (int l = 0; l < W; ++l) {
       const long c = first + std::min(l, lanes_used - 1);  // interior index i + ni (j + nj k)
-      const int i = static_cast<int>(c % ni), j = static_cast<int>((c / ni) % nj), k = static_cast<int>(c / (static_cast<long>(ni) * nj));
+      const int i = static_cast<int>(c % ni), j = static_cast<int>((c / ni) % nj),
+                k = static_cast<int>(c / (static_cast<long>(ni) * nj));
       ci[l] = i;
       cj[l] = j;
       ck[l] = k;

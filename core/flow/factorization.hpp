@@ -32,15 +32,16 @@ class Factorization {
 
   /// Overwrites `rhs` (interior cells) with dQ.  Allocates only when the thread
   /// count or the line length grows.
-  virtual void solve(const Grid& grid, const FlowField& field, const GridFluxes& gf, const Vec3& omega,
-                     const std::vector<double>& a, std::vector<State>& rhs) = 0;
+  virtual void solve(const Grid& grid, const FlowField& field, const GridFluxes& gf,
+                     const Vec3& omega, const std::vector<double>& a, std::vector<State>& rhs) = 0;
 
  protected:
   Factorization(const SolverOptions& options, double gamma) : options_(options), gamma_(gamma) {}
   /// Sweep k of the conical layer: (aI + dF/dQ(dS_k) + V [omega x]) dQ = rhs, in
   /// place, cell by cell.  A work-shared loop: call it inside a parallel region.
-  void solve_conical_layer(const Grid& grid, const FlowField& field, const GridFluxes& gf, const Vec3& omega,
-                           const std::vector<double>& a, std::vector<State>& rhs) const;
+  void solve_conical_layer(const Grid& grid, const FlowField& field, const GridFluxes& gf,
+                           const Vec3& omega, const std::vector<double>& a,
+                           std::vector<State>& rhs) const;
 
   SolverOptions options_;
   double gamma_;

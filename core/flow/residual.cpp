@@ -15,8 +15,10 @@ double wall_pressure(const FlowField& f, int i, int k, double gamma) {
   return pw > 0.0 ? pw : p0;
 }
 
-std::unique_ptr<Residual> Residual::make(const FlowField& layout, const SolverOptions& options, double gamma) {
-  if (options.scheme == FluxScheme::upwind) return std::make_unique<UpwindResidual>(layout, options, gamma);
+std::unique_ptr<Residual> Residual::make(const FlowField& layout, const SolverOptions& options,
+                                         double gamma) {
+  if (options.scheme == FluxScheme::upwind)
+    return std::make_unique<UpwindResidual>(layout, options, gamma);
   return std::make_unique<CentralResidual>(layout, options, gamma);
 }
 
@@ -32,8 +34,8 @@ Residual::Residual(const FlowField& layout, const SolverOptions& options, double
   scaled_j_.assign(padded, 0.0);
 }
 
-void Residual::cell_terms(const Grid& grid_, const FlowField& f, const GridFluxes& gf, const Vec3& omega,
-                          bool scaled) {
+void Residual::cell_terms(const Grid& grid_, const FlowField& f, const GridFluxes& gf,
+                          const Vec3& omega, bool scaled) {
   const int ni = grid_.ni(), nj = grid_.nj(), nk = grid_.nk();
   const double g = gamma_;
   const double sigma = options_.martinelli_exponent;
@@ -49,14 +51,17 @@ void Residual::cell_terms(const Grid& grid_, const FlowField& f, const GridFluxe
         const int ii = grid_.wrap(i);
         const Vec3 Si = 0.5 * (grid_.face_i(ii, jj, k) + grid_.face_i(ii + 1, jj, k));
         const Vec3 Sj = 0.5 * (grid_.face_j(ii, jj, k) + grid_.face_j(ii, jj + 1, k));
-        const double sgi = 0.5 * (gf.i(grid_, omega, ii, jj, k) + gf.i(grid_, omega, ii + 1, jj, k));
-        const double sgj = 0.5 * (gf.j(grid_, omega, ii, jj, k) + gf.j(grid_, omega, ii, jj + 1, k));
-        const double li = gas::spectral_radius(qc, Si, sgi, g), lj = gas::spectral_radius(qc, Sj, sgj, g);
+        const double sgi =
+            0.5 * (gf.i(grid_, omega, ii, jj, k) + gf.i(grid_, omega, ii + 1, jj, k));
+        const double sgj =
+            0.5 * (gf.j(grid_, omega, ii, jj, k) + gf.j(grid_, omega, ii, jj + 1, k));
+        const double li = gas::spectral_radius(qc, Si, sgi, g),
+                     lj = gas::spectral_radius(qc, Sj, sgj, g);
         lam_i_[c] = li;
         lam_j_[c] = lj;
         if (scaled) {
-          // Direction scaling (Martinelli): lambda_i (1 + (lambda_j / lambda_i)^sigma), once per cell.
-          // sigma = 0.5 (the default) by sqrt: pow took a tenth of the iteration.
+          // Direction scaling (Martinelli): lambda_i (1 + (lambda_j / lambda_i)^sigma), once per
+          // cell. sigma = 0.5 (the default) by sqrt: pow took a tenth of the iteration.
           const double ri = sigma == 0.5 ? std::sqrt(lj / li) : std::pow(lj / li, sigma);
           scaled_i_[c] = li * (1.0 + ri);
           scaled_j_[c] = lj * (1.0 + (sigma == 0.5 ? 1.0 / ri : std::pow(li / lj, sigma)));
@@ -64,8 +69,8 @@ void Residual::cell_terms(const Grid& grid_, const FlowField& f, const GridFluxe
       }
 }
 
-void Residual::add_wall_face(const Grid& grid_, const FlowField& f, const GridFluxes& gf, const Vec3& omega, int i,
-                             int k, std::vector<State>& R) const {
+void Residual::add_wall_face(const Grid& grid_, const FlowField& f, const GridFluxes& gf,
+                             const Vec3& omega, int i, int k, std::vector<State>& R) const {
   const Vec3& Sw = grid_.face_j(i, 0, k);
   const double sgw = gf.j(grid_, omega, i, 0, k);
   const double pw = wall_pressure(f, i, k, gamma_);
@@ -75,8 +80,9 @@ void Residual::add_wall_face(const Grid& grid_, const FlowField& f, const GridFl
   R[f.cell(i, 0, k)] -= Fw;
 }
 
-void Residual::add_conical_faces_and_source(const Grid& grid_, const FlowField& f, const GridFluxes& gf,
-                                            const Vec3& omega, std::vector<State>& R) {
+void Residual::add_conical_faces_and_source(const Grid& grid_, const FlowField& f,
+                                            const GridFluxes& gf, const Vec3& omega,
+                                            std::vector<State>& R) {
   const int ni = grid_.ni(), nj = grid_.nj(), nk = grid_.nk();
   const double cg = gamma_;
   // k faces (conical similarity: both faces carry the cell's own state) and the

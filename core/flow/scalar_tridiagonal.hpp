@@ -44,9 +44,10 @@ inline void solve_tridiagonal(int n, const double* __restrict lo, const double* 
 /// Periodic: eliminate the last unknown s = x[n-1]; x = y - z s, with y and z the
 /// solutions of the interior (n-1)-system for r and for the columns of s.
 template <int NR, int W = 1>
-inline void solve_periodic_tridiagonal(int n, const double* __restrict lo, const double* __restrict di,
-                                       const double* __restrict up, const std::array<double*, NR>& r,
-                                       double* __restrict cp, double* __restrict z) {
+inline void solve_periodic_tridiagonal(int n, const double* __restrict lo,
+                                       const double* __restrict di, const double* __restrict up,
+                                       const std::array<double*, NR>& r, double* __restrict cp,
+                                       double* __restrict z) {
   const int m = n - 1;
   for (int c = 0; c < m * W; ++c) z[c] = 0.0;
   for (int l = 0; l < W; ++l) {

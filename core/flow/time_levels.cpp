@@ -29,7 +29,8 @@ void DualTime::begin_grid_motion(const Grid& grid_) {
   for (int k = 0; k < grid_.nk(); ++k)
     for (int j = 0; j < grid_.nj(); ++j)
       for (int i = 0; i < grid_.ni(); ++i)
-        vol_pending[i + grid_.ni() * (j + static_cast<long>(grid_.nj()) * k)] = grid_.volume(i, j, k);
+        vol_pending[i + grid_.ni() * (j + static_cast<long>(grid_.nj()) * k)] =
+            grid_.volume(i, j, k);
   vol_n = vol_pending;
   vol_nm1 = vol_pending;
   sweep_prev = SweptVolumes{};
@@ -63,7 +64,8 @@ void DualTime::begin_step(const Grid& grid_, const FlowField& f, double dt, Grid
       vol_n = vol_pending;
     }
     const bool bdf2 = bdf2_;
-    auto combine = [&](const std::vector<double>& now, const std::vector<double>& prev, std::vector<double>& g) {
+    auto combine = [&](const std::vector<double>& now, const std::vector<double>& prev,
+                       std::vector<double>& g) {
       g.resize(now.size());
       for (size_t fc = 0; fc < now.size(); ++fc)
         g[fc] = bdf2 ? (1.5 * now[fc] - 0.5 * (prev.empty() ? 0.0 : prev[fc])) / dt : now[fc] / dt;
@@ -82,17 +84,19 @@ double DualTime::assemble(const Grid& grid_, const FlowField& f, const std::vect
   const double sum = ordered_sum(nj * nk, row_sums, [&](int row) {
     const int j = row % nj, k = row / nj;
     double sum_row = 0.0;
-      for (int i = 0; i < ni; ++i) {
-        const long c = f.cell(i, j, k);
-        const double V = grid_.volume(i, j, k);
-        const State rs = moving_ ? State(R[c] + (c0 * V * f.q(i, j, k) + c1 * vol_n[c] * qn[c] +
-                                                 c2 * vol_nm1[c] * qnm1[c]) / dt)
-                                 : State(R[c] + V * (c0 * f.q(i, j, k) + c1 * qn[c] + c2 * qnm1[c]) / dt);
-        diag[c] = V / dtau[c] + c0 * V / dt;
-        dq[c] = -rs;
-        const double rr = rs[0] / V;
-        sum_row += rr * rr;
-      }
+    for (int i = 0; i < ni; ++i) {
+      const long c = f.cell(i, j, k);
+      const double V = grid_.volume(i, j, k);
+      const State rs = moving_
+                           ? State(R[c] + (c0 * V * f.q(i, j, k) + c1 * vol_n[c] * qn[c] +
+                                           c2 * vol_nm1[c] * qnm1[c]) /
+                                              dt)
+                           : State(R[c] + V * (c0 * f.q(i, j, k) + c1 * qn[c] + c2 * qnm1[c]) / dt);
+      diag[c] = V / dtau[c] + c0 * V / dt;
+      dq[c] = -rs;
+      const double rr = rs[0] / V;
+      sum_row += rr * rr;
+    }
     return sum_row;
   });
   return std::sqrt(sum / static_cast<double>(grid_.cells()));
@@ -105,7 +109,8 @@ void DualTime::end_step(const Grid& grid_, GridFluxes& gf) {
   for (int k = 0; k < grid_.nk(); ++k)
     for (int j = 0; j < grid_.nj(); ++j)
       for (int i = 0; i < grid_.ni(); ++i)
-        vol_pending[i + grid_.ni() * (j + static_cast<long>(grid_.nj()) * k)] = grid_.volume(i, j, k);
+        vol_pending[i + grid_.ni() * (j + static_cast<long>(grid_.nj()) * k)] =
+            grid_.volume(i, j, k);
   std::swap(sweep_prev, sweep_now_);
   sweep_now_.clear();
   std::fill(gf.gi.begin(), gf.gi.end(), 0.0);
