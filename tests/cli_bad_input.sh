@@ -36,6 +36,27 @@ check wrong_type "solver.cfl: expected a number" "$good" --set 'solver.cfl="big"
 check diverging "diverged at step" "$good" --set solver.max_iters=3000 --set solver.cfl=5000 --set solver.cfl_ramp=0 --set solver.k4=0 --set solver.implicit_dissipation=0 --set flow.mach=3 --set flow.alpha_deg=50
 check bad_coupling "dynamics.coupling" "$good" --set motion.kind=free-roll --set solver.steady=false --set dynamics.coupling=magic
 check free_roll_steady "solver.steady" "$good" --set motion.kind=free-roll
+check bad_factorization "solver.factorization: expected one of block, diagonal" "$good" --set solver.factorization=lu
+# The diagonal form runs the same small study.
+printf '%s' "$good" > "$work/diagonal.toml"
+"$bin" run "$work/diagonal.toml" --out "$work/diagonal" --set solver.factorization=diagonal > /dev/null 2>&1 ||
+  { echo "FAIL diagonal: the diagonal form did not run"; fail=1; }
+grep -q '"iterations": 5' "$work/diagonal/summary.json" || { echo "FAIL diagonal: no summary"; fail=1; }
+# bench: bad options are one line and exit 2, before anything is timed (only where
+# the build has Google Benchmark).
+"$bin" bench --factorization lu > /dev/null 2> "$work/bench.stderr"
+if ! grep -q "no Google Benchmark" "$work/bench.stderr"; then
+  for args in "--factorization lu" "--parts all,residual" "--sizes 4"; do
+    # shellcheck disable=SC2086
+    "$bin" bench $args > "$work/bench.stdout" 2> "$work/bench.stderr"
+    rc=$?
+    if [ $rc -ne 2 ] || [ "$(wc -l < "$work/bench.stderr")" -ne 1 ] || ! grep -q "bench --" "$work/bench.stderr"; then
+      echo "FAIL bench $args: rc $rc, $(cat "$work/bench.stderr")"; fail=1
+    else
+      echo "ok bench $args: $(cat "$work/bench.stderr")"
+    fi
+  done
+fi
 "$bin" run "$work/missing.toml" --out "$work/out" 2> "$work/missing.stderr" && { echo "FAIL missing: exit 0"; fail=1; }
 grep -q "cannot open" "$work/missing.stderr" || { echo "FAIL missing file message"; fail=1; }
 exit $fail

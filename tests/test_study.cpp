@@ -59,6 +59,10 @@ TEST(Study, ChoicesBecomeEnumsAndNewKeysAreRead) {
   EXPECT_EQ(s.flaps.deformation.max_iterations, 7);
   EXPECT_DOUBLE_EQ(s.solver.martinelli_exponent, 0.25);
   EXPECT_EQ(s.output.checkpoint_every_steps, 100);
+  EXPECT_EQ(s.solver.factorization, FactorizationKind::block);
+  EXPECT_EQ(study::parse(kGood, "t", {"solver.factorization=diagonal"}).solver.factorization,
+            FactorizationKind::diagonal);
+  EXPECT_NE(error_of(kGood, {"solver.factorization=lu"}).find("solver.factorization"), std::string::npos);
   EXPECT_NE(error_of(kGood, {"solver.cfl_ramp=-3"}).find("solver.cfl_ramp"), std::string::npos);
   EXPECT_NE(error_of(kGood, {"solver.implicit_dissipation=20"}).find("20"), std::string::npos);
   EXPECT_NE(error_of(kGood, {"flaps.enabled=true", "solver.steady=false", "flaps.nd_iterations=0"}).find("flaps.nd_iterations"),
