@@ -1,6 +1,9 @@
 #pragma once
 
+#include <gtest/gtest.h>
+
 #include <ostream>
+#include <string>
 
 #include "core/flow/analysis.hpp"
 #include "core/flow/solver.hpp"
@@ -40,7 +43,30 @@ inline FlowConditions flow(double mach, double alpha_deg) {
 
 }  // namespace wr::testing
 
+namespace wr::testing {
+
+/// A flux scheme and a factorisation, for tests parameterised over both.
+struct Method {
+  FluxScheme scheme;
+  FactorizationKind form;
+};
+/// Block and upwind as in CI since the start, and the diagonal form with the central scheme.
+inline auto methods() {
+  return ::testing::Values(Method{FluxScheme::central, FactorizationKind::block},
+                           Method{FluxScheme::upwind, FactorizationKind::block},
+                           Method{FluxScheme::central, FactorizationKind::diagonal});
+}
+/// The name of a method in a parameterised test's name.
+inline std::string method_name(const ::testing::TestParamInfo<Method>& p) {
+  return std::string(p.param.scheme == FluxScheme::central ? "central" : "upwind") +
+         (p.param.form == FactorizationKind::diagonal ? "_diagonal" : "");
+}
+
+}  // namespace wr::testing
+
 namespace wr {
 /// The scheme's name in parameterised tests' names.
-inline void PrintTo(FluxScheme s, std::ostream* os) { *os << (s == FluxScheme::central ? "central" : "upwind"); }
+inline void PrintTo(FluxScheme s, std::ostream* os) {
+  *os << (s == FluxScheme::central ? "central" : "upwind");
+}
 }  // namespace wr

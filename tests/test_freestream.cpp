@@ -57,10 +57,7 @@ TEST_F(FreeStream, ResidualVanishesAtRestInRollAndInForcedRoll) {
 // BDF2.  The far-field ghost state is the exact free stream while the interior
 // carries the time-discretisation error, so the flow is uniform in space only
 // to that error (not to round-off): the spread is bounded by it.
-struct Method {
-  FluxScheme scheme;
-  FactorizationKind form;
-};
+using testing::Method;
 class RotatingFreeStream : public FreeStream, public ::testing::WithParamInterface<Method> {};
 
 TEST_P(RotatingFreeStream, FollowsTheFreeStreamToSecondOrder) {
@@ -98,14 +95,7 @@ TEST_P(RotatingFreeStream, FollowsTheFreeStreamToSecondOrder) {
   EXPECT_LT(p2, 2.5);
 }
 
-INSTANTIATE_TEST_SUITE_P(Schemes, RotatingFreeStream,
-                         ::testing::Values(Method{FluxScheme::central, FactorizationKind::block},
-                                           Method{FluxScheme::upwind, FactorizationKind::block},
-                                           Method{FluxScheme::central, FactorizationKind::diagonal}),
-                         [](const auto& p) {
-                           return std::string(p.param.scheme == FluxScheme::central ? "central" : "upwind") +
-                                  (p.param.form == FactorizationKind::diagonal ? "_diagonal" : "");
-                         });
+INSTANTIATE_TEST_SUITE_P(Schemes, RotatingFreeStream, testing::methods(), testing::method_name);
 
 }  // namespace
 }  // namespace wr

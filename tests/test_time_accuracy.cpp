@@ -9,10 +9,7 @@
 namespace wr {
 namespace {
 
-struct Method {
-  FluxScheme scheme;
-  FactorizationKind form;
-};
+using testing::Method;
 
 std::vector<double> rolling_moment(double dt, double T, Method m_, int subiterations = 25) {
   const auto geo = testing::delta();
@@ -56,14 +53,7 @@ TEST_P(TimeAccuracy, ForcedRollConvergesAtSecondOrder) {
   EXPECT_LT(order, 2.5);
 }
 
-INSTANTIATE_TEST_SUITE_P(Schemes, TimeAccuracy,
-                         ::testing::Values(Method{FluxScheme::central, FactorizationKind::block},
-                                           Method{FluxScheme::upwind, FactorizationKind::block},
-                                           Method{FluxScheme::central, FactorizationKind::diagonal}),
-                         [](const auto& p) {
-                           return std::string(p.param.scheme == FluxScheme::central ? "central" : "upwind") +
-                                  (p.param.form == FactorizationKind::diagonal ? "_diagonal" : "");
-                         });
+INSTANTIATE_TEST_SUITE_P(Schemes, TimeAccuracy, testing::methods(), testing::method_name);
 
 // Dual time: converged subiterations reach the same physical step whatever the
 // operator, so the two forms' histories differ only by what the subiterations

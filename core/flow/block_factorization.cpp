@@ -3,6 +3,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "core/flow/block_lanes.hpp"
@@ -188,6 +189,32 @@ void BlockFactorization::solve(const Grid& grid_, const FlowField& f, const Grid
         }
       }
     };
+    // After a bundle's lane solve: rhs = a x on its lines (cell_of(line, p) gives a
+    // position's (i, j, k)); when a pivot was small, the lines again one by one on the
+    // pivoting path (row(i, j, k, lo, di, up) their rows; the rhs is still untouched).
+    auto finish = [&](int first, int lanes, int n, bool solved, auto cell_of, auto row,
+                      auto solve_line) {
+      for (int l = 0; l < lanes; ++l) {
+        if (solved) {
+          for (int p = 0; p < n; ++p) {
+            const auto [i, j, k] = cell_of(first + l, p);
+            const long c = cell(i, j, k);
+            for (int e = 0; e < 5; ++e) rhs[c][e] = a[c] * lanes::vec<W>(lr, p)[e * W + l];
+          }
+          continue;
+        }
+        for (int p = 0; p < n; ++p) {
+          const auto [i, j, k] = cell_of(first + l, p);
+          row(i, j, k, lo[p], di[p], up[p]);
+          r[p] = rhs[cell(i, j, k)];
+        }
+        solve_line(n);
+        for (int p = 0; p < n; ++p) {
+          const auto [i, j, k] = cell_of(first + l, p);
+          rhs[cell(i, j, k)] = a[cell(i, j, k)] * r[p];
+        }
+      }
+    };
     // Sweep i: periodic lines of constant (j, k), W of them a bundle.
 #pragma omp for schedule(static)
     for (int bi = 0; bi < bundles_i; ++bi) {
@@ -208,27 +235,12 @@ void BlockFactorization::solve(const Grid& grid_, const FlowField& f, const Grid
           lf[fc * W + l] = eimp * 0.5 * (P.rp[below] + P.rm[above]);
         }
       build(0, ni, true);
-      if (lanes::solve_periodic_block_tridiagonal<W>(ni, llo, ldi, lup, lr, lz)) {
-        for (int l = 0; l < lanes; ++l) {
-          const int line = first + l, j = line % nj, k = line / nj;
-          for (int i = 0; i < ni; ++i) {
-            const long c = cell(i, j, k);
-            for (int e = 0; e < 5; ++e) rhs[c][e] = a[c] * lanes::vec<W>(lr, i)[e * W + l];
-          }
-        }
-        continue;
-      }
-      // A small pivot: these lines again, one by one, with pivoting where needed
-      // (the rhs was not yet overwritten).
-      for (int l = 0; l < lanes; ++l) {
-        const int line = first + l, j = line % nj, k = line / nj;
-        for (int i = 0; i < ni; ++i) {
-          row_i(i, j, k, lo[i], di[i], up[i]);
-          r[i] = rhs[cell(i, j, k)];
-        }
-        solve_periodic_block_tridiagonal(ni, lo, di, up, r, buf.periodic);
-        for (int i = 0; i < ni; ++i) rhs[cell(i, j, k)] = a[cell(i, j, k)] * r[i];
-      }
+      finish(
+          first, lanes, ni, lanes::solve_periodic_block_tridiagonal<W>(ni, llo, ldi, lup, lr, lz),
+          [&](int line, int i) {
+            return std::array<int, 3>{i, line % nj, line / nj};
+          },
+          row_i, [&](int n) { solve_periodic_block_tridiagonal(n, lo, di, up, r, buf.periodic); });
     }
     // Sweep j: lines of constant (i, k), wall to far field.
 #pragma omp for schedule(static)
@@ -272,25 +284,12 @@ void BlockFactorization::solve(const Grid& grid_, const FlowField& f, const Grid
         }
         build(1, nj, false);
       }
-      if (lanes::solve_block_tridiagonal<W>(nj, llo, ldi, lup, lr)) {
-        for (int l = 0; l < lanes; ++l) {
-          const int line = first + l, i = line % ni, k = line / ni;
-          for (int j = 0; j < nj; ++j) {
-            const long c = cell(i, j, k);
-            for (int e = 0; e < 5; ++e) rhs[c][e] = a[c] * lanes::vec<W>(lr, j)[e * W + l];
-          }
-        }
-        continue;
-      }
-      for (int l = 0; l < lanes; ++l) {
-        const int line = first + l, i = line % ni, k = line / ni;
-        for (int j = 0; j < nj; ++j) {
-          row_j(i, j, k, lo[j], di[j], up[j]);
-          r[j] = rhs[cell(i, j, k)];
-        }
-        solve_block_tridiagonal(nj, lo, di, up, r);
-        for (int j = 0; j < nj; ++j) rhs[cell(i, j, k)] = a[cell(i, j, k)] * r[j];
-      }
+      finish(
+          first, lanes, nj, lanes::solve_block_tridiagonal<W>(nj, llo, ldi, lup, lr),
+          [&](int line, int j) {
+            return std::array<int, 3>{line % ni, j, line / ni};
+          },
+          row_j, [&](int n) { solve_block_tridiagonal(n, lo, di, up, r); });
     }
     solve_conical_layer(grid_, f, gf, omega, a, rhs);
   }

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 
 #include "core/flow/characteristics.hpp"
 #include "core/flow/scalar_tridiagonal.hpp"
@@ -105,41 +106,43 @@ void DiagonalFactorization::solve_bundle(Bundle& b, int n, bool periodic, int la
     const double *rho = &b.rho[o], *u = &b.u[o], *v = &b.v[o], *w = &b.w[o], *c = &b.c[o],
                  *nx = &b.nx[o], *ny = &b.ny[o], *nz = &b.nz[o], *ap = &a[o];
     const double *kx = &b.kx[o], *ky = &b.ky[o], *kz = &b.kz[o], *ksg = &b.ksg[o];
-    if (conical) {
+    // rhs = a T w, then (conical) the layer's step; one lane loop each way, no branch
+    // inside it.
+    auto back = [&](auto conical_tag) {
+      constexpr bool kConical = decltype(conical_tag)::value;
 #pragma omp simd
       for (int l = 0; l < W; ++l) {
         double r0, r1, r2, r3, r4;
         characteristics::from_waves(rho[l], u[l], v[l], w[l], c[l], nx[l], ny[l], nz[l], g1, w0[l],
                                     w1[l], w2[l], w3[l], w4[l], r0, r1, r2, r3, r4);
         const double al = ap[l];
-        // (aI + dF/dQ(dS_k)) dQ = a r, diagonalised in the normal of dS_k.
-        const double area = std::sqrt(kx[l] * kx[l] + ky[l] * ky[l] + kz[l] * kz[l]),
-                     ia = 1.0 / area;
-        const double ex = kx[l] * ia, ey = ky[l] * ia, ez = kz[l] * ia;
-        const double U = u[l] * kx[l] + v[l] * ky[l] + w[l] * kz[l] - ksg[l];
-        const double ck = c[l] * area;
-        double k0, k1, k2, k3, k4;
-        characteristics::to_waves(rho[l], u[l], v[l], w[l], c[l], ex, ey, ez, g1, al * r0, al * r1,
-                                  al * r2, al * r3, al * r4, k0, k1, k2, k3, k4);
-        const double d0 = 1.0 / (al + U);
-        characteristics::from_waves(rho[l], u[l], v[l], w[l], c[l], ex, ey, ez, g1, k0 * d0,
-                                    k1 * d0, k2 * d0, k3 / (al + U + ck), k4 / (al + U - ck), w0[l],
-                                    w1[l], w2[l], w3[l], w4[l]);
+        if constexpr (kConical) {
+          // (aI + dF/dQ(dS_k)) dQ = a r, diagonalised in the normal of dS_k.
+          const double area = std::sqrt(kx[l] * kx[l] + ky[l] * ky[l] + kz[l] * kz[l]),
+                       ia = 1.0 / area;
+          const double ex = kx[l] * ia, ey = ky[l] * ia, ez = kz[l] * ia;
+          const double U = u[l] * kx[l] + v[l] * ky[l] + w[l] * kz[l] - ksg[l];
+          const double ck = c[l] * area;
+          double k0, k1, k2, k3, k4;
+          characteristics::to_waves(rho[l], u[l], v[l], w[l], c[l], ex, ey, ez, g1, al * r0,
+                                    al * r1, al * r2, al * r3, al * r4, k0, k1, k2, k3, k4);
+          const double d0 = 1.0 / (al + U);
+          characteristics::from_waves(rho[l], u[l], v[l], w[l], c[l], ex, ey, ez, g1, k0 * d0,
+                                      k1 * d0, k2 * d0, k3 / (al + U + ck), k4 / (al + U - ck),
+                                      w0[l], w1[l], w2[l], w3[l], w4[l]);
+        } else {
+          w0[l] = al * r0;
+          w1[l] = al * r1;
+          w2[l] = al * r2;
+          w3[l] = al * r3;
+          w4[l] = al * r4;
+        }
       }
-    } else {
-#pragma omp simd
-      for (int l = 0; l < W; ++l) {
-        double r0, r1, r2, r3, r4;
-        characteristics::from_waves(rho[l], u[l], v[l], w[l], c[l], nx[l], ny[l], nz[l], g1, w0[l],
-                                    w1[l], w2[l], w3[l], w4[l], r0, r1, r2, r3, r4);
-        const double al = ap[l];
-        w0[l] = al * r0;
-        w1[l] = al * r1;
-        w2[l] = al * r2;
-        w3[l] = al * r3;
-        w4[l] = al * r4;
-      }
-    }
+    };
+    if (conical)
+      back(std::true_type{});
+    else
+      back(std::false_type{});
     for (int l = 0; l < lanes; ++l) {
       State& out = rhs[b.cell[o + l]];
       out[0] = w0[l];
