@@ -27,6 +27,7 @@ Residual::Residual(const FlowField& layout, const SolverOptions& options, double
   const size_t padded = layout.data().size();
   p_.assign(padded, 0.0);
   vel_.assign(padded, Vec3::Zero());
+  for (auto* v : {&si_mean_, &sj_mean_, &mi_mean_, &mj_mean_}) v->assign(padded, Vec3::Zero());
   lam_i_.assign(padded, 0.0);
   lam_j_.assign(padded, 0.0);
   lam_k_.assign(padded, 0.0);
@@ -39,24 +40,49 @@ void Residual::cell_terms(const Grid& grid_, const FlowField& f, const GridFluxe
   const int ni = grid_.ni(), nj = grid_.nj(), nk = grid_.nk();
   const double g = gamma_;
   const double sigma = options_.martinelli_exponent;
+  // The cells' mean face vectors and moments change only with the grid: rebuilt when
+  // its metrics have (every thread reads `stale` before the loop's barrier, and the
+  // revision is set after it, so all take the same branch).
+  const bool stale = metrics_revision_ != grid_.revision();
+  if (stale) {
+#pragma omp for schedule(static)
+    for (int j = -2; j < nj + 2; ++j)
+      for (int k = 0; k < nk; ++k)
+        for (int i = -2; i < ni + 2; ++i) {
+          const long c = f.idx(i, j, k);
+          const int jj = std::clamp(j, 0, nj - 1), ii = grid_.wrap(i);
+          si_mean_[c] = 0.5 * (grid_.face_i(ii, jj, k) + grid_.face_i(ii + 1, jj, k));
+          sj_mean_[c] = 0.5 * (grid_.face_j(ii, jj, k) + grid_.face_j(ii, jj + 1, k));
+          mi_mean_[c] = 0.5 * (grid_.moment_i(ii, jj, k) + grid_.moment_i(ii + 1, jj, k));
+          mj_mean_[c] = 0.5 * (grid_.moment_j(ii, jj, k) + grid_.moment_j(ii, jj + 1, k));
+        }
+#pragma omp single
+    metrics_revision_ = grid_.revision();
+  }
+  const Vec3 zero = Vec3::Zero();
+  const bool deforming = gf.moving && !(gf.gi.empty() && gf.gj.empty());
 #pragma omp for schedule(static)
   for (int j = -2; j < nj + 2; ++j)
     for (int k = 0; k < nk; ++k)
       for (int i = -2; i < ni + 2; ++i) {
         const State& qc = f.q(i, j, k);
         const long c = f.idx(i, j, k);
-        p_[c] = gas::pressure(qc, g);
-        vel_[c] = qc.segment<3>(1) / qc[0];
-        const int jj = std::clamp(j, 0, nj - 1);
-        const int ii = grid_.wrap(i);
-        const Vec3 Si = 0.5 * (grid_.face_i(ii, jj, k) + grid_.face_i(ii + 1, jj, k));
-        const Vec3 Sj = 0.5 * (grid_.face_j(ii, jj, k) + grid_.face_j(ii, jj + 1, k));
-        const double sgi =
-            0.5 * (gf.i(grid_, omega, ii, jj, k) + gf.i(grid_, omega, ii + 1, jj, k));
-        const double sgj =
-            0.5 * (gf.j(grid_, omega, ii, jj, k) + gf.j(grid_, omega, ii, jj + 1, k));
-        const double li = gas::spectral_radius(qc, Si, sgi, g),
-                     lj = gas::spectral_radius(qc, Sj, sgj, g);
+        const double ir = 1.0 / qc[0];
+        const Vec3 u = qc.segment<3>(1) * ir;
+        const double p = gas::pressure(qc, g);
+        p_[c] = p;
+        vel_[c] = u;
+        const Vec3 &Si = si_mean_[c], &Sj = sj_mean_[c];
+        double sgi = omega.dot(mi_mean_[c]), sgj = omega.dot(mj_mean_[c]);
+        if (deforming) {
+          // The deformation's share of the faces' grid fluxes (gf with no rotation).
+          const int jj = std::clamp(j, 0, nj - 1), ii = grid_.wrap(i);
+          sgi += 0.5 * (gf.i(grid_, zero, ii, jj, k) + gf.i(grid_, zero, ii + 1, jj, k));
+          sgj += 0.5 * (gf.j(grid_, zero, ii, jj, k) + gf.j(grid_, zero, ii, jj + 1, k));
+        }
+        const double cs = std::sqrt(g * p * ir);
+        const double li = std::abs(u.dot(Si) - sgi) + cs * Si.norm();
+        const double lj = std::abs(u.dot(Sj) - sgj) + cs * Sj.norm();
         lam_i_[c] = li;
         lam_j_[c] = lj;
         if (scaled) {

@@ -56,6 +56,10 @@ class Residual {
   double gamma_;
   std::vector<double> p_, lam_i_, lam_j_, lam_k_;  // padded, per cell
   std::vector<Vec3> vel_;                    // padded, per cell: the velocity
+  // The cells' mean face vectors and moments in i and j (clamped into the grid for
+  // the ghosts), per padded cell, for the grid of metrics `metrics_revision_`.
+  std::vector<Vec3> si_mean_, sj_mean_, mi_mean_, mj_mean_;
+  long metrics_revision_ = -1;
   std::vector<double> scaled_i_, scaled_j_;  // direction-scaled spectral radii (central scheme)
 };
 

@@ -1,5 +1,7 @@
 #include "core/grid/grid.hpp"
 
+#include <atomic>
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -137,6 +139,8 @@ double hex_volume(const Vec3 c[8]) {
 }
 
 void Grid::build_metrics() {
+  static std::atomic<long> next_revision{1};
+  revision_ = next_revision.fetch_add(1);
   const long nc = cells();
   vol_.assign(nc, 0.0);
   centre_.assign(nc, Vec3::Zero());

@@ -85,6 +85,10 @@ class Grid {
   const Vec3& moment_k(int i, int j, int k) const { return mk_[fk(i, j, k)]; }
   Vec3 face_centre_j(int i, int j, int k) const;
 
+  /// An id of the metrics, new at every build (construction, move_points) and unique
+  /// across grids; a copy keeps it.  Caches of derived metrics key on it.
+  long revision() const { return revision_; }
+
   /// Smallest cell volume over the largest (a grid-quality figure).
   double min_volume() const;
   double axial_step() const { return conical_ ? point(0, 0, 1).x() - point(0, 0, 0).x() : 0.0; }
@@ -102,6 +106,7 @@ class Grid {
 
   int ni_, nj_, nk_;
   bool conical_;
+  long revision_ = 0;
   std::vector<Vec3> points_;
   std::vector<double> vol_;
   std::vector<Vec3> centre_, si_, sj_, sk_, mi_, mj_, mk_;
