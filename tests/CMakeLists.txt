@@ -30,6 +30,7 @@ wingrock_test(NAME test_fitting LINK wingrock::fitting LABELS unit
 wingrock_test(NAME test_tuner LINK wingrock::optim LABELS unit SOURCES test_tuner.cpp)
 wingrock_test(NAME test_study LINK wingrock::studies LABELS unit SOURCES test_study.cpp)
 wingrock_test(NAME test_allocation LINK wingrock::core LABELS unit SOURCES test_allocation.cpp)
+wingrock_test(NAME test_parallel LINK wingrock::core LABELS unit SOURCES test_parallel.cpp)
 wingrock_test(NAME test_freestream LINK wingrock::core LABELS verification SOURCES test_freestream.cpp)
 wingrock_test(NAME test_flaps LINK wingrock::core LABELS verification SOURCES test_flaps.cpp)
 foreach(t cone delta_theory far_field time_accuracy)
