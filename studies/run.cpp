@@ -153,6 +153,11 @@ std::string summary_json(const Study& st, const RunSummary& r) {
     const WingFlapProperties m = st.flap_mass();
     sum["flap_mass"] = {{"ixx1", m.ixx1}, {"ixx2", m.ixx2}, {"m2", m.m2}, {"l1", m.l1}, {"l2", m.l2}};
   }
+  // What the flow solver did, so that runs of a sweep or a comparison can be told apart.
+  sum["solver"] = {{"scheme", st.solver.scheme == FluxScheme::upwind ? "upwind" : "central"},
+                   {"factorization", st.solver.factorization == FactorizationKind::diagonal ? "diagonal" : "block"},
+                   {"cfl", st.solver.effective_cfl()},
+                   {"subiterations", st.solver.steady ? 0 : st.solver.subiterations}};
   put(sum, "march_wall_s", r.march_wall_s);
   put(sum, "march_cpu_s", r.march_cpu_s);
   if (r.limit_cycle) put_limit_cycle(sum, *r.limit_cycle);

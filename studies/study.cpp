@@ -61,7 +61,9 @@ Study parse(TomlReader& r, const std::string& name, bool tune_allowed) {
   r.number("solver.residual_drop", s.solver.residual_drop);
   r.number("solver.implicit_dissipation", s.solver.implicit_dissipation);
   r.number("solver.martinelli_exponent", s.solver.martinelli_exponent);
-  r.choice("solver.scheme", s.solver.scheme, {{"central", FluxScheme::central}, {"upwind", FluxScheme::upwind}});
+  // "jst" names the central scheme by its dissipation (Jameson-Schmidt-Turkel).
+  r.choice("solver.scheme", s.solver.scheme,
+           {{"central", FluxScheme::central}, {"jst", FluxScheme::central}, {"upwind", FluxScheme::upwind}});
   r.choice("solver.factorization", s.solver.factorization,
            {{"block", FactorizationKind::block}, {"diagonal", FactorizationKind::diagonal}});
   r.choice("solver.limiter", s.solver.limiter,

@@ -63,6 +63,8 @@ TEST(Study, ChoicesBecomeEnumsAndNewKeysAreRead) {
   EXPECT_EQ(study::parse(kGood, "t", {"solver.factorization=diagonal"}).solver.factorization,
             FactorizationKind::diagonal);
   EXPECT_NE(error_of(kGood, {"solver.factorization=lu"}).find("solver.factorization"), std::string::npos);
+  EXPECT_EQ(study::parse(kGood, "t", {"solver.scheme=jst"}).solver.scheme, FluxScheme::central);
+  EXPECT_EQ(study::parse(kGood, "t", {"solver.scheme=upwind"}).solver.scheme, FluxScheme::upwind);
   EXPECT_NE(error_of(kGood, {"solver.cfl_ramp=-3"}).find("solver.cfl_ramp"), std::string::npos);
   EXPECT_NE(error_of(kGood, {"solver.implicit_dissipation=20"}).find("20"), std::string::npos);
   EXPECT_NE(error_of(kGood, {"flaps.enabled=true", "solver.steady=false", "flaps.nd_iterations=0"}).find("flaps.nd_iterations"),
