@@ -4,8 +4,8 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <filesystem>
 #include <cstdio>
-#include <fstream>
 #include <map>
 #include <stdexcept>
 #include <string>
@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "core/flow/solver.hpp"
+#include "core/io/output.hpp"
 
 namespace wr::study {
 
@@ -115,6 +116,11 @@ int run_bench(const BenchCommand& c) {
       throw InputError("bench --sizes", "grids must have 8 to 2048 cells a direction, got " +
                                             std::to_string(ni) + " x " + std::to_string(nj));
   if (c.iterations < 1) throw InputError("bench --iters", "must be >= 1");
+  if (!c.csv.empty()) {
+    const std::filesystem::path dir = std::filesystem::absolute(c.csv).parent_path();
+    if (!std::filesystem::is_directory(dir))
+      throw InputError("bench --csv", "the folder " + dir.string() + " does not exist");
+  }
   if (c.repetitions < 1) throw InputError("bench --repetitions", "must be >= 1");
   const int maxt = omp_get_max_threads();
   std::vector<int> counts = {1};
@@ -178,9 +184,7 @@ int run_bench(const BenchCommand& c) {
         table += buf;
       }
   if (!c.csv.empty()) {
-    std::ofstream os(c.csv);
-    os << table;
-    if (!os) throw std::runtime_error("bench: cannot write " + c.csv);
+    io::write_atomic(c.csv, table);
     std::printf("wingrock: bench summary in %s\n", c.csv.c_str());
   }
   return 0;

@@ -46,7 +46,7 @@ grep -q '"iterations": 5' "$work/diagonal/summary.json" || { echo "FAIL diagonal
 # the build has Google Benchmark).
 "$bin" bench --factorization lu > /dev/null 2> "$work/bench.stderr"
 if ! grep -q "no Google Benchmark" "$work/bench.stderr"; then
-  for args in "--factorization lu" "--parts all,residual" "--sizes 4"; do
+  for args in "--factorization lu" "--parts all,residual" "--sizes 4" "--csv $work/none/b.csv"; do
     # shellcheck disable=SC2086
     "$bin" bench $args > "$work/bench.stdout" 2> "$work/bench.stderr"
     rc=$?
