@@ -15,12 +15,6 @@
 
 namespace wr::characteristics {
 
-/// What the transforms need of a cell: density, velocity, sound speed, and the
-/// unit normal of the direction.
-struct Frame {
-  double rho, u, v, w, c, nx, ny, nz;
-};
-
 /// (w0..w4) = T^-1 (r0..r4): a conservative increment to waves.
 inline void to_waves(double rho, double u, double v, double w, double c, double nx, double ny,
                      double nz, double g1, double r0, double r1, double r2, double r3, double r4,
@@ -56,30 +50,6 @@ inline void from_waves(double rho, double u, double v, double w, double c, doubl
   r2 = v * drho + rho * dv;
   r3 = w * drho + rho * dw;
   r4 = 0.5 * (u * u + v * v + w * w) * drho + rho * (u * du + v * dv + w * dw) + dp / g1;
-}
-
-/// w = T^-1 r (r a conservative increment, w characteristic).  r and w may alias.
-inline void to_characteristic(const Frame& f, double g1, const double r[5], double w[5]) {
-  double a0, a1, a2, a3, a4;
-  to_waves(f.rho, f.u, f.v, f.w, f.c, f.nx, f.ny, f.nz, g1, r[0], r[1], r[2], r[3], r[4], a0, a1,
-           a2, a3, a4);
-  w[0] = a0;
-  w[1] = a1;
-  w[2] = a2;
-  w[3] = a3;
-  w[4] = a4;
-}
-
-/// r = T w.  w and r may alias.
-inline void from_characteristic(const Frame& f, double g1, const double w[5], double r[5]) {
-  double a0, a1, a2, a3, a4;
-  from_waves(f.rho, f.u, f.v, f.w, f.c, f.nx, f.ny, f.nz, g1, w[0], w[1], w[2], w[3], w[4], a0, a1,
-             a2, a3, a4);
-  r[0] = a0;
-  r[1] = a1;
-  r[2] = a2;
-  r[3] = a3;
-  r[4] = a4;
 }
 
 }  // namespace wr::characteristics
