@@ -13,6 +13,7 @@ wingrock_library(core
   flow/block_factorization.cpp
   flow/diagonal_factorization.cpp
   flow/time_levels.cpp
+  flow/thread_governor.cpp
   flow/analysis.cpp
   dynamics/limit_cycle.cpp
   dynamics/flap_law.cpp

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <omp.h>
 
+#include "core/flow/thread_governor.hpp"
 #include "tests/helpers.hpp"
 
 namespace wr {
@@ -52,6 +53,70 @@ TEST_P(Threads, OneAndTwoThreadsGiveTheSameBits) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Methods, Threads, testing::methods(), testing::method_name);
+
+}  // namespace
+}  // namespace wr
+
+namespace wr {
+namespace {
+
+// The governor's choice from unit times it is told (a team of 2 against one thread).
+// `cost(team, unit)` is the time of a unit on that team.
+template <class Cost>
+ThreadStats govern(int units, Cost cost) {
+  ThreadGovernor g(2, true);
+  for (int u = 0; u < units; ++u) {
+    g.begin();
+    EXPECT_EQ(omp_get_max_threads(), g.team());
+    g.end(cost(g.team(), u));
+  }
+  return g.stats();
+}
+
+TEST(ThreadGovernor, KeepsTheTeamOnAnIdleMachine) {
+  const ThreadStats s = govern(2000, [](int team, int) { return team == 2 ? 0.55 : 1.0; });
+  EXPECT_EQ(s.switches, 0);
+  // The probes on one thread cost: a few per cent of the units at most.
+  EXPECT_GT(s.units_team, 0.97 * 2000);
+}
+
+TEST(ThreadGovernor, FallsBackToOneThreadWhenTheTeamIsSlower) {
+  // A busy core: the team's units take 2 to 6 times a single thread's.
+  const ThreadStats s = govern(2000, [](int team, int u) { return team == 2 ? 2.0 + (u % 5) : 1.0; });
+  EXPECT_EQ(s.switches, 1);
+  EXPECT_GT(s.units_single, 0.97 * 2000);
+}
+
+TEST(ThreadGovernor, FollowsTheLoadWhenItComesAndGoes) {
+  // Idle for 1000 units, busy for 1000, idle again.
+  auto cost = [](int team, int u) {
+    const bool busy = u >= 1000 && u < 2000;
+    return team == 2 ? (busy ? 3.0 : 0.55) : 1.0;
+  };
+  const ThreadStats s = govern(3000, cost);
+  EXPECT_EQ(s.switches, 2);
+  // Time lost against the best team at every unit: under 10 %.
+  ThreadGovernor g(2, true);
+  double spent = 0.0, best = 0.0;
+  for (int u = 0; u < 3000; ++u) {
+    g.begin();
+    const double c = cost(g.team(), u);
+    g.end(c);
+    spent += c;
+    best += std::min(cost(1, u), cost(2, u));
+  }
+  EXPECT_LT(spent, 1.10 * best);
+}
+
+TEST(ThreadGovernor, OffMeansTheWholeTeamAlways) {
+  ThreadGovernor g(2, false);
+  for (int u = 0; u < 200; ++u) {
+    g.begin();
+    EXPECT_EQ(g.team(), 2);
+    g.end(u < 100 ? 5.0 : 1.0);
+  }
+  EXPECT_EQ(g.stats().units_team, 200);
+}
 
 }  // namespace
 }  // namespace wr

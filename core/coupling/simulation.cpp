@@ -238,6 +238,7 @@ CoupledSimulation::~CoupledSimulation() = default;
 void CoupledSimulation::build() {
   options_.validate();
   t_built_ = std::chrono::steady_clock::now();
+  governor_ = std::make_unique<ThreadGovernor>();
   last_periodic_ = t_built_;
   base_signature_ = grid_signature(base_);
   solver_ = std::make_unique<FlowSolver>(base_, options_.flow, options_.solver);
@@ -285,7 +286,10 @@ const SteadyReport& CoupledSimulation::start() {
   if (o.motion.steady_start_at_rest) s0.rate = 0.0;
   solver_->set_uniform(o.flow.state(s0.theta));
   if (o.perturbation != 0.0) solver_->perturb_antisymmetric(o.perturbation);
+  governor_->begin();
   steady_ = solver_->solve_steady(s0, [&](int it, double r) {
+    governor_->end();
+    governor_->begin();
     if (observers_.steady_iteration) observers_.steady_iteration(it + 1, o.solver.max_iters, r);
     if (o.solver.steady) {
       const Loads L = solver_->loads(s0, o.reference);
@@ -293,6 +297,7 @@ const SteadyReport& CoupledSimulation::start() {
       steady_cr_.push_back(L.Cr);
     }
   });
+  governor_->end();
   if (!steady_.backoffs.empty()) {
     std::ostringstream os;
     os << "the steady iteration backed off " << steady_.backoffs.size() << " time(s) (first at iteration "
@@ -341,7 +346,9 @@ void CoupledSimulation::advance() {
   const long m = march_->state().step + 1;
   if (o.disturbance.t >= 0.0 && m - 1 == step_of(o.disturbance.t, o.time.dt))
     march_->disturb(deg2rad(o.disturbance.theta_deg), deg2rad(o.disturbance.theta_dot_deg));
+  governor_->begin();
   march_->advance();
+  governor_->end();
   record_row();
   const MarchState& ms = march_->state();
   if (o.flaps.enabled) {
@@ -463,6 +470,7 @@ RunSummary CoupledSimulation::summary() const {
     }
   }
   const double sweeps = o.solver.steady ? 1.0 : o.solver.subiterations;
+  r.threads = governor_->stats();
   r.cell_steps_per_s = static_cast<double>(r.cells) * static_cast<double>(r.steps) * sweeps / r.wall_s;
   const Loads L = solver_->loads(frame(), o.reference);
   r.CN = L.CN;

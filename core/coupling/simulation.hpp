@@ -29,6 +29,7 @@
 #include "core/dynamics/flow_mode.hpp"
 #include "core/dynamics/forced_roll.hpp"
 #include "core/dynamics/limit_cycle.hpp"
+#include "core/flow/thread_governor.hpp"
 #include "core/io/history.hpp"
 
 namespace wr {
@@ -166,6 +167,7 @@ struct RunSummary {
   double outer_pressure_deviation = 0.0;
   bool shock_at_far_field = false;
   std::vector<std::string> warnings;  // one line each
+  ThreadStats threads;  // the team the run used (core/flow/thread_governor.hpp)
 };
 
 class CoupledSimulation {
@@ -238,6 +240,7 @@ class CoupledSimulation {
   double flap_effort_ = 0.0, flap_max_ = 0.0, nd_worst_ = 0.0;
   DeformationReport last_nd_;
   std::chrono::steady_clock::time_point last_periodic_;
+  std::unique_ptr<ThreadGovernor> governor_;  // the team of each step (mutable: summary() reads it)
 };
 
 }  // namespace wr

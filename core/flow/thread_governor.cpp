@@ -1,0 +1,97 @@
+#include "core/flow/thread_governor.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <cstring>
+
+namespace wr {
+
+bool ThreadGovernor::adaptive_from_environment() {
+  const char* v = std::getenv("WINGROCK_ADAPTIVE_THREADS");
+  return !(v && (std::strcmp(v, "0") == 0 || std::strcmp(v, "off") == 0 || std::strcmp(v, "false") == 0));
+}
+
+ThreadGovernor::ThreadGovernor(int max_threads) : ThreadGovernor(max_threads, adaptive_from_environment()) {}
+
+ThreadGovernor::ThreadGovernor(int max_threads, bool adaptive) {
+  previous_threads_ = omp_get_max_threads();
+  stats_.max_threads = max_threads > 0 ? max_threads : previous_threads_;
+  stats_.adaptive = adaptive && stats_.max_threads > 1;
+  preferred_ = team_ = stats_.max_threads;
+  // The first probe early: a run on a busy machine should not wait long for it.
+  since_probe_ = kProbeEvery - kWindow;
+}
+
+ThreadGovernor::~ThreadGovernor() { omp_set_num_threads(previous_threads_); }
+
+void ThreadGovernor::begin() {
+  const int other = preferred_ == 1 ? stats_.max_threads : 1;
+  const int next = stats_.adaptive && probe_left_ > 0 ? other : preferred_;
+  skip_next_ = next != team_;  // the first unit on a changed team pays for the change
+  team_ = next;
+  omp_set_num_threads(team_);
+  started_ = clock::now();
+}
+
+void ThreadGovernor::end() { end(std::chrono::duration<double>(clock::now() - started_).count()); }
+
+void ThreadGovernor::end(double seconds) {
+  const int idx = team_ == 1 && stats_.max_threads > 1 ? 0 : 1;
+  (idx == 0 ? stats_.units_single : stats_.units_team) += 1;
+  if (!stats_.adaptive) return;
+  if (!skip_next_) {
+    recent_[static_cast<size_t>(idx)][static_cast<size_t>(next_[idx])] = seconds;
+    next_[idx] = (next_[idx] + 1) % kWindow;
+    filled_[idx] = std::min(filled_[idx] + 1, kWindow);
+  }
+  skip_next_ = false;
+  if (probe_left_ > 0) {
+    if (--probe_left_ == 0) decide();
+    return;
+  }
+  ++since_probe_;
+  // The load changed: the preferred team slowed down since the last decision.
+  const bool drift = reference_s_ > 0.0 && filled_[idx] == kWindow && mean_of(idx) > 1.3 * reference_s_;
+  if (since_probe_ >= interval_ || (drift && since_probe_ >= kWindow)) {
+    if (drift) interval_ = kProbeEvery;
+    since_probe_ = 0;
+    probe_left_ = kProbe;
+    const int other = 1 - idx;  // a probe is judged on its own units alone
+    filled_[other] = 0;
+    next_[other] = 0;
+  }
+}
+
+double ThreadGovernor::mean_of(int t) const {
+  double m = 0.0;
+  for (int n = 0; n < filled_[t]; ++n) m += recent_[static_cast<size_t>(t)][static_cast<size_t>(n)];
+  return filled_[t] > 0 ? m / filled_[t] : 0.0;
+}
+
+void ThreadGovernor::decide() {
+  const double mean[2] = {mean_of(0), mean_of(1)};
+  stats_.mean_single_s = mean[0];
+  stats_.mean_team_s = mean[1];
+  if (filled_[0] == 0 || filled_[1] == 0) return;
+  const int pref = preferred_ == 1 ? 0 : 1, other = 1 - pref;
+  // Against noise (on a loaded machine a team's units vary by several times): every
+  // unit of the probe must beat the preferred team's mean by 3 %.
+  double slowest = 0.0;
+  for (int n = 0; n < filled_[other]; ++n) slowest = std::max(slowest, recent_[static_cast<size_t>(other)][static_cast<size_t>(n)]);
+  if (slowest < 0.97 * mean[pref]) {
+    preferred_ = other == 0 ? 1 : stats_.max_threads;
+    ++stats_.switches;
+    // The samples of the team left behind age from now on: start its window afresh.
+    filled_[pref] = 0;
+    next_[pref] = 0;
+    interval_ = kProbeEvery;
+    reference_s_ = mean[other];
+    return;
+  }
+  interval_ = std::min(2 * interval_, preferred_ == 1 ? kProbeEveryMaxSingle : kProbeEveryMax);
+  reference_s_ = mean[pref];
+}
+
+}  // namespace wr
