@@ -42,6 +42,13 @@ class InputError : public std::runtime_error {
   std::string key_;
 };
 
+/// A file or folder could not be read or written: names the path and the system's
+/// reason ("No space left on device"); the command exits 2, as for other bad input.
+class FileError : public std::runtime_error {
+ public:
+  FileError(const std::string& path, const std::string& reason) : std::runtime_error(path + ": " + reason) {}
+};
+
 /// A signal (SIGINT, SIGTERM) stopped a run or a study after it saved what it had.
 class Interrupted : public std::runtime_error {
  public:

@@ -199,13 +199,25 @@ int run_main(int argc, char** argv) {
 #endif
     }
     if (*run) {
-      if (study_file.empty()) study_file = std::string(WINGROCK_SOURCE_DIR) + "/studies/conical_rock_free_short.toml";
-      const wr::study::Study st = wr::study::load(study_file, sets);
       wr::study::RunOptions ro;
-      ro.out_dir = out_dir.empty() ? fs::path("runs") / st.name : fs::path(out_dir);
+      wr::study::Study st;
+      if (restart.empty()) {
+        if (study_file.empty()) study_file = std::string(WINGROCK_SOURCE_DIR) + "/studies/conical_rock_free_short.toml";
+        st = wr::study::load(study_file, sets);
+        ro.out_dir = out_dir.empty() ? fs::path("runs") / st.name : fs::path(out_dir);
+      } else {
+        // A restart continues the checkpoint's own study into its own folder; a study
+        // file or --set may change only what leaves the solution so far as it is.
+        const wr::study::RestartPlan plan = wr::study::plan_restart(restart, study_file, sets);
+        st = plan.study;
+        ro.out_dir = out_dir.empty() ? plan.out_dir : fs::path(out_dir);
+        ro.pieces = plan.pieces;
+      }
       ro.restart = restart;
+      for (const std::string& n : st.notes) report(("note: " + n).c_str());
       const std::string summary = wr::study::run(st, ro);
       std::printf("%s", summary.c_str());
+      std::printf("wingrock: result: %s\n", wr::study::result_line(summary).c_str());
       std::printf("wingrock: results and plots in %s\n", fs::absolute(ro.out_dir).string().c_str());
       return 0;
     }
@@ -218,6 +230,14 @@ int run_main(int argc, char** argv) {
     return 2;
   } catch (const wr::InputError& e) {
     report((std::string("error: ") + e.what()).c_str());
+    return 2;
+  } catch (const wr::FileError& e) {
+    report((std::string("error: ") + e.what()).c_str());
+    return 2;
+  } catch (const fs::filesystem_error& e) {
+    // "PATH: reason" in one line, like the other input errors.
+    std::string what = e.path1().empty() ? std::string("file system") : e.path1().string();
+    report(("error: " + what + ": " + e.code().message()).c_str());
     return 2;
   } catch (const wr::fitting::FitError& e) {
     report((std::string("error: ") + e.what()).c_str());

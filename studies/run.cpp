@@ -4,6 +4,7 @@
 
 #include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <cstdlib>
 #include <atomic>
 #include <chrono>
@@ -12,10 +13,13 @@
 #include <cstdio>
 #include <iomanip>
 #include <nlohmann/json.hpp>
+#include <toml++/toml.h>
+#include <map>
 #include <sstream>
 
 #include <memory>
 #include <optional>
+#include <functional>
 #include <set>
 
 #include "core/coupling/checkpoint.hpp"
@@ -28,6 +32,7 @@
 #include "core/theory/theory.hpp"
 #include "studies/plots.hpp"
 #include "studies/progress.hpp"
+#include "studies/result_folder.hpp"
 
 namespace fs = std::filesystem;
 using json = nlohmann::json;
@@ -36,44 +41,39 @@ namespace wr::study {
 
 namespace {
 
-class Staging {
- public:
-  explicit Staging(const fs::path& out) : out_(out) {
-    fs::create_directories(out_);
-    remove_stale();
-    dir_ = out_ / (".staging-" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  ~Staging() {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-  const fs::path& dir() const { return dir_; }
-  void commit() {
-    for (const auto& e : fs::directory_iterator(dir_)) {
-      const fs::path target = out_ / e.path().filename();
-      if (fs::is_directory(target)) fs::remove_all(target);
-      fs::rename(e.path(), target);
-    }
-  }
+// How the user calls the command (the ./wingrock script says), for lines to copy.
+std::string command_name() {
+  const char* c = std::getenv("WINGROCK_COMMAND");
+  if (c && *c) return c;
+  std::error_code ec;
+  const fs::path self = fs::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string("wingrock") : self.string();
+}
 
- private:
-  // Staging folders of processes that no longer exist (a run killed outright).
-  void remove_stale() const {
-    std::error_code ec;
-    for (const auto& e : fs::directory_iterator(out_, ec)) {
-      const std::string n = e.path().filename().string();
-      if (n.rfind(".staging-", 0) != 0) continue;
-      char* end = nullptr;
-      const long pid = std::strtol(n.c_str() + 9, &end, 10);
-      if (pid <= 0 || *end != '\0') continue;
-      if (::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) continue;
-      fs::remove_all(e.path(), ec);
-    }
+// A run restarted from DIR/checkpoints/F into DIR: the scheduled checkpoints and the
+// snapshots at or before the restart time are the same run's, so the new DIR keeps them.
+void carry_earlier_outputs(const fs::path& out, const fs::path& ckdir, double t, double dt) {
+  std::error_code ec;
+  auto time_of = [](const std::string& name, const char* head) -> double {
+    if (name.rfind(head, 0) != 0) return -1.0;
+    char* end = nullptr;
+    const double v = std::strtod(name.c_str() + std::strlen(head), &end);
+    return end && end != name.c_str() + std::strlen(head) ? v : -1.0;
+  };
+  auto carry = [&](const fs::path& from, const fs::path& to) {
+    fs::create_directories(to.parent_path(), ec);
+    fs::create_hard_link(from, to, ec);
+    if (ec) fs::copy_file(from, to, fs::copy_options::overwrite_existing, ec);
+  };
+  for (const auto& e : fs::directory_iterator(out / "checkpoints", ec)) {
+    const double tc = time_of(e.path().filename().string(), "t");
+    if (tc >= 0.0 && tc <= t + 0.5 * dt) carry(e.path(), ckdir / e.path().filename());
   }
-  fs::path out_, dir_;
-};
+  for (const auto& e : fs::directory_iterator(out, ec)) {
+    const double ts = time_of(e.path().filename().string(), "snapshot_t");
+    if (ts >= 0.0 && ts <= t + 0.5 * dt && e.is_regular_file()) carry(e.path(), ckdir.parent_path() / e.path().filename());
+  }
+}
 
 std::string fmt(double v) {
   std::ostringstream os;
@@ -152,9 +152,7 @@ void put_limit_cycle(json& sum, const LimitCycle& lc) {
 
 const char* coupling_name(Coupling c) { return c == Coupling::paper ? "paper" : "subiterated"; }
 
-}  // namespace
-
-std::string summary_json(const Study& st, const RunSummary& r) {
+json summary_object(const Study& st, const RunSummary& r) {
   json sum;
   sum["study"] = st.name;
   sum["cells"] = r.cells;
@@ -220,6 +218,15 @@ std::string summary_json(const Study& st, const RunSummary& r) {
   put(sum, "flap_max_deg", r.flap_max_deg);
   put(sum, "nd_residual_max", r.nd_residual_max);
   put(sum, "grid_min_volume_ratio", r.grid_min_volume_ratio);
+  {
+    const ThreadStats& t = r.threads;
+    double load[3] = {0.0, 0.0, 0.0};
+    const bool have_load = ::getloadavg(load, 3) == 3;
+    sum["threads"] = {{"max", t.max_threads}, {"adaptive", t.adaptive}, {"steps_on_one", t.units_single},
+                      {"steps_on_max", t.units_team}, {"switches", t.switches},
+                      {"mean_step_s_one", t.mean_single_s}, {"mean_step_s_max", t.mean_team_s}};
+    if (have_load) sum["load_average"] = {load[0], load[1], load[2]};
+  }
   sum["steps"] = r.steps;
   sum["wall_s"] = r.wall_s;
   sum["cell_steps_per_s"] = r.cell_steps_per_s;
@@ -234,25 +241,53 @@ std::string summary_json(const Study& st, const RunSummary& r) {
   sum["outer_pressure_deviation"] = r.outer_pressure_deviation;
   sum["shock_at_far_field"] = r.shock_at_far_field;
   sum["warnings"] = r.warnings;
-  return sum.dump(2) + "\n";
+  return sum;
 }
+
+}  // namespace
+
+std::string summary_json(const Study& st, const RunSummary& r) { return summary_object(st, r).dump(2) + "\n"; }
 
 std::string run(const Study& st, const RunOptions& ro) {
   st.validate();
   // The simulation, and a restart's checkpoint, are checked before anything is written.
   std::unique_ptr<CoupledSimulation> sim =
       ro.restart.empty() ? std::make_unique<CoupledSimulation>(st) : std::make_unique<CoupledSimulation>(st, ro.restart);
-  Staging stage(ro.out_dir);
+  const auto wall0 = std::chrono::steady_clock::now();
+  // The run's pieces: those before the checkpoint it continues, then this one.
+  std::vector<RunPiece> pieces = ro.pieces;
+  const double t_piece = sim->time();
+  const long step_piece = sim->step();
+  auto this_piece = [&] {
+    RunPiece p;
+    p.t_start = t_piece;
+    p.t_end = sim->time();
+    p.steps = sim->step() - step_piece;
+    p.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+    return p;
+  };
+  // Results go to a work folder, DIR.partial, that replaces DIR whole when the run
+  // has finished; a run restarted from a checkpoint in DIR.partial works on in it.
+  const fs::path out_abs = fs::absolute(ro.out_dir).lexically_normal();
+  const bool in_partial = !ro.restart.empty() && ResultFolder::run_folder_of_checkpoint(ro.restart) == out_abs &&
+                          fs::absolute(ro.restart).lexically_normal().parent_path().parent_path() ==
+                              ResultFolder::partial_of(out_abs);
+  ResultFolder stage(ro.out_dir, ResultFolder::Kind::run, in_partial, ro.replace_partial);
+  const fs::path ckdir = stage.dir() / "checkpoints";
+  if (!ro.restart.empty() && !in_partial && ResultFolder::run_folder_of_checkpoint(ro.restart) == out_abs)
+    carry_earlier_outputs(out_abs, ckdir, sim->time(), st.time.dt);
+  io::write_atomic(stage.dir() / "study.toml", "# the resolved study of this run (wingrock run " +
+                                                   (stage.out() / "study.toml").string() + " runs it again)\n" +
+                                                   st.resolved);
   // SIGINT or SIGTERM in a time-accurate run (steady start included) stops at the
   // next step with a checkpoint and the history so far.
   std::optional<InterruptGuard> guard;
   if (!st.solver.steady) guard.emplace();
-  const fs::path ckdir = ro.out_dir / "checkpoints";
   std::optional<Progress> bar;
   SimulationObservers obs;
   obs.steady_iteration = [&](int it, int max, double r) {
     if (ro.quiet) return;
-    if (!bar) bar.emplace(st.name + " steady", max);
+    if (!bar) bar.emplace(st.name + " steady", max, st.output.progress_every_s);
     bar->update(it, "res " + fmt(r));
   };
   bool marching = false;
@@ -305,7 +340,7 @@ std::string run(const Study& st, const RunOptions& ro) {
     if (!marching) {
       marching = true;
       bar.reset();
-      bar.emplace(st.name + " unsteady", n);
+      bar.emplace(st.name + " unsteady", n, st.output.progress_every_s);
     }
     bar->update(m, "t " + fmt(ms.t) + " theta " + fmt(rad2deg(ms.body.theta)) + " deg");
   };
@@ -316,25 +351,44 @@ std::string run(const Study& st, const RunOptions& ro) {
   };
   obs.snapshot = [&](const CoupledSimulation& s, double t) { field_snapshot(s, t, time_tag("snapshot_t", t, "_")); };
   obs.checkpoint = [&](const CoupledSimulation& s, CheckpointReason why, double t) {
+    // Each checkpoint carries its study, its run folder and the run's pieces so far.
+    Checkpoint c = s.checkpoint();
+    c.provenance.study_name = st.name;
+    c.provenance.study = st.resolved;
+    c.provenance.run_folder = out_abs.string();
+    c.provenance.pieces = pieces;
+    c.provenance.pieces.push_back(this_piece());
     switch (why) {
-      case CheckpointReason::scheduled: write_checkpoint(ckdir / time_tag("t", t, ".ckpt"), s.checkpoint()); break;
-      case CheckpointReason::periodic: write_checkpoint(ckdir / "periodic.ckpt", s.checkpoint()); break;
-      case CheckpointReason::interrupted: write_checkpoint(ckdir / "interrupted.ckpt", s.checkpoint()); break;
-      case CheckpointReason::final: write_checkpoint(ckdir / "final.ckpt", s.checkpoint()); break;
+      case CheckpointReason::scheduled: write_checkpoint(ckdir / time_tag("t", t, ".ckpt"), c); break;
+      case CheckpointReason::periodic: write_checkpoint(ckdir / "periodic.ckpt", c); break;
+      case CheckpointReason::interrupted: write_checkpoint(ckdir / "interrupted.ckpt", c); break;
+      case CheckpointReason::final: write_checkpoint(ckdir / "final.ckpt", c); break;
     }
   };
   sim->set_observers(obs);
   sim->set_schedule(st.schedule());
-  const RunStatus status = sim->run(InterruptGuard::flag());
+  RunStatus status = RunStatus::finished;
+  try {
+    status = sim->run(InterruptGuard::flag());
+  } catch (const DivergenceError& e) {
+    // What was computed stays in DIR.partial, apart from any finished result in DIR.
+    bar.reset();
+    if (!st.solver.steady && !sim->history().empty())
+      io::write_atomic(stage.dir() / "history.csv", history_csv(sim->history()));
+    throw DivergenceError(std::string(e.what()) + "; the history to there is in " + stage.dir().string() +
+                              (fs::exists(ro.out_dir) ? " (" + ro.out_dir.string() + " is untouched)" : ""),
+                          e.step(), e.residual());
+  }
   if (status == RunStatus::interrupted) {
     bar.reset();
     io::write_atomic(stage.dir() / "history.csv", history_csv(sim->history()));
     if (track_vortices) io::write_atomic(stage.dir() / "vortex.csv", vortex_rows.str());
-    stage.commit();
-    const fs::path ck = ckdir / "interrupted.ckpt";
+    const fs::path ck = fs::absolute(ckdir / "interrupted.ckpt");
     throw Interrupted(std::string(InterruptGuard::signal_number() == SIGTERM ? "terminated" : "interrupted") +
                       " at t = " + std::to_string(sim->time()) + " (step " + std::to_string(sim->step()) +
-                      "); history and checkpoint written; continue with --restart " + ck.string());
+                      "); the partial history and the checkpoint are in " + stage.dir().string() +
+                      (fs::exists(ro.out_dir) ? " (" + ro.out_dir.string() + " is untouched)" : "") +
+                      "; continue with: " + command_name() + " run --restart " + ck.string());
   }
   bar.reset();
   const RunSummary r = sim->summary();
@@ -380,10 +434,139 @@ std::string run(const Study& st, const RunOptions& ro) {
                                             r.forced_roll->Cr_mean, st.motion.theta_deg));
     }
   }
-  const std::string text = summary_json(st, r);
+  json sum = summary_object(st, r);
+  // A restarted run summarises the whole run: the steps and wall time of all pieces.
+  pieces.push_back(this_piece());
+  if (!st.solver.steady) {
+    long steps = 0;
+    double wall = 0.0;
+    json list = json::array();
+    for (const RunPiece& p : pieces) {
+      steps += p.steps;
+      wall += p.wall_s;
+      list.push_back({{"t_start", p.t_start}, {"t_end", p.t_end}, {"steps", p.steps}, {"wall_s", p.wall_s}});
+    }
+    sum["steps"] = steps;
+    sum["wall_s"] = wall;
+    sum["pieces"] = list;
+  }
+  if (!st.notes.empty()) sum["notes"] = st.notes;
+  const std::string text = sum.dump(2) + "\n";
   io::write_atomic(stage.dir() / "summary.json", text);
+  // The interrupt checkpoint of an earlier piece is stale once the run has finished.
+  std::error_code ec;
+  fs::remove(ckdir / "interrupted.ckpt", ec);
   stage.commit();
   return text;
+}
+
+namespace {
+
+// Every leaf key of a resolved study with its value as TOML text.
+std::map<std::string, std::string> flatten(const std::string& resolved) {
+  std::map<std::string, std::string> out;
+  const toml::table root = toml::parse(resolved);
+  std::function<void(const toml::table&, const std::string&)> walk = [&](const toml::table& t, const std::string& at) {
+    for (auto&& [k, v] : t) {
+      const std::string key = at.empty() ? std::string(k.str()) : at + "." + std::string(k.str());
+      if (const toml::table* sub = v.as_table()) {
+        walk(*sub, key);
+        continue;
+      }
+      std::ostringstream os;
+      v.visit([&os](auto&& x) {
+        if constexpr (!toml::is_table<decltype(x)>) os << x;
+      });
+      out[key] = os.str();
+    }
+  };
+  walk(root, "");
+  return out;
+}
+
+bool starts_with(const std::string& s, const char* head) { return s.rfind(head, 0) == 0; }
+
+}  // namespace
+
+void check_restart_compatible(const Study& before, const Study& now, double t) {
+  const double eps = 0.5 * before.time.dt;
+  // Flaps and kicks that act only after t leave the solution to t as it is.
+  auto flaps_later = [&](const Study& s) {
+    return !s.flaps.enabled || (s.flaps.law.t0 >= t - eps && (s.flaps.trigger_after < 0.0 || s.flaps.trigger_after >= t - eps));
+  };
+  auto kick_later = [&](const Study& s) { return s.disturbance.t < 0.0 || s.disturbance.t >= t - eps; };
+  const auto a = flatten(before.resolved), b = flatten(now.resolved);
+  std::set<std::string> keys;
+  for (const auto& [k, v] : a) keys.insert(k);
+  for (const auto& [k, v] : b) keys.insert(k);
+  std::ostringstream when;
+  when << t;
+  for (const std::string& k : keys) {
+    const auto ia = a.find(k), ib = b.find(k);
+    const std::string va = ia == a.end() ? "(none)" : ia->second, vb = ib == b.end() ? "(none)" : ib->second;
+    if (va == vb) continue;
+    if (starts_with(k, "output.") || k == "time.t_end" || k == "time.cycles") continue;
+    if (starts_with(k, "flaps.") && flaps_later(before) && flaps_later(now)) continue;
+    if (starts_with(k, "disturbance.") && kick_later(before) && kick_later(now)) continue;
+    throw InputError(k, "the checkpoint's study has " + va + ", this one " + vb + ": a restart continues the solution computed to t = " +
+                            when.str() + ", so only time.t_end, output.* and flaps or a disturbance acting after it may change; "
+                            "start a new run for this study");
+  }
+  if (!(now.time.t_end > t - eps))
+    throw InputError("time.t_end", "the run would end at " + std::to_string(now.time.t_end) +
+                                       ", before the checkpoint's t = " + when.str());
+}
+
+RestartPlan plan_restart(const fs::path& checkpoint, const fs::path& study_file, const std::vector<std::string>& overrides) {
+  const CheckpointInfo info = read_checkpoint_info(checkpoint);
+  const CheckpointProvenance& pv = info.provenance;
+  RestartPlan plan;
+  if (pv.study.empty()) {
+    if (study_file.empty())
+      throw InputError("--restart", checkpoint.string() + " is an older checkpoint (format " + std::to_string(info.version) +
+                                        ") that does not carry its study: give the study file, " + command_name() +
+                                        " run STUDY.toml --restart " + checkpoint.string());
+    plan.study = load(study_file, overrides);
+    plan.out_dir = fs::path("runs") / plan.study.name;
+    return plan;
+  }
+  const Study before = parse(pv.study, pv.study_name, {});
+  plan.study = study_file.empty() ? parse(pv.study, pv.study_name, overrides) : load(study_file, overrides);
+  check_restart_compatible(before, plan.study, info.t);
+  if (study_file.empty() || plan.study.name == before.name) {
+    const fs::path here = ResultFolder::run_folder_of_checkpoint(checkpoint);
+    plan.out_dir = !here.empty() ? here : fs::path(pv.run_folder);
+  } else {
+    plan.out_dir = fs::path("runs") / plan.study.name;  // another study continued from this one's state
+  }
+  plan.pieces = pv.pieces;
+  return plan;
+}
+
+std::string result_line(const std::string& summary) {
+  const json s = json::parse(summary);
+  char line[400];
+  auto num = [&](const char* k) { return s.contains(k) && s[k].is_number() ? s[k].get<double>() : 0.0; };
+  if (s.value("limit_cycle", false)) {
+    std::snprintf(line, sizeof line, "limit cycle %.2f deg, period %.4g, from t = %.3g", num("amplitude_deg"),
+                  num("period"), num("t_limit_cycle"));
+  } else if (s.contains("Cr_thetadot")) {
+    std::snprintf(line, sizeof line, "forced roll: Cr_theta %.4g, Cr_thetadot %.4g, energy per cycle %.4g",
+                  num("Cr_theta"), num("Cr_thetadot"), num("energy_per_cycle"));
+  } else if (s.contains("theta_final_deg")) {
+    if (s.contains("growth_rate") && s["growth_rate"].is_number())
+      std::snprintf(line, sizeof line, "no limit cycle; theta %.3g deg at the end, growth rate %.3g of the last cycles",
+                    num("theta_final_deg"), num("growth_rate"));
+    else
+      std::snprintf(line, sizeof line, "theta %.3g deg at the end; C_N %.4f, C_r %.3e", num("theta_final_deg"), num("CN"),
+                    num("Cr"));
+  } else if (s.contains("residual_drop")) {
+    std::snprintf(line, sizeof line, "steady flow: residual down %.2f orders in %d iterations; C_N %.4f, C_r %.3e",
+                  num("residual_drop"), static_cast<int>(num("iterations")), num("CN"), num("Cr"));
+  } else {
+    std::snprintf(line, sizeof line, "C_N %.4f, C_r %.3e", num("CN"), num("Cr"));
+  }
+  return line;
 }
 
 }  // namespace wr::study

@@ -1,6 +1,7 @@
 #include "studies/study.hpp"
 
 #include <fstream>
+#include <iomanip>
 #include <sstream>
 
 namespace wr::study {
@@ -21,6 +22,8 @@ void Study::validate() const {
   for (double x : output.stations)
     if (!(x > 0.0 && x <= 1.0))
       throw InputError("output.stations", "station " + std::to_string(x) + " lies off the wing (0, 1] (root chords)");
+  if (!(output.progress_every_s > 0.0 && output.progress_every_s <= 1e6))
+    throw InputError("output.progress_every_s", "must lie in (0, 1e6] seconds, got " + std::to_string(output.progress_every_s));
   if (output.checkpoint_every_steps < 0)
     throw InputError("output.checkpoint_every_steps", "must be >= 0, got " + std::to_string(output.checkpoint_every_steps));
   if (!(output.checkpoint_every_minutes >= 0.0 && output.checkpoint_every_minutes < 1e6))
@@ -108,7 +111,8 @@ Study parse(TomlReader& r, const std::string& name, bool tune_allowed) {
   r.number("time.dt", s.time.dt);
   r.number("time.t_end", s.time.t_end);
   double cycles = 0.0;
-  if (r.number("time.cycles", cycles)) {
+  if (r.number("time.cycles", cycles, false)) {
+    r.forget_default("time.t_end");
     // Forced roll: the run's length in periods of the motion (sweeps over frequency).
     if (s.motion.kind != MotionKind::forced_roll)
       throw InputError("time.cycles", "needs motion.kind = \"forced-roll\" (use time.t_end otherwise)");
@@ -117,12 +121,13 @@ Study parse(TomlReader& r, const std::string& name, bool tune_allowed) {
     s.time.t_end = cycles * 2.0 * kPi / s.motion.frequency;
   }
   double steps_per_cycle = 0.0;
-  if (r.number("time.steps_per_cycle", steps_per_cycle)) {
+  if (r.number("time.steps_per_cycle", steps_per_cycle, false)) {
     // Forced roll: the step as a fraction of the period, so that a sweep over frequency
     // resolves every cycle alike and a slow cycle costs no more steps than a fast one.
     if (s.motion.kind != MotionKind::forced_roll)
       throw InputError("time.steps_per_cycle", "needs motion.kind = \"forced-roll\" (use time.dt otherwise)");
     if (r.has("time.dt")) throw InputError("time.steps_per_cycle", "conflicts with time.dt: give one of them");
+    r.forget_default("time.dt");
     if (!(steps_per_cycle >= 8.0 && steps_per_cycle <= 1.0e6))
       throw InputError("time.steps_per_cycle", "must lie in [8, 1e6], got " + std::to_string(steps_per_cycle));
     if (!(s.motion.frequency > 0.0)) throw InputError("motion.frequency", "must be positive with time.steps_per_cycle");
@@ -150,12 +155,15 @@ Study parse(TomlReader& r, const std::string& name, bool tune_allowed) {
     const bool any = r.number("flaps.kp", g.kp) | r.number("flaps.kd", g.kd) | r.number("flaps.ki", g.ki) |
                      r.number("flaps.delay", g.delay) | r.number("flaps.lag", g.lag);
     double max_angle_deg = 0.0, max_rate_deg = 0.0;
-    const bool limits = r.number("flaps.max_angle_deg", max_angle_deg) | r.number("flaps.max_rate_deg", max_rate_deg);
+    const bool limits =
+        r.number("flaps.max_angle_deg", max_angle_deg, false) | r.number("flaps.max_rate_deg", max_rate_deg, false);
     if (r.has("flaps.max_angle_deg")) g.max_angle = deg2rad(max_angle_deg);
     if (r.has("flaps.max_rate_deg")) g.max_rate = deg2rad(max_rate_deg);
     if ((any || limits) && !s.flaps.feedback)
       throw InputError(r.has("flaps.kp") ? "flaps.kp" : "flaps.law",
                        "gains, delay, lag and limits belong to flaps.law = \"feedback\"");
+    if (!s.flaps.feedback)
+      for (const char* k : {"flaps.kp", "flaps.kd", "flaps.ki", "flaps.delay", "flaps.lag"}) r.forget_default(k);
   }
   double amp_deg = 0.0;
   r.number("flaps.amplitude_deg", amp_deg);
@@ -174,6 +182,8 @@ Study parse(TomlReader& r, const std::string& name, bool tune_allowed) {
   r.number("flaps.m2", s.flaps.mass.m2);
   r.number("flaps.l1", s.flaps.mass.l1);
   r.number("flaps.l2", s.flaps.mass.l2);
+  if (!s.flaps.mass_set)  // the uniform plate's, derived from the wing: no defaults to record
+    for (const char* k : {"ixx1", "ixx2", "m2", "l1", "l2"}) r.forget_default(std::string("flaps.") + k);
   r.number("disturbance.t", s.disturbance.t);
   r.number("disturbance.theta_deg", s.disturbance.theta_deg);
   r.number("disturbance.theta_dot_deg", s.disturbance.theta_dot_deg);
@@ -184,12 +194,38 @@ Study parse(TomlReader& r, const std::string& name, bool tune_allowed) {
   r.number("output.checkpoint_every_minutes", s.output.checkpoint_every_minutes);
   r.boolean("output.plots", s.output.plots);
   r.boolean("output.vtk", s.output.vtk);
-  r.numbers("output.stations", s.output.stations, 1, "[0.54, 0.63, 0.79]");
+  if (r.numbers("output.stations", s.output.stations, 0, "[0.54, 0.63, 0.79]") && s.output.stations.empty())
+    throw InputError("output.stations", "expected at least one station, e.g. [0.54, 0.63, 0.79]");
   r.number("output.extreme_snapshots_after", s.output.extreme_snapshots_after);
-  int vortex_every = 0;
+  r.number("output.progress_every_s", s.output.progress_every_s);
+  int vortex_every = static_cast<int>(s.output.vortex_every);
   if (r.integer("output.vortex_every", vortex_every, 0, 100000000)) s.output.vortex_every = vortex_every;
   r.reject_unknown(tune_allowed ? std::set<std::string>{"tune"} : std::set<std::string>{});
-  if (!s.reference_area_set) s.reference.area = s.geometry.planform_area();
+  if (!s.reference_area_set) {
+    s.reference.area = s.geometry.planform_area();
+    r.record_value("reference.area", s.reference.area);
+  }
+  // Output times past the run's end are dropped (a shortened run keeps its outputs).
+  {
+    const double t_end = s.solver.steady ? 0.0 : s.time.t_end;
+    auto drop = [&](std::vector<double>& times, const char* key) {
+      std::vector<double> kept;
+      std::ostringstream dropped;
+      for (double t : times) {
+        if (t > t_end) dropped << (dropped.tellp() > 0 ? ", " : "") << t;
+        else kept.push_back(t);
+      }
+      if (kept.size() == times.size()) return;
+      std::ostringstream os;
+      os << key << ": " << dropped.str() << " past time.t_end = " << t_end << " dropped";
+      s.notes.push_back(os.str());
+      times = kept;
+    };
+    drop(s.output.checkpoints, "output.checkpoints");
+    drop(s.output.snapshots, "output.snapshots");
+  }
+  s.resolved = r.resolved();
+  s.asked = r.asked();
   s.validate();
   return s;
 }

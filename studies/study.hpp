@@ -6,6 +6,7 @@
 #pragma once
 
 #include <filesystem>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -31,6 +32,7 @@ struct OutputOptions {
   std::vector<double> stations = {0.54, 0.63, 0.79};  // 3-D: chord stations of the field outputs
   long vortex_every = 10;  // 3-D: steps between rows of vortex.csv (0: none)
   double extreme_snapshots_after = -1.0;  // >= 0: field snapshots at every roll extreme from then on
+  double progress_every_s = 30.0;  // standard error not a terminal: a progress line this often
 };
 
 struct Study : SimulationOptions {
@@ -38,6 +40,9 @@ struct Study : SimulationOptions {
   std::string mode = "conical";
   bool reference_area_set = false;
   OutputOptions output;
+  std::string resolved;  // the resolved study (TOML): every key with the value used
+  std::set<std::string> asked;  // the keys its reader knows
+  std::vector<std::string> notes;  // what the reader changed (output times past t_end dropped)
   void validate() const;
   /// The snapshot and checkpoint schedule of the outputs.
   Schedule schedule() const;

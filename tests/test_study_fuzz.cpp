@@ -9,6 +9,8 @@
 #include <random>
 #include <sstream>
 
+#include <toml++/toml.h>
+
 #include "studies/study.hpp"
 
 namespace wr {
@@ -131,6 +133,50 @@ TEST(StudyFuzz, EveryMutatedStudyParsesOrFailsWithOneInputErrorLine) {
   std::printf("%d cases: %d parsed, %d rejected with an InputError\n", cases, parsed, rejected);
   EXPECT_GT(parsed, cases / 20);   // the mutations leave many studies valid...
   EXPECT_GT(rejected, cases / 4);  // ...and break many
+}
+
+}  // namespace
+}  // namespace wr
+
+namespace wr {
+namespace {
+
+// The resolved study (every key with its value; studies/toml_reader.hpp) read back is
+// the same study: its resolved text is a fixed point, and every key the reader asks
+// for is in it, but those whose absence means something.
+TEST(ResolvedStudy, ShippedStudiesResolveToAFixedPointWithEveryKey) {
+  const std::set<std::string> may_be_absent = {
+      "time.cycles",   "time.steps_per_cycle", "flaps.max_angle_deg", "flaps.max_rate_deg", "flaps.kp",
+      "flaps.kd",      "flaps.ki",             "flaps.delay",         "flaps.lag",          "flaps.ixx1",
+      "flaps.ixx2",    "flaps.m2",             "flaps.l1",            "flaps.l2",           "time.dt",
+      "time.t_end"};
+  int checked = 0;
+  for (const char* dir : {"studies", "tests/data"})
+    for (const auto& e : fs::directory_iterator(fs::path(WINGROCK_SOURCE_DIR) / dir)) {
+      if (e.path().extension() != ".toml") continue;
+      study::Study s;
+      try {
+        s = study::load(e.path(), {});
+      } catch (const InputError&) {
+        continue;  // sweep and tuning files: read by their own verbs
+      }
+      SCOPED_TRACE(e.path().string());
+      const study::Study again = study::parse(s.resolved, s.name, {});
+      EXPECT_EQ(again.resolved, s.resolved);
+      const toml::table t = toml::parse(s.resolved);
+      for (const std::string& k : s.asked)
+        if (!may_be_absent.count(k)) {
+          EXPECT_TRUE(toml::at_path(t, k)) << k << " missing from the resolved study";
+        }
+      EXPECT_EQ(again.time.dt, s.time.dt);
+      EXPECT_EQ(again.time.t_end, s.time.t_end);
+      EXPECT_EQ(again.reference.area, s.reference.area);
+      EXPECT_EQ(again.flaps.law.amplitude, s.flaps.law.amplitude);
+      EXPECT_EQ(again.flaps.mass_set, s.flaps.mass_set);
+      EXPECT_EQ(again.output.vortex_every, s.output.vortex_every);
+      ++checked;
+    }
+  EXPECT_GT(checked, 20);
 }
 
 }  // namespace

@@ -31,6 +31,10 @@ class Writer {
     put<std::uint64_t>(v.size());
     if (!v.empty()) buf_.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
   }
+  void put_string(const std::string& v) {
+    put<std::uint64_t>(v.size());
+    buf_.append(v);
+  }
   std::string& buffer() { return buf_; }
 
  private:
@@ -59,6 +63,14 @@ class Reader {
     pos_ += n * sizeof(T);
     return v;
   }
+  std::string get_string(size_t limit) {
+    const auto n = get<std::uint64_t>();
+    if (n > limit) fail("corrupted (string size " + std::to_string(n) + ")");
+    need(n);
+    std::string v(d_.data() + pos_, n);
+    pos_ += n;
+    return v;
+  }
   size_t pos() const { return pos_; }
   [[noreturn]] void fail(const std::string& why) const { throw CheckpointError(file_ + ": " + why); }
 
@@ -85,6 +97,17 @@ void write_checkpoint(const std::filesystem::path& path, const Checkpoint& c) {
   Writer w;
   w.buffer().append(kMagic, 8);
   w.put<std::uint32_t>(kCheckpointVersion);
+  const CheckpointProvenance& pv = c.provenance;
+  w.put_string(pv.study_name);
+  w.put_string(pv.study);
+  w.put_string(pv.run_folder);
+  w.put<std::uint64_t>(pv.pieces.size());
+  for (const RunPiece& p : pv.pieces) {
+    w.put(p.t_start);
+    w.put(p.t_end);
+    w.put<std::int64_t>(p.steps);
+    w.put(p.wall_s);
+  }
   w.put<std::int32_t>(c.ni);
   w.put<std::int32_t>(c.nj);
   w.put<std::int32_t>(c.nk);
@@ -147,24 +170,66 @@ void write_checkpoint(const std::filesystem::path& path, const Checkpoint& c) {
   io::write_atomic(path, w.buffer());
 }
 
-Checkpoint read_checkpoint(const std::filesystem::path& path, const Grid& grid) {
+namespace {
+
+std::string load_file(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw CheckpointError(path.string() + ": cannot open the checkpoint");
   std::stringstream ss;
   ss << in.rdbuf();
-  const std::string data = ss.str();
-  Reader r(data, path.string());
+  return ss.str();
+}
+
+// The magic, version and checksum; then the provenance (version 6 on).
+std::uint32_t read_header(const std::string& data, Reader& r, CheckpointProvenance& pv) {
   if (data.size() < 8 || std::memcmp(data.data(), kMagic, 8) != 0) r.fail("not a wingrock checkpoint");
   (void)r.get<std::uint64_t>();  // magic
   const auto version = r.get<std::uint32_t>();
-  if (version != kCheckpointVersion)
-    r.fail("checkpoint format version " + std::to_string(version) + ", this build reads " +
+  if (version != kCheckpointVersion && version != 5)
+    r.fail("checkpoint format version " + std::to_string(version) + ", this build reads 5 and " +
            std::to_string(kCheckpointVersion));
   if (data.size() < 16) r.fail("truncated checkpoint");
   std::uint64_t stored;
   std::memcpy(&stored, data.data() + data.size() - 8, 8);
   if (fnv1a(data.data(), data.size() - 8) != stored) r.fail("truncated or corrupted checkpoint (checksum)");
+  if (version >= 6) {
+    const size_t limit = 1u << 26;
+    pv.study_name = r.get_string(limit);
+    pv.study = r.get_string(limit);
+    pv.run_folder = r.get_string(limit);
+    const auto n = r.get<std::uint64_t>();
+    if (n > 100000) r.fail("corrupted (pieces)");
+    for (std::uint64_t k = 0; k < n; ++k) {
+      RunPiece p;
+      p.t_start = r.get<double>();
+      p.t_end = r.get<double>();
+      p.steps = static_cast<long>(r.get<std::int64_t>());
+      p.wall_s = r.get<double>();
+      pv.pieces.push_back(p);
+    }
+  }
+  return version;
+}
+
+}  // namespace
+
+CheckpointInfo read_checkpoint_info(const std::filesystem::path& path) {
+  const std::string data = load_file(path);
+  Reader r(data, path.string());
+  CheckpointInfo info;
+  info.version = read_header(data, r, info.provenance);
+  for (int d = 0; d < 3; ++d) (void)r.get<std::int32_t>();
+  (void)r.get<std::uint64_t>();
+  info.t = r.get<double>();
+  info.step = static_cast<long>(r.get<std::int64_t>());
+  return info;
+}
+
+Checkpoint read_checkpoint(const std::filesystem::path& path, const Grid& grid) {
+  const std::string data = load_file(path);
+  Reader r(data, path.string());
   Checkpoint c;
+  read_header(data, r, c.provenance);
   c.ni = r.get<std::int32_t>();
   c.nj = r.get<std::int32_t>();
   c.nk = r.get<std::int32_t>();

@@ -15,14 +15,31 @@
 
 namespace wr {
 
-inline constexpr std::uint32_t kCheckpointVersion = 5;  // 4: history rows in binary; 5: the feedback law's state
+// 4: history rows in binary; 5: the feedback law's state; 6: the study, run folder and pieces
+inline constexpr std::uint32_t kCheckpointVersion = 6;
 
 class CheckpointError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
 
+/// One stretch of a run between a start or restart and its end or interruption.
+struct RunPiece {
+  double t_start = 0.0, t_end = 0.0;
+  long steps = 0;       // physical steps (steady iterations not counted)
+  double wall_s = 0.0;  // wall time, the steady start included
+};
+
+/// What a checkpoint says of the run that wrote it (empty when its writer set none).
+struct CheckpointProvenance {
+  std::string study_name;
+  std::string study;       // the resolved study (TOML): every key with the value used
+  std::string run_folder;  // where the run's results go
+  std::vector<RunPiece> pieces;  // the run's pieces up to this checkpoint, this one's last
+};
+
 struct Checkpoint {
+  CheckpointProvenance provenance;
   MarchState march;
   FlowSolver::Snapshot flow;
   int ni = 0, nj = 0, nk = 0;
@@ -43,5 +60,15 @@ void write_checkpoint(const std::filesystem::path& path, const Checkpoint& c);
 /// file and the problem (not a checkpoint, other version, truncated, corrupted,
 /// other grid).
 Checkpoint read_checkpoint(const std::filesystem::path& path, const Grid& grid);
+
+/// The provenance, time and step of a checkpoint, without a grid to check it against
+/// (the file's format and checksum are checked).  Version 5 files have no provenance.
+struct CheckpointInfo {
+  std::uint32_t version = 0;
+  CheckpointProvenance provenance;
+  double t = 0.0;
+  long step = 0;
+};
+CheckpointInfo read_checkpoint_info(const std::filesystem::path& path);
 
 }  // namespace wr
