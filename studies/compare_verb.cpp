@@ -11,6 +11,7 @@
 #include "core/io/output.hpp"
 #include "core/types.hpp"
 #include "studies/plots.hpp"
+#include "studies/result_folder.hpp"
 
 namespace fs = std::filesystem;
 using json = nlohmann::json;
@@ -40,7 +41,23 @@ Series read_run(const fs::path& dir) {
 
 }  // namespace
 
-std::string run_compare(const CompareCommand& c) {
+namespace {
+std::string run_compare_in(const CompareCommand& c);
+}  // namespace
+
+// The results go to a work folder that replaces c.out whole when the command has
+// finished (studies/result_folder.hpp): a failed command leaves c.out as it was.
+std::string run_compare(const CompareCommand& command) {
+  ResultFolder rf(command.out, ResultFolder::Kind::scratch);
+  CompareCommand c = command;
+  c.out = rf.dir();
+  std::string text = run_compare_in(c);
+  rf.commit();
+  return text;
+}
+
+namespace {
+std::string run_compare_in(const CompareCommand& c) {
   if (c.runs.empty()) throw InputError("compare", "name at least one run folder");
   if (!(c.band_deg > 0.0)) throw InputError("--band", "must be positive");
   if (!(c.window > 0.0 && c.window <= 1.0)) throw InputError("--window", "must lie in (0, 1]");
@@ -106,5 +123,6 @@ std::string run_compare(const CompareCommand& c) {
   gnuplot(c.out, plot.str());
   return table.str();
 }
+}  // namespace
 
 }  // namespace wr::study

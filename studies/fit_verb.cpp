@@ -13,6 +13,7 @@
 #include "fitting/equation_error.hpp"
 #include "fitting/output_error.hpp"
 #include "studies/plots.hpp"
+#include "studies/result_folder.hpp"
 #include "studies/study.hpp"
 
 namespace fs = std::filesystem;
@@ -60,7 +61,23 @@ void known_dynamics(const fs::path& history, json& model) {
 
 }  // namespace
 
-std::string run_fit(const FitCommand& c) {
+namespace {
+std::string run_fit_in(const FitCommand& c);
+}  // namespace
+
+// The results go to a work folder that replaces c.out whole when the command has
+// finished (studies/result_folder.hpp): a failed command leaves c.out as it was.
+std::string run_fit(const FitCommand& command) {
+  ResultFolder rf(command.out, ResultFolder::Kind::scratch);
+  FitCommand c = command;
+  c.out = rf.dir();
+  std::string text = run_fit_in(c);
+  rf.commit();
+  return text;
+}
+
+namespace {
+std::string run_fit_in(const FitCommand& c) {
   fitting::FitOptions opt;
   opt.terms = parse_terms(c.terms);
   if (c.loss == "huber") opt.loss = fitting::Loss::huber;
@@ -139,6 +156,7 @@ std::string run_fit(const FitCommand& c) {
   gnuplot(c.out, fit_script("fit " + c.history.filename().string()));
   return text;
 }
+}  // namespace
 
 }  // namespace wr::study
 
@@ -248,7 +266,23 @@ void write_bifurcation(const PhaseCommand& c, const fitting::ReducedModel& m,
 
 }  // namespace
 
-std::string run_phase(const PhaseCommand& c) {
+namespace {
+std::string run_phase_in(const PhaseCommand& c);
+}  // namespace
+
+// The results go to a work folder that replaces c.out whole when the command has
+// finished (studies/result_folder.hpp): a failed command leaves c.out as it was.
+std::string run_phase(const PhaseCommand& command) {
+  ResultFolder rf(command.out, ResultFolder::Kind::scratch);
+  PhaseCommand c = command;
+  c.out = rf.dir();
+  std::string text = run_phase_in(c);
+  rf.commit();
+  return text;
+}
+
+namespace {
+std::string run_phase_in(const PhaseCommand& c) {
   std::ifstream in(c.model);
   if (!in) throw InputError(c.model.string(), "cannot open the model");
   json mj;
@@ -415,5 +449,6 @@ std::string run_phase(const PhaseCommand& c) {
   gnuplot(c.out, gp.str());
   return text;
 }
+}  // namespace
 
 }  // namespace wr::study

@@ -8,6 +8,7 @@
 #include "core/io/output.hpp"
 #include "fitting/closed_loop.hpp"
 #include "studies/plots.hpp"
+#include "studies/result_folder.hpp"
 #include "studies/study.hpp"
 
 namespace fs = std::filesystem;
@@ -64,7 +65,23 @@ json finite_or_null(double x) { return std::isfinite(x) ? json(x) : json(nullptr
 
 }  // namespace
 
-std::string run_loop(const LoopCommand& c) {
+namespace {
+std::string run_loop_in(const LoopCommand& c);
+}  // namespace
+
+// The results go to a work folder that replaces c.out whole when the command has
+// finished (studies/result_folder.hpp): a failed command leaves c.out as it was.
+std::string run_loop(const LoopCommand& command) {
+  ResultFolder rf(command.out, ResultFolder::Kind::scratch);
+  LoopCommand c = command;
+  c.out = rf.dir();
+  std::string text = run_loop_in(c);
+  rf.commit();
+  return text;
+}
+
+namespace {
+std::string run_loop_in(const LoopCommand& c) {
   const Study st = load(c.study, c.sets);
   if (!st.flaps.enabled || !st.flaps.feedback)
     throw InputError("flaps.law", "the loop analysis needs the feedback law: flaps.enabled = true, flaps.law = \"feedback\"");
@@ -185,5 +202,6 @@ std::string run_loop(const LoopCommand& c) {
   io::write_atomic(c.out / "summary.json", text);
   return text;
 }
+}  // namespace
 
 }  // namespace wr::study

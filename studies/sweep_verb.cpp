@@ -248,6 +248,7 @@ optim::Evaluation run_case(const Prepared& p, size_t i, const std::vector<std::s
     RunOptions ro;
     ro.out_dir = p.out / e.history;
     ro.quiet = true;
+    ro.replace_partial = true;  // a run cut short earlier is run again whole (the journal says which)
     run(p.studies[i], ro);
   } catch (const Interrupted&) {
     throw;

@@ -264,6 +264,7 @@ Checkpoint start_checkpoint(const Study& st, const TuneSettings& ts, const fs::p
                    (out / base_dir).string().c_str());
       RunOptions ro;
       ro.out_dir = out / base_dir;
+      ro.replace_partial = true;
       run(base, ro);
     }
   }

@@ -30,6 +30,9 @@ max_iters = 5
 check malformed "line" '[flow
 mach = 1.4'
 check unknown_key "flow.speed: unknown key" "$good" --set flow.speed=3
+check suggestion "dynamics.dampng: unknown key; did you mean dynamics.damping?" "$good" --set dynamics.dampng=0.1
+check other_section "flow.inertia: unknown key; did you mean dynamics.inertia?" "$good" --set flow.inertia=0.02
+check value_shown "flow.mach: expected a number, got 'fast'" "$good" --set flow.mach=fast
 check negative_grid "grid.ni" "$good" --set grid.ni=-8
 check mach_zero "flow.mach" "$good" --set flow.mach=0
 check wrong_type "solver.cfl: expected a number" "$good" --set 'solver.cfl="big"'
@@ -79,6 +82,23 @@ if ! grep -q "no Google Benchmark" "$work/bench.stderr"; then
     fi
   done
 fi
+# An output folder that cannot be made: one line with the system's reason, exit 2.
+printf '%s' "$good" > "$work/proc.toml"
+"$bin" run "$work/proc.toml" --out /proc/wingrock_x > /dev/null 2> "$work/proc.stderr"
+rc=$?
+[ $rc -eq 2 ] || { echo "FAIL proc: exit $rc: $(cat "$work/proc.stderr")"; fail=1; }
+[ "$(wc -l < "$work/proc.stderr")" -eq 1 ] || { echo "FAIL proc: not one line: $(cat "$work/proc.stderr")"; fail=1; }
+grep -q "/proc/wingrock_x.*: .*" "$work/proc.stderr" || { echo "FAIL proc: $(cat "$work/proc.stderr")"; fail=1; }
+echo "ok proc: $(cat "$work/proc.stderr")"
+# Output times past a shortened t_end are dropped with a note, not refused.
+printf '%s' "$good" > "$work/short.toml"
+"$bin" run "$work/short.toml" --set solver.steady=false --set motion.kind=fixed --set time.dt=0.01 --set time.t_end=0.05 \
+  --set 'output.snapshots=[0.02, 3.0]' --set 'output.checkpoints=[5.0]' --out "$work/short" > /dev/null 2> "$work/short.stderr" ||
+  { echo "FAIL short: $(cat "$work/short.stderr")"; fail=1; }
+grep -q "note: output.snapshots: 3 past time.t_end = 0.05 dropped" "$work/short.stderr" ||
+  { echo "FAIL short: no note: $(cat "$work/short.stderr")"; fail=1; }
+ls "$work/short" | grep -q "snapshot_t0.0200" || { echo "FAIL short: the snapshot in the run was dropped"; fail=1; }
+echo "ok short: $(cat "$work/short.stderr" | tr '\n' ' ')"
 "$bin" run "$work/missing.toml" --out "$work/out" 2> "$work/missing.stderr" && { echo "FAIL missing: exit 0"; fail=1; }
 grep -q "cannot open" "$work/missing.stderr" || { echo "FAIL missing file message"; fail=1; }
 exit $fail

@@ -82,9 +82,10 @@ ctl=(--set motion.kind=free-roll --set dynamics.theta_dot0_deg=60 --set flaps.t0
   fail "controlled restart"
 cmp -s "$work/ctl_full/history.csv" "$work/ctl_rest/history.csv" || fail "controlled restart history differs"
 echo "ok: a controlled run restarted at t = 0.5 reproduces its history byte for byte"
-"$bin" run "$study" --set flaps.enabled=false --restart "$work/ctl_full/checkpoints/t0.5000.ckpt" --out "$work/ctl_bad" \
-  > /dev/null 2> "$work/ctl_bad.err" && fail "flap checkpoint accepted by a study without flaps"
-grep -q "moving flaps" "$work/ctl_bad.err" || fail "message: $(cat "$work/ctl_bad.err")"
+"$bin" run "$study" "${ctl[@]}" --set flaps.enabled=false --restart "$work/ctl_full/checkpoints/t0.5000.ckpt" \
+  --out "$work/ctl_bad" > /dev/null 2> "$work/ctl_bad.err" && fail "flap checkpoint accepted by a study without flaps"
+grep -q "flaps.enabled: the checkpoint's study has true, this one false" "$work/ctl_bad.err" ||
+  fail "message: $(cat "$work/ctl_bad.err")"
 # The feedback law in the coupled run: the flap follows -Kp theta - Kd theta' within
 # its limits, and a restart midway (the controller's delay line and integral in the
 # checkpoint) gives the same history byte for byte.

@@ -64,10 +64,15 @@ void ThreadGovernor::end(double seconds) {
   }
 }
 
+// The median of a team's recent units: a unit held up by the scheduler does not move it.
 double ThreadGovernor::mean_of(int t) const {
-  double m = 0.0;
-  for (int n = 0; n < filled_[t]; ++n) m += recent_[static_cast<size_t>(t)][static_cast<size_t>(n)];
-  return filled_[t] > 0 ? m / filled_[t] : 0.0;
+  const int n = filled_[static_cast<size_t>(t)];
+  if (n == 0) return 0.0;
+  std::array<double, kWindow> v = recent_[static_cast<size_t>(t)];
+  // Insertion sort of at most kWindow values (std::sort trips GCC 12's -Warray-bounds here).
+  for (size_t i = 1; i < static_cast<size_t>(n); ++i)
+    for (size_t j = i; j > 0 && v[j - 1] > v[j]; --j) std::swap(v[j - 1], v[j]);
+  return n % 2 ? v[static_cast<size_t>(n / 2)] : 0.5 * (v[static_cast<size_t>(n / 2 - 1)] + v[static_cast<size_t>(n / 2)]);
 }
 
 void ThreadGovernor::decide() {
@@ -77,7 +82,7 @@ void ThreadGovernor::decide() {
   if (filled_[0] == 0 || filled_[1] == 0) return;
   const int pref = preferred_ == 1 ? 0 : 1, other = 1 - pref;
   // Against noise (on a loaded machine a team's units vary by several times): every
-  // unit of the probe must beat the preferred team's mean by 3 %.
+  // unit of the probe must beat the preferred team's median by 3 %.
   double slowest = 0.0;
   for (int n = 0; n < filled_[other]; ++n) slowest = std::max(slowest, recent_[static_cast<size_t>(other)][static_cast<size_t>(n)]);
   if (slowest < 0.97 * mean[pref]) {

@@ -11,7 +11,7 @@
 // a few units (the first of them not counted: caches and the wake-up of the team).
 // Each probe that confirms the choice doubles the interval to the next (to 1536 units
 // on the team, to 192 on one thread, whose units do not show the load going away);
-// a switch, or the preferred team's units growing 30 % slower than at the last probe
+// a switch, or the preferred team's median unit growing 30 % slower than at the last probe
 // (the machine's load changed), brings the next probe forward.
 // The kernels give the same bits on any team (tests/test_parallel.cpp), so switching
 // changes the cost of a run, never its result.
@@ -36,7 +36,7 @@ struct ThreadStats {
   long units_single = 0;    // units of work run on one thread
   long units_team = 0;      // units run on max_threads
   int switches = 0;         // changes of the preferred team
-  double mean_single_s = 0.0, mean_team_s = 0.0;  // recent mean unit times (0: not measured)
+  double mean_single_s = 0.0, mean_team_s = 0.0;  // recent median unit times (0: not measured)
 };
 
 class ThreadGovernor {
