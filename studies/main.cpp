@@ -1,5 +1,7 @@
 // The `wingrock` command.
 #include <CLI/CLI.hpp>
+#include <unistd.h>
+
 #include <cstdio>
 #include <toml++/toml.h>
 
@@ -222,7 +224,7 @@ int run_main(int argc, char** argv) {
       return 0;
     }
   } catch (const wr::Interrupted& e) {
-    std::fprintf(stderr, "\n");
+    if (::isatty(2)) std::fprintf(stderr, "\n");  // below the progress line
     report(e.what());
     return 130;
   } catch (const wr::CheckpointError& e) {

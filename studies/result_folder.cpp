@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
 #include <system_error>
 
@@ -53,6 +54,14 @@ fs::path continuable_checkpoint(const fs::path& work) {
 }
 
 }  // namespace
+
+std::string command_name() {
+  const char* c = std::getenv("WINGROCK_COMMAND");
+  if (c && *c) return c;
+  std::error_code ec;
+  const fs::path self = fs::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string("wingrock") : self.string();
+}
 
 fs::path ResultFolder::partial_of(const fs::path& out) {
   fs::path p = out.lexically_normal();
@@ -105,7 +114,7 @@ ResultFolder::ResultFolder(const fs::path& out, Kind kind, bool continue_partial
   if (existed && !continue_partial) {
     const fs::path ck = continuable_checkpoint(work_);
     if (!ck.empty() && !replace_partial)
-      throw FileError(work_.string(), "holds an unfinished run; continue it with `wingrock run --restart " +
+      throw FileError(work_.string(), "holds an unfinished run; continue it with `" + command_name() + " run --restart " +
                                           fs::absolute(ck).string() + "`, or remove " + work_.string() +
                                           " to start afresh");
     // An unfinished run that cannot be continued (or one a study replaces): start afresh.

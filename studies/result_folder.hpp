@@ -20,6 +20,10 @@
 
 namespace wr::study {
 
+/// How the user calls the command, for lines to copy: WINGROCK_COMMAND (the ./wingrock
+/// script sets it to how it was called), else this executable's path.
+std::string command_name();
+
 class ResultFolder {
  public:
   enum class Kind { run, scratch };

@@ -41,15 +41,6 @@ namespace wr::study {
 
 namespace {
 
-// How the user calls the command (the ./wingrock script says), for lines to copy.
-std::string command_name() {
-  const char* c = std::getenv("WINGROCK_COMMAND");
-  if (c && *c) return c;
-  std::error_code ec;
-  const fs::path self = fs::read_symlink("/proc/self/exe", ec);
-  return ec ? std::string("wingrock") : self.string();
-}
-
 // A run restarted from DIR/checkpoints/F into DIR: the scheduled checkpoints and the
 // snapshots at or before the restart time are the same run's, so the new DIR keeps them.
 void carry_earlier_outputs(const fs::path& out, const fs::path& ckdir, double t, double dt) {
@@ -373,11 +364,11 @@ std::string run(const Study& st, const RunOptions& ro) {
   } catch (const DivergenceError& e) {
     // What was computed stays in DIR.partial, apart from any finished result in DIR.
     bar.reset();
-    if (!st.solver.steady && !sim->history().empty())
-      io::write_atomic(stage.dir() / "history.csv", history_csv(sim->history()));
-    throw DivergenceError(std::string(e.what()) + "; the history to there is in " + stage.dir().string() +
-                              (fs::exists(ro.out_dir) ? " (" + ro.out_dir.string() + " is untouched)" : ""),
-                          e.step(), e.residual());
+    const bool history = !st.solver.steady && sim->history().size() > 1;
+    if (history) io::write_atomic(stage.dir() / "history.csv", history_csv(sim->history()));
+    std::string where = history ? "; the history to there is in " + stage.dir().string() : std::string();
+    if (fs::exists(ro.out_dir)) where += (history ? " (" : "; ") + ro.out_dir.string() + " is untouched" + (history ? ")" : "");
+    throw DivergenceError(std::string(e.what()) + where, e.step(), e.residual());
   }
   if (status == RunStatus::interrupted) {
     bar.reset();

@@ -1,5 +1,7 @@
 #include "studies/study.hpp"
 
+#include <cerrno>
+#include <cstring>
 #include <fstream>
 #include <iomanip>
 #include <sstream>
@@ -238,7 +240,9 @@ Study parse(const std::string& text, const std::string& name, const std::vector<
 
 std::string read_text(const std::filesystem::path& file, const char* what) {
   std::ifstream in(file);
-  if (!in || std::filesystem::is_directory(file)) throw InputError(file.string(), std::string("cannot open the ") + what);
+  if (!in || std::filesystem::is_directory(file))
+    throw InputError(file.string(), std::string("cannot open the ") + what + ": " +
+                                        (std::filesystem::is_directory(file) ? "Is a directory" : std::strerror(errno)));
   std::stringstream ss;
   ss << in.rdbuf();
   return ss.str();

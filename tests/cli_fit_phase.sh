@@ -24,6 +24,12 @@ PY
 "$bin" fit "$work/history.csv" --terms a1,a2,a3,a4,a5 --inertia 1 --damping 0 --stiffness 1 --out "$work/fit" > /dev/null || fail "fit"
 for f in model.json fit.csv summary.json; do [ -s "$work/fit/$f" ] || fail "missing $f"; done
 "$bin" phase "$work/fit/model.json" --range-deg 60 --out "$work/phase" > /dev/null 2> "$work/phase.err" || fail "phase: $(cat "$work/phase.err")"
+# A fit that fails leaves the earlier fit folder as it was (no work folder left beside it).
+before=$(cd "$work/fit" && find . -type f | sort | xargs sha1sum)
+"$bin" fit "$work/history.csv" --terms a1,a99 --out "$work/fit" > /dev/null 2> "$work/badfit.err" && fail "a99 accepted"
+[ "$(cd "$work/fit" && find . -type f | sort | xargs sha1sum)" = "$before" ] || fail "a failed fit changed the earlier fit"
+ls -a "$work" | grep -q "staging" && fail "a failed fit left its work folder"
+echo "ok: a failed fit leaves the earlier fit folder byte for byte: $(cat "$work/badfit.err")"
 python3 - "$work" <<'PY'
 import json, math, sys
 w = sys.argv[1]

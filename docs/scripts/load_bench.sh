@@ -14,7 +14,7 @@ trap 'rm -rf "$work"; kill $load 2> /dev/null' EXIT
 load=""
 one() {  # env... -> march wall time
   env "$@" "$bin" run "$root/studies/conical_rock_free_short.toml" --set time.t_end=1.0 --set output.plots=false \
-    --set output.vtk=false --out "$work/run" > /dev/null 2>&1 || { echo nan; return; }
+    --set output.vtk=false --set 'output.snapshots=[]' --out "$work/run" > /dev/null 2>&1 || { echo nan; return; }
   /usr/bin/python3 -c "import json; print(json.load(open('$work/run/summary.json'))['march_wall_s'])"
 }
 median() { /usr/bin/python3 -c "import sys, statistics; v=[float(x) for x in sys.argv[1:]]; print('%.2f' % statistics.median(v))" "$@"; }
