@@ -1,4 +1,4 @@
-wingrock_library(fitting roll_moment_model.cpp equation_error.cpp reduced_ode.cpp output_error.cpp
+wingrock_library(fitting roll_moment_model.cpp equation_error.cpp reduced_ode.cpp output_error.cpp lag_model.cpp
   reduced_flap.cpp
   hopf.cpp
   closed_loop.cpp)

@@ -1,4 +1,8 @@
 #include "optim/journal.hpp"
+#include "core/io/output.hpp"
+
+#include <cerrno>
+#include <cstring>
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -134,13 +138,7 @@ Journal::Journal(std::filesystem::path file, bool resume) : file_(std::move(file
   // Rewrite without a torn last line, so that appends start on a fresh line.
   std::string text;
   for (const auto& e : entries_) text += to_json_line(e) + "\n";
-  const auto tmp = file_.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::trunc);
-    out << text;
-    if (!out) throw InputError(file_.string(), "cannot rewrite the journal");
-  }
-  std::filesystem::rename(tmp, file_);
+  io::write_atomic(file_, text);  // FileError with the system's reason
 }
 
 std::optional<Evaluation> Journal::find(const std::string& tag, const std::vector<double>& x) const {
@@ -154,11 +152,16 @@ void Journal::append(const Evaluation& e, bool sync) {
   const std::string line = to_json_line(e) + "\n";
   std::lock_guard<std::mutex> lock(mutex_);
   const int fd = ::open(file_.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-  if (fd < 0) throw std::runtime_error("cannot open the journal " + file_.string());
+  if (fd < 0) throw FileError(file_.string(), std::string("cannot open the journal: ") + std::strerror(errno));
+  const off_t size = ::lseek(fd, 0, SEEK_END);
   const ssize_t w = ::write(fd, line.data(), line.size());
+  const int err = w < 0 ? errno : ENOSPC;
+  // A short write (a full disk) leaves no half line for --resume to trip over.
+  if (w != static_cast<ssize_t>(line.size()) && size >= 0) (void)::ftruncate(fd, size);
   if (sync) ::fsync(fd);
   ::close(fd);
-  if (w != static_cast<ssize_t>(line.size())) throw std::runtime_error("cannot write the journal " + file_.string());
+  if (w != static_cast<ssize_t>(line.size()))
+    throw FileError(file_.string(), std::string("cannot write the journal: ") + std::strerror(err));
   index_.emplace(key_of(e.tag, e.x), entries_.size());
   entries_.push_back(e);
 }

@@ -1,0 +1,82 @@
+// A rolling-moment model that carries the flow's own state (docs/theory.md section 7b):
+// the paper's 12-term quasi-steady part, a first-order lag and an added-inertia term,
+//
+//   C_r = P12(th, th') + x + m th''
+//   tau x' + x = g(th, th') = sum_k b_k phi_k(th, th'),
+//
+// phi_k among the first six regressors of the 12-term model: th, th^3, th th'^2,
+// th'^3 (k = 1, 3, 5, 6; g may depend on amplitude).  th' and th^2 th' are refused:
+// each is the rate of th or th^3 / 3, and through the lag a rate term equals a direct
+// term plus a lag of the term itself (tau x' + x = b th' is x = (b / tau) th + z,
+// tau z' + z = -(b / tau) th), so the fit would have no unique answer.  With no lag terms it is the 12-term
+// model.  In the manner of Goman & Khrabrov's internal-state models: the state is
+// the part of the moment that follows the motion with the flow's delay tau.
+//
+// Identification (Ceres) from several histories at once (forced and free runs): the
+// state is simulated along each measured history (exactly for an input linear between
+// samples) from a starting value of its own, and the model's C_r is fitted to the
+// history's; tau is bounded positive (fitted as log tau), started from the best of a
+// grid of taus on which the rest is a linear least-squares problem.
+#pragma once
+
+#include <complex>
+#include <string>
+#include <vector>
+
+#include "fitting/equation_error.hpp"
+
+namespace wr::fitting {
+
+struct LagModel {
+  Coefficients a{};           // the quasi-steady part (zero where not fitted)
+  std::vector<int> lag_terms; // k of phi_k (1..6) in g
+  std::vector<double> b;      // their coefficients
+  double tau = 1.0;           // the lag (L / a_inf); no state when lag_terms is empty
+  double added_inertia = 0.0; // m: C_r per rad per unit time squared
+  bool has_state() const { return !lag_terms.empty(); }
+  /// g(th, th').
+  double lag_input(double th, double thd) const;
+  /// The model's C_r along a history (th, th', th'' measured), the state from x0 at
+  /// the first row.
+  std::vector<double> cr_along(const RollHistory& h, double x0) const;
+  /// Small-amplitude response to th = Re(e^{i w t}): C_r = Re(H(w) e^{i w t}); the
+  /// forced-roll derivatives are Cr_theta = Re H, Cr_thetadot = Im H / w.
+  std::complex<double> response(double w) const;
+};
+
+/// The roll dynamics I th'' + L th' + K th = C_r with the lag model, linearised at
+/// th = th' = x = 0: the eigenvalues of the 3 x 3 system (2 x 2 without a state).
+std::vector<std::complex<double>> linear_eigenvalues(const LagModel& m, double inertia, double damping,
+                                                     double stiffness);
+
+struct LagFitOptions {
+  std::vector<int> terms = {1, 2, 3, 4, 5};  // of the quasi-steady part
+  std::vector<int> lag_terms = {1};          // of g (1, 3, 5, 6)
+  bool added_inertia = false;
+  double tau_min = 0.02, tau_max = 50.0;
+  void validate() const;
+};
+
+struct LagFitResult {
+  LagModel model;
+  Coefficients a_std_error{};
+  std::vector<double> b_std_error;
+  double tau_std_error = 0.0, added_inertia_std_error = 0.0;
+  std::vector<double> x0;            // the state's start in each history
+  std::vector<double> rms_by_history;  // C_r misfit of each history
+  double rms = 0.0, r2 = 0.0;
+  double condition = 0.0;            // of the scaled Jacobian at the solution
+  int samples = 0, iterations = 0;
+  std::vector<std::string> warnings;
+  std::string solver_report;
+};
+
+/// What each history is (for the identifiability warnings).
+enum class HistoryKind { free, forced, other };
+
+/// Fits the lag model to the histories (each at least 20 rows).  Throws InputError on
+/// bad options or data, FitError when Ceres finds no usable solution.
+LagFitResult fit_lag(const std::vector<RollHistory>& histories, const std::vector<HistoryKind>& kinds,
+                     const LagFitOptions& options);
+
+}  // namespace wr::fitting
