@@ -1,4 +1,4 @@
-wingrock_library(studies toml_reader.cpp interrupt.cpp study.cpp result_folder.cpp run.cpp plots.cpp fit_verb.cpp compare_verb.cpp tune_verb.cpp
+wingrock_library(studies toml_reader.cpp interrupt.cpp study.cpp result_folder.cpp run.cpp plots.cpp fit_verb.cpp lag_fit_verb.cpp compare_verb.cpp tune_verb.cpp
   sweep_verb.cpp loop_verb.cpp ranks.cpp)
 target_link_libraries(wingrock_studies PUBLIC wingrock::optim
   PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX)

@@ -78,6 +78,10 @@ std::string run_fit(const FitCommand& command) {
 
 namespace {
 std::string run_fit_in(const FitCommand& c) {
+  if (c.model == "lag") return run_fit_lag(c);
+  if (c.model != "12-term") throw InputError("--model", "expected 12-term or lag, got \"" + c.model + "\"");
+  if (c.inputs.size() > 1)
+    throw InputError("fit", "the 12-term model is fitted to one history; give --model lag to fit several runs at once");
   fitting::FitOptions opt;
   opt.terms = parse_terms(c.terms);
   if (c.loss == "huber") opt.loss = fitting::Loss::huber;
@@ -291,6 +295,7 @@ std::string run_phase_in(const PhaseCommand& c) {
   } catch (const std::exception& e) {
     throw InputError(c.model.string(), std::string("not JSON: ") + e.what());
   }
+  if (mj.is_object() && mj.value("kind", "") == "lag") throw InputError(c.model.string(), "a lag model (kind \"lag\", from `wingrock fit --model lag`): phase does not take models with the flow's state yet; its linear predictions (growth rate, frequency, onset in damping) are in the fit's summary.json");
   if (!mj.contains("coefficients")) throw InputError(c.model.string(), "no \"coefficients\"");
   if (mj.value("units", "rad") != "rad") throw InputError(c.model.string(), "units must be \"rad\"");
   fitting::ReducedModel m;

@@ -9,7 +9,11 @@
 namespace wr::study {
 
 struct FitCommand {
-  std::filesystem::path history;
+  std::filesystem::path history;  // the first input (a history.csv, or a run folder's)
+  std::vector<std::filesystem::path> inputs;  // all of them: run folders or history.csv files
+  std::string model = "12-term";  // or "lag": the model with the flow's state (several inputs)
+  std::string lag_terms = "1";    // phi_k of the lag's input: 1, 3, 5, 6
+  bool added_inertia = false;     // the lag model's theta'' term
   std::optional<double> from, to;
   std::string terms;  // "a1,a2,..." or empty for all twelve
   std::string loss = "squared";
@@ -21,6 +25,9 @@ struct FitCommand {
 
 /// Writes model.json, fit.csv, summary.json and fit.png into `out`; returns summary text.
 std::string run_fit(const FitCommand& c);
+
+/// `fit --model lag`, into the work folder `c.out` (studies/lag_fit_verb.cpp).
+std::string run_fit_lag(const FitCommand& c);
 
 }  // namespace wr::study
 

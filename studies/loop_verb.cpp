@@ -29,6 +29,7 @@ void read_coefficients(const fs::path& file, fitting::FlapReducedModel& m) {
   } catch (const std::exception& e) {
     throw InputError(file.string(), std::string("not JSON: ") + e.what());
   }
+  if (mj.is_object() && mj.value("kind", "") == "lag") throw InputError(file.string(), "a lag model (kind \"lag\", from `wingrock fit --model lag`): loop does not take models with the flow's state yet; its linear predictions (growth rate, frequency, onset in damping) are in the fit's summary.json");
   if (mj.contains("coefficients")) {
     if (mj.value("units", "rad") != "rad") throw InputError(file.string(), "units must be \"rad\"");
     for (auto& [key, v] : mj["coefficients"].items()) {

@@ -75,7 +75,10 @@ int run_main(int argc, char** argv) {
 
   wr::study::FitCommand fitc;
   auto* fit = app.add_subcommand("fit", "fit the 12-term rolling-moment model to a history (Ceres)");
-  fit->add_option("history", fitc.history, "history.csv with t, theta_deg, theta_dot_deg, Cr")->required();
+  fit->add_option("history", fitc.inputs, "history.csv with t, theta_deg, theta_dot_deg, Cr, or a run folder (several with --model lag)")->required();
+  fit->add_option("--model", fitc.model, "12-term (default) or lag: the 12-term part plus a first-order lag state of the flow");
+  fit->add_option("--lag-terms", fitc.lag_terms, "--model lag: the lag's input terms, of 1 (th), 3 (th^3), 5 (th th'^2), 6 (th'^3); default 1");
+  fit->add_flag("--added-inertia", fitc.added_inertia, "--model lag: also fit an added-inertia term m th''");
   fit->add_option("--from", fitc.from, "window start time");
   fit->add_option("--to", fitc.to, "window end time");
   fit->add_option("--terms", fitc.terms, "terms to fit, e.g. a1,a2,a3,a4,a5 (default all twelve)");
@@ -152,6 +155,10 @@ int run_main(int argc, char** argv) {
       return 0;
     }
     if (*fit) {
+      // A run folder stands for its history.csv.
+      for (fs::path& p : fitc.inputs)
+        if (fs::is_directory(p)) p /= "history.csv";
+      fitc.history = fitc.inputs.front();
       if (fitc.out.empty()) fitc.out = fitc.history.parent_path() / "fit";
       std::printf("%s", wr::study::run_fit(fitc).c_str());
       std::printf("wingrock: model and plots in %s\n", fs::absolute(fitc.out).string().c_str());

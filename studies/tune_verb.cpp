@@ -281,6 +281,7 @@ optim::ReducedModelInfo read_model(const fs::path& file) {
   if (!fs::exists(file)) throw InputError("tune.model", "no reduced model " + file.string());
   try {
     const json mj = json::parse(read_text(file, "reduced model"));
+    if (mj.is_object() && mj.value("kind", "") == "lag") throw InputError(file.string(), "a lag model (kind \"lag\", from `wingrock fit --model lag`): tune.model does not take models with the flow's state yet; its linear predictions (growth rate, frequency, onset in damping) are in the fit's summary.json");
     optim::ReducedModelInfo m;
     m.method = mj.value("method", std::string("from ") + file.string());
     m.a = mj.at("a").get<fitting::Coefficients>();
@@ -290,6 +291,8 @@ optim::ReducedModelInfo read_model(const fs::path& file) {
     m.rms = mj.value("rms", 0.0);
     m.samples = mj.value("samples", 0);
     return m;
+  } catch (const InputError&) {
+    throw;
   } catch (const std::exception& e) {
     throw InputError("tune.model", std::string("the model needs arrays a (12) and f (3): ") + e.what());
   }

@@ -24,6 +24,30 @@ PY
 "$bin" fit "$work/history.csv" --terms a1,a2,a3,a4,a5 --inertia 1 --damping 0 --stiffness 1 --out "$work/fit" > /dev/null || fail "fit"
 for f in model.json fit.csv summary.json; do [ -s "$work/fit/$f" ] || fail "missing $f"; done
 "$bin" phase "$work/fit/model.json" --range-deg 60 --out "$work/phase" > /dev/null 2> "$work/phase.err" || fail "phase: $(cat "$work/phase.err")"
+# The lag model (--model lag) from two windows of the history: model.json of kind
+# "lag", the frequency response, the linear prediction; phase refuses it in one line.
+"$bin" fit "$work/history.csv" "$work/history.csv" --model lag --terms a1,a2,a4 --lag-terms 1 --inertia 1 --damping 0 \
+  --stiffness 1 --out "$work/lag" > "$work/lag.out" 2> "$work/lag.err" || fail "fit --model lag: $(cat "$work/lag.err")"
+python3 - "$work/lag" <<'PY' || fail "lag model"
+import json, sys
+w = sys.argv[1]
+m = json.load(open(w + "/model.json"))
+assert m["kind"] == "lag" and m["lag"]["tau"] > 0 and len(m["runs"]) == 2, m
+# The history has no lag (C_r = a1 th + a2 th' + a4 th^2 th'): the fit keeps its terms.
+c = m["coefficients"]
+assert abs(c["a1"] + m["lag"]["b"][0] - (-0.2)) < 2e-3 and abs(c["a4"] - (-0.1)) < 2e-3, c
+s = json.load(open(w + "/summary.json"))
+assert "linear" in s and "growth_rate" in s["linear"], s
+print("ok: fit --model lag: a1 + b1 = %.4f (-0.2), a4 = %.4f (-0.1), tau %.3g, rms %.2e" % (c["a1"] + m["lag"]["b"][0], c["a4"], m["lag"]["tau"], m["rms"]))
+PY
+[ -s "$work/lag/frequency_response.png" ] || fail "no frequency_response.png"
+"$bin" phase "$work/lag/model.json" --out "$work/lagphase" > /dev/null 2> "$work/lagphase.err" && fail "phase took a lag model"
+grep -q "a lag model" "$work/lagphase.err" && [ "$(wc -l < "$work/lagphase.err")" -eq 1 ] || fail "phase refusal: $(cat "$work/lagphase.err")"
+"$bin" fit "$work/history.csv" "$work/history.csv" --out "$work/two" > /dev/null 2> "$work/two.err" && fail "12-term fit of two histories"
+grep -q "give --model lag" "$work/two.err" || fail "two-history message: $(cat "$work/two.err")"
+"$bin" fit "$work/history.csv" --model lag --lag-terms 2 --out "$work/lag2" > /dev/null 2> "$work/lag2.err" && fail "lag term 2 accepted"
+grep -q "duplicates a direct term" "$work/lag2.err" || fail "lag term 2 message: $(cat "$work/lag2.err")"
+echo "ok: phase refuses a lag model; 12-term refuses two histories; the lag refuses th' as input"
 # A fit that fails leaves the earlier fit folder as it was (no work folder left beside it).
 before=$(cd "$work/fit" && find . -type f | sort | xargs sha1sum)
 "$bin" fit "$work/history.csv" --terms a1,a99 --out "$work/fit" > /dev/null 2> "$work/badfit.err" && fail "a99 accepted"

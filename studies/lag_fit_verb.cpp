@@ -1,0 +1,264 @@
+// `wingrock fit RUN... --model lag`: the rolling-moment model with the flow's state
+// (fitting/lag_model.hpp) identified from several runs at once, its frequency response
+// against the forced runs' derivatives, and what it predicts of the free wing.
+#include <cmath>
+#include <complex>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "core/io/output.hpp"
+#include "core/types.hpp"
+#include "fitting/lag_model.hpp"
+#include "studies/fit_verb.hpp"
+#include "studies/plots.hpp"
+#include "studies/study.hpp"
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+namespace wr::study {
+
+namespace {
+
+// "a1,a2,a5" or "1,3": the numbers, each in [lo, hi].
+std::vector<int> numbers_of(const std::string& s, const char* key, char prefix, int lo, int hi) {
+  std::vector<int> out;
+  std::istringstream in(s);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    std::string digits = item;
+    if (!digits.empty() && (digits[0] == prefix || digits[0] == std::toupper(prefix))) digits = digits.substr(1);
+    char* end = nullptr;
+    const long k = std::strtol(digits.c_str(), &end, 10);
+    if (digits.empty() || *end != '\0' || k < lo || k > hi)
+      throw InputError(key, "expected a list like " + std::string(prefix == 'a' ? "a1,a2,a3" : "1,3") + ", got \"" + item + "\"");
+    out.push_back(static_cast<int>(k));
+  }
+  if (out.empty()) throw InputError(key, "an empty list");
+  return out;
+}
+
+const char* phi_name(int k) {
+  switch (k) {
+    case 1: return "th";
+    case 3: return "th^3";
+    case 5: return "th th'^2";
+    default: return "th'^3";
+  }
+}
+
+json read_json_if(const fs::path& p) {
+  std::ifstream in(p);
+  if (!in) return json();
+  try {
+    return json::parse(in);
+  } catch (const std::exception&) {
+    return json();
+  }
+}
+
+struct Input {
+  fs::path history;
+  fitting::RollHistory h;
+  fitting::HistoryKind kind = fitting::HistoryKind::other;
+  double frequency = 0.0, amplitude_deg = 0.0;  // forced runs
+  json summary;
+};
+
+Input read_input(const fs::path& history, const FitCommand& c) {
+  Input in;
+  in.history = history;
+  const fitting::RollHistory all = fitting::read_history(history);
+  const fs::path dir = history.parent_path();
+  in.summary = read_json_if(dir / "summary.json");
+  // What the run was: its resolved study, else its summary.
+  if (fs::exists(dir / "study.toml")) {
+    const Study st = parse(read_text(dir / "study.toml", "study file"), "study", {});
+    if (st.motion.kind == MotionKind::forced_roll) {
+      in.kind = fitting::HistoryKind::forced;
+      in.frequency = st.motion.frequency;
+      in.amplitude_deg = st.motion.amplitude_deg;
+    } else if (st.motion.kind == MotionKind::free_roll) {
+      in.kind = fitting::HistoryKind::free;
+    }
+  } else if (in.summary.contains("Cr_thetadot")) {
+    in.kind = fitting::HistoryKind::forced;
+  } else if (in.summary.contains("dynamics")) {
+    in.kind = fitting::HistoryKind::free;
+  }
+  double t0 = all.t.front(), t1 = all.t.back();
+  if (in.kind == fitting::HistoryKind::forced && in.summary.contains("forced_roll_window")) {
+    t0 = in.summary["forced_roll_window"][0].get<double>();
+    t1 = in.summary["forced_roll_window"][1].get<double>();
+  }
+  in.h = all.window(c.from.value_or(t0), c.to.value_or(t1));
+  return in;
+}
+
+const char* kind_name(fitting::HistoryKind k) {
+  return k == fitting::HistoryKind::forced ? "forced" : k == fitting::HistoryKind::free ? "free" : "other";
+}
+
+// The damping lambda in [lo, hi] at which the linearised wing's least stable
+// eigenvalue crosses zero (NaN when it does not in that range).
+double onset_damping(const fitting::LagModel& m, double I, double K, double lo, double hi) {
+  auto growth = [&](double L) { return fitting::linear_eigenvalues(m, I, L, K).front().real(); };
+  double glo = growth(lo), ghi = growth(hi);
+  if ((glo > 0.0) == (ghi > 0.0)) return std::nan("");
+  for (int it = 0; it < 100; ++it) {
+    const double mid = 0.5 * (lo + hi), g = growth(mid);
+    if ((g > 0.0) == (glo > 0.0)) {
+      lo = mid;
+      glo = g;
+    } else {
+      hi = mid;
+    }
+  }
+  return 0.5 * (lo + hi);
+}
+
+json linear_prediction(const fitting::LagModel& m, double I, double L, double K) {
+  const auto ev = fitting::linear_eigenvalues(m, I, L, K);
+  json j = {{"growth_rate", ev.front().real()}, {"frequency", std::abs(ev.front().imag())}};
+  const double onset = onset_damping(m, I, K, 0.0, 1.0);
+  j["onset_damping"] = std::isfinite(onset) ? json(onset) : json(nullptr);
+  return j;
+}
+
+}  // namespace
+
+std::string run_fit_lag(const FitCommand& c) {
+  fitting::LagFitOptions o;
+  o.terms = c.terms.empty() ? std::vector<int>{1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12}
+                            : numbers_of(c.terms, "--terms", 'a', 1, 12);
+  o.lag_terms = numbers_of(c.lag_terms, "--lag-terms", 'p', 1, 6);
+  o.added_inertia = c.added_inertia;
+  o.validate();
+  std::vector<Input> inputs;
+  for (const fs::path& p : c.inputs) inputs.push_back(read_input(p, c));
+  std::vector<fitting::RollHistory> hs;
+  std::vector<fitting::HistoryKind> kinds;
+  for (const Input& in : inputs) {
+    hs.push_back(in.h);
+    kinds.push_back(in.kind);
+  }
+  const fitting::LagFitResult r = fitting::fit_lag(hs, kinds, o);
+  const fitting::LagModel& m = r.model;
+
+  json model;
+  model["kind"] = "lag";
+  model["format"] = 1;
+  model["units"] = "rad";
+  model["method"] = "output error through the lag state (Ceres)";
+  for (int k : o.terms) {
+    model["coefficients"]["a" + std::to_string(k)] = m.a[static_cast<size_t>(k - 1)];
+    model["std_errors"]["a" + std::to_string(k)] = r.a_std_error[static_cast<size_t>(k - 1)];
+  }
+  json lag = {{"tau", m.tau}, {"tau_std_error", r.tau_std_error}, {"k", m.lag_terms}, {"b", m.b},
+              {"b_std_errors", r.b_std_error}};
+  for (int k : m.lag_terms) lag["terms"].push_back(phi_name(k));
+  model["lag"] = lag;
+  model["added_inertia"] = m.added_inertia;
+  if (o.added_inertia) model["added_inertia_std_error"] = r.added_inertia_std_error;
+  for (size_t k = 0; k < inputs.size(); ++k)
+    model["runs"].push_back({{"history", fs::absolute(inputs[k].history).string()},
+                             {"kind", kind_name(inputs[k].kind)},
+                             {"window", {inputs[k].h.t.front(), inputs[k].h.t.back()}},
+                             {"x0", r.x0[k]},
+                             {"rms", r.rms_by_history[k]}});
+  model["rms"] = r.rms;
+  model["r2"] = r.r2;
+  model["condition"] = r.condition;
+  model["samples"] = r.samples;
+  model["warnings"] = r.warnings;
+  for (const std::string& w : r.warnings) std::fprintf(stderr, "wingrock: warning: %s\n", w.c_str());
+  // The dynamics of the first free run (or the options): what the model predicts of it.
+  for (const Input& in : inputs)
+    if (in.kind == fitting::HistoryKind::free && in.summary.contains("dynamics")) {
+      model["dynamics"] = in.summary["dynamics"];
+      break;
+    }
+  if (c.inertia) model["dynamics"]["inertia"] = *c.inertia;
+  if (c.damping) model["dynamics"]["damping"] = *c.damping;
+  if (c.stiffness) model["dynamics"]["stiffness"] = *c.stiffness;
+
+  json sum = {{"kind", "lag"},       {"rms", r.rms},          {"r2", r.r2},
+              {"condition", r.condition}, {"samples", r.samples}, {"tau", m.tau},
+              {"coefficients", model["coefficients"]}, {"lag", lag}, {"warnings", r.warnings},
+              {"iterations", r.iterations}};
+  if (model.contains("dynamics") && model["dynamics"].contains("inertia")) {
+    const json& d = model["dynamics"];
+    const double I = d["inertia"].get<double>(), L = d.value("damping", 0.0), K = d.value("stiffness", 0.0);
+    sum["linear"] = linear_prediction(m, I, L, K);
+    fitting::LagModel quasi = m;  // the same fit without its state: what the lag adds
+    quasi.lag_terms.clear();
+    quasi.b.clear();
+    sum["linear_without_state"] = linear_prediction(quasi, I, L, K);
+    model["linear"] = sum["linear"];
+  }
+
+  // The frequency response of the model's linear part, and the forced runs' derivatives.
+  std::ostringstream fr, cfd, fit;
+  fr.precision(10);
+  cfd.precision(10);
+  fit.precision(12);
+  fr << "frequency,Cr_theta,Cr_thetadot\n";
+  for (int n = 0; n <= 200; ++n) {
+    const double w = 0.1 * std::pow(100.0, n / 200.0);
+    const std::complex<double> H = m.response(w);
+    fr << w << ',' << H.real() << ',' << H.imag() / w << '\n';
+  }
+  cfd << "frequency,amplitude_deg,Cr_theta,Cr_thetadot\n";
+  json points = json::array();
+  for (const Input& in : inputs)
+    if (in.kind == fitting::HistoryKind::forced && in.frequency > 0.0 && in.summary.contains("Cr_thetadot")) {
+      cfd << in.frequency << ',' << in.amplitude_deg << ',' << in.summary["Cr_theta"].get<double>() << ','
+          << in.summary["Cr_thetadot"].get<double>() << '\n';
+      const std::complex<double> H = m.response(in.frequency);
+      points.push_back({{"frequency", in.frequency},
+                        {"amplitude_deg", in.amplitude_deg},
+                        {"Cr_theta", in.summary["Cr_theta"]},
+                        {"Cr_thetadot", in.summary["Cr_thetadot"]},
+                        {"model_Cr_theta", H.real()},
+                        {"model_Cr_thetadot", H.imag() / in.frequency}});
+    }
+  sum["forced_points"] = points;
+  fit << "sample,run,t,theta_deg,Cr,Cr_fit\n";
+  long row = 0;
+  for (size_t k = 0; k < inputs.size(); ++k) {
+    const std::vector<double> cr = m.cr_along(inputs[k].h, r.x0[k]);
+    for (size_t i = 0; i < cr.size(); ++i)
+      fit << row++ << ',' << k << ',' << inputs[k].h.t[i] << ',' << rad2deg(inputs[k].h.theta[i]) << ','
+          << inputs[k].h.cr[i] << ',' << cr[i] << '\n';
+  }
+  io::write_atomic(c.out / "model.json", model.dump(2) + "\n");
+  io::write_atomic(c.out / "frequency_response.csv", fr.str());
+  io::write_atomic(c.out / "frequency_response_cfd.csv", cfd.str());
+  io::write_atomic(c.out / "fit.csv", fit.str());
+  const std::string text = sum.dump(2) + "\n";
+  io::write_atomic(c.out / "summary.json", text);
+  std::ostringstream gp;
+  gp << "set terminal pngcairo size 900,800 font 'Sans,11'\nset grid\nset termoption noenhanced\n"
+     << "set datafile separator ','\nset output 'frequency_response.png'\nset logscale x\n"
+     << "set multiplot layout 2,1 title 'lag model (tau " << m.tau
+     << "): forced-roll derivatives against frequency (the curve: its small-amplitude response)'\n"
+     << "set xlabel 'frequency (rad per unit time)'\nset ylabel 'Cr_theta'\nset key left top\n"
+     << "plot 'frequency_response.csv' skip 1 using 1:2 with lines lw 2 title 'model', "
+        "'frequency_response_cfd.csv' skip 1 using 1:3 with points pt 7 ps 1.3 title 'CFD (the runs fitted, every amplitude)'\n"
+     << "set ylabel 'Cr_thetadot'\nset key right top\nplot 'frequency_response.csv' skip 1 using 1:3 with lines lw 2 title 'model', "
+        "'frequency_response_cfd.csv' skip 1 using 1:4 with points pt 7 ps 1.3 title 'CFD (the runs fitted, every amplitude)', 0 with lines "
+        "lc 'gray' notitle\nunset multiplot\n";
+  gnuplot(c.out, gp.str());
+  std::ostringstream gf;
+  gf << "set terminal pngcairo size 1100,500 font 'Sans,11'\nset grid\nset termoption noenhanced\n"
+     << "set datafile separator ','\nset output 'fit.png'\nset xlabel 'sample (the runs one after another)'\n"
+     << "set ylabel 'C_r'\nset title 'lag model against the runs (rms " << r.rms << ")'\n"
+     << "plot 'fit.csv' skip 1 using 1:5 with lines lw 2 title 'CFD', '' skip 1 using 1:6 with lines dt 2 lw 2 "
+        "title 'lag model'\n";
+  gnuplot(c.out, gf.str());
+  return text;
+}
+
+}  // namespace wr::study
