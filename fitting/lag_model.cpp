@@ -144,6 +144,50 @@ std::vector<std::complex<double>> linear_eigenvalues(const LagModel& m, double i
   return out;
 }
 
+LagCycle lag_free_cycle(const LagModel& m, double I, double L, double K, double th0, double thd0, double t_end) {
+  const double Ie = I - m.added_inertia;
+  if (!(Ie > 0.0)) throw InputError("model", "the added inertia is not smaller than the wing's: no dynamics");
+  auto f = [&](double, const double* y, double* yd) {
+    const double th = y[0], om = y[1], x = m.has_state() ? y[2] : 0.0;
+    yd[0] = om;
+    yd[1] = (evaluate(m.a, th, om) + x - L * om - K * th) / Ie;
+    if (m.has_state()) yd[2] = (m.lag_input(th, om) - x) / m.tau;
+  };
+  OdeOptions o;
+  o.divergence_bound = 3.0;
+  std::vector<double> y0 = {th0, thd0};
+  if (m.has_state()) y0.push_back(0.0);
+  const StateTrajectory tr = integrate_states(f, y0, t_end, 0.01, o);
+  LagCycle c;
+  c.diverged = tr.diverged;
+  // Peaks of |th| (th' changing sign) with their times.
+  std::vector<double> peak, when;
+  for (size_t i = 1; i + 1 < tr.t.size(); ++i) {
+    const double a0 = std::abs(tr.y[i - 1][0]), a1 = std::abs(tr.y[i][0]), a2 = std::abs(tr.y[i + 1][0]);
+    if (a1 >= a0 && a1 > a2) {
+      peak.push_back(a1);
+      when.push_back(tr.t[i]);
+    }
+  }
+  if (c.diverged || peak.size() < 8) return c;
+  const size_t n = peak.size();
+  double lo = peak[n - 1], hi = peak[n - 1];
+  for (size_t k = n - 6; k < n; ++k) {
+    lo = std::min(lo, peak[k]);
+    hi = std::max(hi, peak[k]);
+  }
+  c.amplitude = 0.0;
+  for (size_t k = n - 6; k < n; ++k) c.amplitude += peak[k] / 6.0;
+  c.period = 2.0 * (when[n - 1] - when[n - 6]) / 5.0;  // peaks of |th| come twice a period
+  c.settled = c.amplitude > 1e-4 && (hi - lo) < 0.005 * c.amplitude;
+  for (size_t k = 0; k < n; ++k)
+    if (std::abs(peak[k] - c.amplitude) < 0.01 * c.amplitude) {
+      c.t_settled = when[k];
+      break;
+    }
+  return c;
+}
+
 void LagFitOptions::validate() const {
   if (terms.empty() && lag_terms.empty()) throw InputError("--terms", "no terms to fit");
   for (int k : terms)

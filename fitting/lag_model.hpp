@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "fitting/equation_error.hpp"
+#include "fitting/reduced_ode.hpp"
 
 namespace wr::fitting {
 
@@ -48,6 +49,19 @@ struct LagModel {
 /// th = th' = x = 0: the eigenvalues of the 3 x 3 system (2 x 2 without a state).
 std::vector<std::complex<double>> linear_eigenvalues(const LagModel& m, double inertia, double damping,
                                                      double stiffness);
+
+/// The free wing with the lag model, I th'' + L th' + K th = C_r (CVODE): released at
+/// (th0, th0'), the state at rest (x = 0).  Its limit cycle, when the motion settles
+/// into one: the amplitude (the mean of the last peaks of |th|) and the period.
+struct LagCycle {
+  bool settled = false;     // the last peaks agree to 0.5 %
+  bool diverged = false;
+  double amplitude = 0.0;   // rad
+  double period = 0.0;
+  double t_settled = 0.0;
+};
+LagCycle lag_free_cycle(const LagModel& m, double inertia, double damping, double stiffness, double th0,
+                        double thd0, double t_end = 400.0);
 
 struct LagFitOptions {
   std::vector<int> terms = {1, 2, 3, 4, 5};  // of the quasi-steady part

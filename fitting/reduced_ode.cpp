@@ -106,6 +106,64 @@ class Cvode {
 
 }  // namespace
 
+namespace {
+
+using StateRhs = std::function<void(double, const double*, double*)>;
+
+int state_rhs(realtype t, N_Vector y, N_Vector yd, void* data) {
+  (*static_cast<const StateRhs*>(data))(t, N_VGetArrayPointer(y), N_VGetArrayPointer(yd));
+  return 0;
+}
+
+}  // namespace
+
+StateTrajectory integrate_states(const StateRhs& f, std::vector<double> y0, double t_end, double dt_out,
+                                 const OdeOptions& o) {
+  const auto n = static_cast<sunindextype>(y0.size());
+  Context c;
+  N_Vector y = check_ptr(N_VNew_Serial(n, c.ctx), "N_VNew_Serial");
+  for (sunindextype i = 0; i < n; ++i) NV_Ith_S(y, i) = y0[static_cast<size_t>(i)];
+  void* mem = check_ptr(CVodeCreate(CV_BDF, c.ctx), "CVodeCreate");
+  SUNMatrix A = check_ptr(SUNDenseMatrix(n, n, c.ctx), "SUNDenseMatrix");
+  SUNLinearSolver ls = check_ptr(SUNLinSol_Dense(y, A, c.ctx), "SUNLinSol_Dense");
+  StateTrajectory tr;
+  try {
+    check(CVodeSetErrHandlerFn(mem, quiet_cvode, nullptr), "CVodeSetErrHandlerFn");
+    check(CVodeInit(mem, state_rhs, 0.0, y), "CVodeInit");
+    check(CVodeSStolerances(mem, o.rtol, o.atol), "CVodeSStolerances");
+    check(CVodeSetUserData(mem, const_cast<StateRhs*>(&f)), "CVodeSetUserData");
+    check(CVodeSetLinearSolver(mem, ls, A), "CVodeSetLinearSolver");
+    check(CVodeSetMaxNumSteps(mem, 200000), "CVodeSetMaxNumSteps");
+    tr.t.push_back(0.0);
+    tr.y.push_back(y0);
+    const int steps = static_cast<int>(std::ceil(t_end / dt_out - 1e-9));
+    for (int s = 1; s <= steps; ++s) {
+      double t = 0.0;
+      if (CVode(mem, std::min(t_end, s * dt_out), y, &t, CV_NORMAL) < 0) {
+        tr.diverged = true;
+        break;
+      }
+      tr.t.push_back(t);
+      tr.y.emplace_back(N_VGetArrayPointer(y), N_VGetArrayPointer(y) + n);
+      if (std::abs(NV_Ith_S(y, 0)) > o.divergence_bound) {
+        tr.diverged = true;
+        break;
+      }
+    }
+  } catch (...) {
+    CVodeFree(&mem);
+    SUNLinSolFree(ls);
+    SUNMatDestroy(A);
+    N_VDestroy(y);
+    throw;
+  }
+  CVodeFree(&mem);
+  SUNLinSolFree(ls);
+  SUNMatDestroy(A);
+  N_VDestroy(y);
+  return tr;
+}
+
 Trajectory integrate(const ReducedModel& m, double th0, double om0, double t_end, double dt_out,
                      const OdeOptions& o) {
   Trajectory tr;

@@ -4,6 +4,7 @@
 // eigenvalues.  th in rad, time in L / a_inf.
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -33,6 +34,16 @@ struct OdeOptions {
 /// CVODE (BDF, dense) from (th0, om0) to t_end, sampled every dt_out.
 Trajectory integrate(const ReducedModel& m, double th0, double om0, double t_end, double dt_out,
                      const OdeOptions& o = {});
+
+/// CVODE (BDF, dense) of y' = f(t, y) for y.size() states from y0, sampled every
+/// dt_out to t_end; stops (diverged) when the solver fails or |y[0]| passes the bound.
+struct StateTrajectory {
+  std::vector<double> t;
+  std::vector<std::vector<double>> y;
+  bool diverged = false;
+};
+StateTrajectory integrate_states(const std::function<void(double, const double*, double*)>& f, std::vector<double> y0,
+                                 double t_end, double dt_out, const OdeOptions& o = {});
 
 /// theta at the given (increasing) times, from (th0, om0) at times[0].  Returns
 /// false when the integration fails or diverges (the rest is left as NaN).

@@ -14,6 +14,7 @@ struct FitCommand {
   std::string model = "12-term";  // or "lag": the model with the flow's state (several inputs)
   std::string lag_terms = "1";    // phi_k of the lag's input: 1, 3, 5, 6
   bool added_inertia = false;     // the lag model's theta'' term
+  std::vector<double> cycle_damping;  // lag model: the free wing's limit cycle at these dampings
   std::optional<double> from, to;
   std::string terms;  // "a1,a2,..." or empty for all twelve
   std::string loss = "squared";

@@ -197,6 +197,18 @@ std::string run_fit_lag(const FitCommand& c) {
     quasi.b.clear();
     sum["linear_without_state"] = linear_prediction(quasi, I, L, K);
     model["linear"] = sum["linear"];
+    // The free wing's limit cycle (from a kick of 0.5 deg per unit time, the state at rest).
+    json cycles = json::array();
+    for (double lambda : c.cycle_damping.empty() ? std::vector<double>{L} : c.cycle_damping) {
+      const fitting::LagCycle lc = fitting::lag_free_cycle(m, I, lambda, K, 0.0, deg2rad(0.5));
+      cycles.push_back({{"damping", lambda},
+                        {"settled", lc.settled},
+                        {"diverged", lc.diverged},
+                        {"amplitude_deg", lc.settled ? json(rad2deg(lc.amplitude)) : json(nullptr)},
+                        {"period", lc.settled ? json(lc.period) : json(nullptr)},
+                        {"t_settled", lc.settled ? json(lc.t_settled) : json(nullptr)}});
+    }
+    sum["cycles"] = cycles;
   }
 
   // The frequency response of the model's linear part, and the forced runs' derivatives.

@@ -79,6 +79,8 @@ int run_main(int argc, char** argv) {
   fit->add_option("--model", fitc.model, "12-term (default) or lag: the 12-term part plus a first-order lag state of the flow");
   fit->add_option("--lag-terms", fitc.lag_terms, "--model lag: the lag's input terms, of 1 (th), 3 (th^3), 5 (th th'^2), 6 (th'^3); default 1");
   fit->add_flag("--added-inertia", fitc.added_inertia, "--model lag: also fit an added-inertia term m th''");
+  fit->add_option("--cycle-damping", fitc.cycle_damping, "--model lag: the free wing's limit cycle at these dampings (default: the run's)")
+      ->delimiter(',');
   fit->add_option("--from", fitc.from, "window start time");
   fit->add_option("--to", fitc.to, "window end time");
   fit->add_option("--terms", fitc.terms, "terms to fit, e.g. a1,a2,a3,a4,a5 (default all twelve)");

@@ -179,3 +179,30 @@ TEST(LagModel, RefusesBadOptionsAndData) {
 
 }  // namespace
 }  // namespace wr::fitting
+
+namespace wr::fitting {
+namespace {
+
+// Van der Pol through the model's quasi-steady part (no state): th'' + th = a2 th' +
+// a4 th^2 th' has, by averaging, the cycle of amplitude 2 sqrt(-a2 / a4) and period
+// 2 pi, to O(a2).  A state that follows th with no delay (tau -> 0) adds b1 to a1.
+TEST(LagModel, FreeCycleOfTheVanDerPolCaseHasTheAveragedAmplitude) {
+  LagModel m;
+  m.a[1] = 0.05;
+  m.a[3] = -0.05;
+  const LagCycle c = lag_free_cycle(m, 1.0, 0.0, 1.0, 0.0, 0.1);
+  ASSERT_TRUE(c.settled);
+  EXPECT_NEAR(c.amplitude, 2.0, 0.01);
+  EXPECT_NEAR(c.period, 2.0 * kPi, 0.01);
+  LagModel fast = m;
+  fast.lag_terms = {1};
+  fast.b = {-0.21};  // a spring of 0.21 more, through a lag of 0.001
+  fast.tau = 1e-3;
+  const LagCycle d = lag_free_cycle(fast, 1.0, 0.0, 0.79, 0.0, 0.1);
+  ASSERT_TRUE(d.settled);
+  EXPECT_NEAR(d.amplitude, 2.0, 0.02);
+  EXPECT_NEAR(d.period, 2.0 * kPi, 0.02);
+}
+
+}  // namespace
+}  // namespace wr::fitting
