@@ -42,21 +42,6 @@ Series read_run(const fs::path& dir) {
 }  // namespace
 
 namespace {
-std::string run_compare_in(const CompareCommand& c);
-}  // namespace
-
-// The results go to a work folder that replaces c.out whole when the command has
-// finished (studies/result_folder.hpp): a failed command leaves c.out as it was.
-std::string run_compare(const CompareCommand& command) {
-  ResultFolder rf(command.out, ResultFolder::Kind::scratch);
-  CompareCommand c = command;
-  c.out = rf.dir();
-  std::string text = run_compare_in(c);
-  rf.commit();
-  return text;
-}
-
-namespace {
 std::string run_compare_in(const CompareCommand& c) {
   if (c.runs.empty()) throw InputError("compare", "name at least one run folder");
   if (!(c.band_deg > 0.0)) throw InputError("--band", "must be positive");
@@ -124,5 +109,9 @@ std::string run_compare_in(const CompareCommand& c) {
   return table.str();
 }
 }  // namespace
+
+// The results go to a work folder that replaces c.out whole when the command has
+// finished (studies/result_folder.hpp): a failed command leaves c.out as it was.
+std::string run_compare(const CompareCommand& c) { return in_result_folder(c, run_compare_in); }
 
 }  // namespace wr::study

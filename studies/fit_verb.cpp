@@ -62,21 +62,6 @@ void known_dynamics(const fs::path& history, json& model) {
 }  // namespace
 
 namespace {
-std::string run_fit_in(const FitCommand& c);
-}  // namespace
-
-// The results go to a work folder that replaces c.out whole when the command has
-// finished (studies/result_folder.hpp): a failed command leaves c.out as it was.
-std::string run_fit(const FitCommand& command) {
-  ResultFolder rf(command.out, ResultFolder::Kind::scratch);
-  FitCommand c = command;
-  c.out = rf.dir();
-  std::string text = run_fit_in(c);
-  rf.commit();
-  return text;
-}
-
-namespace {
 std::string run_fit_in(const FitCommand& c) {
   if (c.model == "lag") return run_fit_lag(c);
   if (c.model != "12-term") throw InputError("--model", "expected 12-term or lag, got \"" + c.model + "\"");
@@ -271,21 +256,6 @@ void write_bifurcation(const PhaseCommand& c, const fitting::ReducedModel& m,
 }  // namespace
 
 namespace {
-std::string run_phase_in(const PhaseCommand& c);
-}  // namespace
-
-// The results go to a work folder that replaces c.out whole when the command has
-// finished (studies/result_folder.hpp): a failed command leaves c.out as it was.
-std::string run_phase(const PhaseCommand& command) {
-  ResultFolder rf(command.out, ResultFolder::Kind::scratch);
-  PhaseCommand c = command;
-  c.out = rf.dir();
-  std::string text = run_phase_in(c);
-  rf.commit();
-  return text;
-}
-
-namespace {
 std::string run_phase_in(const PhaseCommand& c) {
   std::ifstream in(c.model);
   if (!in) throw InputError(c.model.string(), "cannot open the model");
@@ -455,5 +425,10 @@ std::string run_phase_in(const PhaseCommand& c) {
   return text;
 }
 }  // namespace
+
+// The results go to a work folder that replaces c.out whole when the command has
+// finished (studies/result_folder.hpp): a failed command leaves c.out as it was.
+std::string run_fit(const FitCommand& c) { return in_result_folder(c, run_fit_in); }
+std::string run_phase(const PhaseCommand& c) { return in_result_folder(c, run_phase_in); }
 
 }  // namespace wr::study

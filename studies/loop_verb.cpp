@@ -67,21 +67,6 @@ json finite_or_null(double x) { return std::isfinite(x) ? json(x) : json(nullptr
 }  // namespace
 
 namespace {
-std::string run_loop_in(const LoopCommand& c);
-}  // namespace
-
-// The results go to a work folder that replaces c.out whole when the command has
-// finished (studies/result_folder.hpp): a failed command leaves c.out as it was.
-std::string run_loop(const LoopCommand& command) {
-  ResultFolder rf(command.out, ResultFolder::Kind::scratch);
-  LoopCommand c = command;
-  c.out = rf.dir();
-  std::string text = run_loop_in(c);
-  rf.commit();
-  return text;
-}
-
-namespace {
 std::string run_loop_in(const LoopCommand& c) {
   const Study st = load(c.study, c.sets);
   if (!st.flaps.enabled || !st.flaps.feedback)
@@ -204,5 +189,9 @@ std::string run_loop_in(const LoopCommand& c) {
   return text;
 }
 }  // namespace
+
+// The results go to a work folder that replaces c.out whole when the command has
+// finished (studies/result_folder.hpp): a failed command leaves c.out as it was.
+std::string run_loop(const LoopCommand& c) { return in_result_folder(c, run_loop_in); }
 
 }  // namespace wr::study

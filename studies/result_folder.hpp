@@ -54,4 +54,16 @@ class ResultFolder {
   bool committed_ = false;
 };
 
+/// `body(c)` with the command's `out` set to a scratch work folder that replaces the
+/// command's own `out` whole when body returns (fit, phase, loop, compare).
+template <class Command, class Body>
+std::string in_result_folder(const Command& command, Body body) {
+  ResultFolder rf(command.out, ResultFolder::Kind::scratch);
+  Command c = command;
+  c.out = rf.dir();
+  std::string text = body(c);
+  rf.commit();
+  return text;
+}
+
 }  // namespace wr::study
