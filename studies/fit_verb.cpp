@@ -11,6 +11,7 @@
 #include "core/io/output.hpp"
 #include "core/types.hpp"
 #include "fitting/equation_error.hpp"
+#include "fitting/model_file.hpp"
 #include "fitting/output_error.hpp"
 #include "studies/plots.hpp"
 #include "studies/result_folder.hpp"
@@ -257,35 +258,19 @@ void write_bifurcation(const PhaseCommand& c, const fitting::ReducedModel& m,
 
 namespace {
 std::string run_phase_in(const PhaseCommand& c) {
-  std::ifstream in(c.model);
-  if (!in) throw InputError(c.model.string(), "cannot open the model");
-  json mj;
-  try {
-    mj = json::parse(in);
-  } catch (const std::exception& e) {
-    throw InputError(c.model.string(), std::string("not JSON: ") + e.what());
-  }
-  if (mj.is_object() && mj.value("kind", "") == "lag") throw InputError(c.model.string(), "a lag model (kind \"lag\", from `wingrock fit --model lag`): phase does not take models with the flow's state yet; its linear predictions (growth rate, frequency, onset in damping) are in the fit's summary.json");
-  if (!mj.contains("coefficients")) throw InputError(c.model.string(), "no \"coefficients\"");
-  if (mj.value("units", "rad") != "rad") throw InputError(c.model.string(), "units must be \"rad\"");
+  // One reader for fit's model.json and a tuning study's reduced_model.json.
+  const fitting::ModelFile mf = fitting::read_model_file(c.model);
+  fitting::require_quasi_steady(mf, c.model, "phase");
   fitting::ReducedModel m;
-  for (auto& [key, v] : mj["coefficients"].items()) {
-    int k = 0;
-    try {
-      k = std::stoi(key.substr(1));
-    } catch (const std::exception&) {
-    }
-    if (key.empty() || key[0] != 'a' || k < 1 || k > 12) throw InputError(c.model.string(), "unknown coefficient \"" + key + "\"");
-    m.a[k - 1] = v.get<double>();
-  }
-  auto dyn = [&](const char* name, const std::optional<double>& flag) -> double {
+  m.a = mf.a;  // the flap terms, if any, are not in the phase plane (the flaps held at 0)
+  auto dyn = [&](const char* name, const std::optional<double>& flag, const std::optional<double>& file) -> double {
     if (flag) return *flag;
-    if (mj.contains("dynamics") && mj["dynamics"].contains(name)) return mj["dynamics"][name].get<double>();
+    if (file) return *file;
     throw InputError(std::string("--") + name, "not in the model file; give it on the command line");
   };
-  m.inertia = dyn("inertia", c.inertia);
-  m.damping = dyn("damping", c.damping);
-  m.stiffness = dyn("stiffness", c.stiffness);
+  m.inertia = dyn("inertia", c.inertia, mf.inertia);
+  m.damping = dyn("damping", c.damping, mf.damping);
+  m.stiffness = dyn("stiffness", c.stiffness, mf.stiffness);
   m.validate();
   const double range = deg2rad(c.range_deg);
   // The Hopf point of theta = 0 in one parameter, checked before any integration.
@@ -384,10 +369,7 @@ std::string run_phase_in(const PhaseCommand& c) {
   io::write_atomic(c.out / "equilibria.csv", ecsv.str());
   // The simulation's own trajectory: the history the model was fitted to, or --history.
   fs::path sim = c.history;
-  if (sim.empty() && mj.contains("history") && mj["history"].is_string()) {
-    const fs::path h = mj["history"].get<std::string>();
-    if (fs::exists(h)) sim = h;
-  }
+  if (sim.empty() && !mf.history.empty() && fs::exists(mf.history)) sim = mf.history;
   bool have_sim = false;
   if (!sim.empty()) {
     const fitting::RollHistory h = fitting::read_history(sim);

@@ -8,6 +8,7 @@
 #include "core/io/output.hpp"
 #include "fitting/closed_loop.hpp"
 #include "studies/plots.hpp"
+#include "fitting/model_file.hpp"
 #include "studies/result_folder.hpp"
 #include "studies/study.hpp"
 
@@ -18,42 +19,13 @@ namespace wr::study {
 
 namespace {
 
-// The wing and flap coefficients: "coefficients" {a1.., f1..} (wingrock fit) or
-// arrays "a" (12) and "f" (3) (a tuning study's reduced_model.json).
+// The wing and flap coefficients of fit's model.json or a tuning study's
+// reduced_model.json (fitting/model_file.hpp).
 void read_coefficients(const fs::path& file, fitting::FlapReducedModel& m) {
-  json mj;
-  try {
-    mj = json::parse(read_text(file, "model"));
-  } catch (const InputError&) {
-    throw;
-  } catch (const std::exception& e) {
-    throw InputError(file.string(), std::string("not JSON: ") + e.what());
-  }
-  if (mj.is_object() && mj.value("kind", "") == "lag") throw InputError(file.string(), "a lag model (kind \"lag\", from `wingrock fit --model lag`): loop does not take models with the flow's state yet; its linear predictions (growth rate, frequency, onset in damping) are in the fit's summary.json");
-  if (mj.contains("coefficients")) {
-    if (mj.value("units", "rad") != "rad") throw InputError(file.string(), "units must be \"rad\"");
-    for (auto& [key, v] : mj["coefficients"].items()) {
-      int k = 0;
-      try {
-        k = std::stoi(key.substr(1));
-      } catch (const std::exception&) {
-      }
-      if (!key.empty() && key[0] == 'a' && k >= 1 && k <= 12) m.a[static_cast<size_t>(k - 1)] = v.get<double>();
-      else if (!key.empty() && key[0] == 'f' && k >= 1 && k <= 3) m.f[static_cast<size_t>(k - 1)] = v.get<double>();
-      else throw InputError(file.string(), "unknown coefficient \"" + key + "\"");
-    }
-    return;
-  }
-  if (mj.contains("a") && mj.contains("f")) {
-    try {
-      m.a = mj.at("a").get<fitting::Coefficients>();
-      m.f = mj.at("f").get<fitting::FlapCoefficients>();
-    } catch (const std::exception& e) {
-      throw InputError(file.string(), std::string("arrays a (12) and f (3) expected: ") + e.what());
-    }
-    return;
-  }
-  throw InputError(file.string(), "no \"coefficients\" (wingrock fit) and no \"a\" and \"f\" (reduced_model.json)");
+  const fitting::ModelFile mf = fitting::read_model_file(file);
+  fitting::require_quasi_steady(mf, file, "loop");
+  m.a = mf.a;
+  m.f = mf.f;
 }
 
 json complex_list(const std::vector<std::complex<double>>& v) {

@@ -21,6 +21,7 @@
 #include "core/io/output.hpp"
 #include "fitting/equation_error.hpp"
 #include "fitting/history.hpp"
+#include "fitting/model_file.hpp"
 #include "fitting/reduced_flap.hpp"
 #include "optim/tuner.hpp"
 #include "studies/plots.hpp"
@@ -279,23 +280,18 @@ Checkpoint start_checkpoint(const Study& st, const TuneSettings& ts, const fs::p
 // A reduced model from an earlier study's reduced_model.json.
 optim::ReducedModelInfo read_model(const fs::path& file) {
   if (!fs::exists(file)) throw InputError("tune.model", "no reduced model " + file.string());
-  try {
-    const json mj = json::parse(read_text(file, "reduced model"));
-    if (mj.is_object() && mj.value("kind", "") == "lag") throw InputError(file.string(), "a lag model (kind \"lag\", from `wingrock fit --model lag`): tune.model does not take models with the flow's state yet; its linear predictions (growth rate, frequency, onset in damping) are in the fit's summary.json");
-    optim::ReducedModelInfo m;
-    m.method = mj.value("method", std::string("from ") + file.string());
-    m.a = mj.at("a").get<fitting::Coefficients>();
-    m.f = mj.at("f").get<fitting::FlapCoefficients>();
-    if (mj.contains("terms")) m.terms = mj.at("terms").get<std::vector<int>>();
-    m.r2 = mj.value("r2", 0.0);
-    m.rms = mj.value("rms", 0.0);
-    m.samples = mj.value("samples", 0);
-    return m;
-  } catch (const InputError&) {
-    throw;
-  } catch (const std::exception& e) {
-    throw InputError("tune.model", std::string("the model needs arrays a (12) and f (3): ") + e.what());
-  }
+  // fit's model.json or an earlier study's reduced_model.json (fitting/model_file.hpp).
+  const fitting::ModelFile mf = fitting::read_model_file(file);
+  fitting::require_quasi_steady(mf, file, "tune.model");
+  optim::ReducedModelInfo m;
+  m.method = mf.method.empty() ? "from " + file.string() : mf.method;
+  m.a = mf.a;
+  m.f = mf.f;
+  m.terms = mf.terms;
+  m.r2 = mf.r2;
+  m.rms = mf.rms;
+  m.samples = mf.samples;
+  return m;
 }
 
 // objective.png (objective against evaluation, per optimisation) and responses.png

@@ -48,6 +48,17 @@ grep -q "give --model lag" "$work/two.err" || fail "two-history message: $(cat "
 "$bin" fit "$work/history.csv" --model lag --lag-terms 2 --out "$work/lag2" > /dev/null 2> "$work/lag2.err" && fail "lag term 2 accepted"
 grep -q "duplicates a direct term" "$work/lag2.err" || fail "lag term 2 message: $(cat "$work/lag2.err")"
 echo "ok: phase refuses a lag model; 12-term refuses two histories; the lag refuses th' as input"
+# phase reads a tuning study's reduced_model.json too (one reader of model files).
+python3 - "$work" <<'PY'
+import json, sys
+m = json.load(open(sys.argv[1] + "/fit/model.json"))
+a = [m["coefficients"].get("a%d" % k, 0.0) for k in range(1, 13)]
+json.dump({"method": "equation error", "terms": [1, 2, 3, 4, 5], "a": a, "f": [0, 0, 0]}, open(sys.argv[1] + "/reduced_model.json", "w"))
+PY
+"$bin" phase "$work/reduced_model.json" --inertia 1 --damping 0 --stiffness 1 --range-deg 60 --out "$work/phase_reduced" > /dev/null 2> "$work/pr.err" ||
+  fail "phase of a reduced_model.json: $(cat "$work/pr.err")"
+cmp -s "$work/phase/limit_cycles.csv" "$work/phase_reduced/limit_cycles.csv" || fail "the two files' phase portraits differ"
+echo "ok: phase reads a reduced_model.json to the same limit cycles as the fit's model.json"
 # A fit that fails leaves the earlier fit folder as it was (no work folder left beside it).
 before=$(cd "$work/fit" && find . -type f | sort | xargs sha1sum)
 "$bin" fit "$work/history.csv" --terms a1,a99 --out "$work/fit" > /dev/null 2> "$work/badfit.err" && fail "a99 accepted"
