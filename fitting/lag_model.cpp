@@ -144,7 +144,8 @@ std::vector<std::complex<double>> linear_eigenvalues(const LagModel& m, double i
   return out;
 }
 
-LagCycle lag_free_cycle(const LagModel& m, double I, double L, double K, double th0, double thd0, double t_end) {
+StateTrajectory lag_simulate(const LagModel& m, double I, double L, double K, double th0, double thd0, double x0,
+                             double t_end, double dt_out) {
   const double Ie = I - m.added_inertia;
   if (!(Ie > 0.0)) throw InputError("model", "the added inertia is not smaller than the wing's: no dynamics");
   auto f = [&](double, const double* y, double* yd) {
@@ -156,8 +157,12 @@ LagCycle lag_free_cycle(const LagModel& m, double I, double L, double K, double 
   OdeOptions o;
   o.divergence_bound = 3.0;
   std::vector<double> y0 = {th0, thd0};
-  if (m.has_state()) y0.push_back(0.0);
-  const StateTrajectory tr = integrate_states(f, y0, t_end, 0.01, o);
+  if (m.has_state()) y0.push_back(x0);
+  return integrate_states(f, y0, t_end, dt_out, o);
+}
+
+LagCycle lag_free_cycle(const LagModel& m, double I, double L, double K, double th0, double thd0, double t_end) {
+  const StateTrajectory tr = lag_simulate(m, I, L, K, th0, thd0, 0.0, t_end, 0.01);
   LagCycle c;
   c.diverged = tr.diverged;
   // Peaks of |th| (th' changing sign) with their times.

@@ -60,6 +60,9 @@ struct LagCycle {
   double period = 0.0;
   double t_settled = 0.0;
 };
+/// The free wing with the lag model from (th0, th0', x0): th, th', x every dt_out (CVODE).
+StateTrajectory lag_simulate(const LagModel& m, double inertia, double damping, double stiffness, double th0,
+                             double thd0, double x0, double t_end, double dt_out);
 LagCycle lag_free_cycle(const LagModel& m, double inertia, double damping, double stiffness, double th0,
                         double thd0, double t_end = 400.0);
 

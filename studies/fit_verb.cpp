@@ -260,7 +260,13 @@ namespace {
 std::string run_phase_in(const PhaseCommand& c) {
   // One reader for fit's model.json and a tuning study's reduced_model.json.
   const fitting::ModelFile mf = fitting::read_model_file(c.model);
-  fitting::require_quasi_steady(mf, c.model, "phase");
+  if (mf.kind == "lag") {
+    if (!c.hopf.empty() || c.bifurcation > 0)
+      throw InputError(c.hopf.empty() ? "--bifurcation" : "--hopf",
+                       "not for a lag model yet; its onset in damping is in the fit's summary.json (linear), its "
+                       "cycles with fit --cycle-damping");
+    return run_phase_lag(c, c.model);
+  }
   fitting::ReducedModel m;
   m.a = mf.a;  // the flap terms, if any, are not in the phase plane (the flaps held at 0)
   auto dyn = [&](const char* name, const std::optional<double>& flag, const std::optional<double>& file) -> double {

@@ -48,6 +48,11 @@ struct PhaseCommand {
   std::vector<std::string> marks;  // "label=value": vertical lines on the diagram (other onset estimates)
 };
 
+/// `phase` of a lag model (studies/lag_fit_verb.cpp): trajectories of its three states
+/// projected on theta-theta', its equilibrium's eigenvalues, its limit cycle, and the
+/// CFD history it was fitted to (or --history) with the model's run from its start.
+std::string run_phase_lag(const PhaseCommand& c, const std::filesystem::path& model);
+
 /// Writes portrait.csv, phase_portrait.png and summary.json (lc_amplitude_deg,
 /// lc_period, limit_cycles, equilibria) into `out`; returns the summary text.
 std::string run_phase(const PhaseCommand& c);

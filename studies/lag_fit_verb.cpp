@@ -11,6 +11,7 @@
 #include "core/io/output.hpp"
 #include "core/types.hpp"
 #include "fitting/lag_model.hpp"
+#include "fitting/model_file.hpp"
 #include "studies/fit_verb.hpp"
 #include "studies/plots.hpp"
 #include "studies/study.hpp"
@@ -270,6 +271,101 @@ std::string run_fit_lag(const FitCommand& c) {
      << "plot 'fit.csv' skip 1 using 1:5 with lines lw 2 title 'CFD', '' skip 1 using 1:6 with lines dt 2 lw 2 "
         "title 'lag model'\n";
   gnuplot(c.out, gf.str());
+  return text;
+}
+
+std::string run_phase_lag(const PhaseCommand& c, const fs::path& file) {
+  const fitting::ModelFile mf = fitting::read_model_file(file);
+  const fitting::LagModel& m = mf.lag;
+  auto dyn = [&](const char* name, const std::optional<double>& flag, const std::optional<double>& in_file) {
+    if (flag) return *flag;
+    if (in_file) return *in_file;
+    throw InputError(std::string("--") + name, "not in the model file; give it on the command line");
+  };
+  const double I = dyn("inertia", c.inertia, mf.inertia), L = dyn("damping", c.damping, mf.damping),
+               K = dyn("stiffness", c.stiffness, mf.stiffness);
+  if (!(I > 0.0)) throw InputError("--inertia", "must be positive");
+  const double range = deg2rad(c.range_deg);
+  // Trajectories from a grid of states at rest of the flow (x = 0), projected on theta-theta'.
+  std::ostringstream csv;
+  csv.precision(8);
+  csv << "trajectory,t,theta_deg,theta_dot_deg,x\n";
+  int id = 0;
+  for (double f : {-1.0, -0.6, -0.3, 0.3, 0.6, 1.0})
+    for (double g : {0.0}) {
+      const fitting::StateTrajectory tr = fitting::lag_simulate(m, I, L, K, f * range, g, 0.0, c.t_end, 0.02);
+      for (size_t n = 0; n < tr.t.size(); ++n)
+        csv << id << ',' << tr.t[n] << ',' << rad2deg(tr.y[n][0]) << ',' << rad2deg(tr.y[n][1]) << ','
+            << (m.has_state() ? tr.y[n][2] : 0.0) << '\n';
+      csv << '\n';
+      ++id;
+    }
+  io::write_atomic(c.out / "portrait.csv", csv.str());
+  // The equilibrium theta = 0 with the full state's eigenvalues; the cycle from a small kick.
+  const auto ev = fitting::linear_eigenvalues(m, I, L, K);
+  json eigen = json::array();
+  for (const auto& z : ev) eigen.push_back({z.real(), z.imag()});
+  const bool unstable = ev.front().real() > 0.0;
+  const bool oscillatory = std::abs(ev.front().imag()) > 0.0;
+  const std::string type = std::string(unstable ? "unstable " : "stable ") + (oscillatory ? "focus" : "node");
+  const fitting::LagCycle lc = fitting::lag_free_cycle(m, I, L, K, 0.0, deg2rad(0.5));
+  json sum;
+  sum["kind"] = "lag";
+  sum["dynamics"] = {{"inertia", I}, {"damping", L}, {"stiffness", K}};
+  sum["equilibria"] = json::array({{{"theta_deg", 0.0}, {"type", type}, {"eigenvalues", eigen}}});
+  json cycles = json::array();
+  if (lc.settled) cycles.push_back({{"amplitude_deg", rad2deg(lc.amplitude)}, {"period", lc.period}, {"stable", true}});
+  sum["limit_cycles"] = cycles;
+  sum["lc_amplitude_deg"] = lc.settled ? json(rad2deg(lc.amplitude)) : json(nullptr);
+  sum["lc_period"] = lc.settled ? json(lc.period) : json(nullptr);
+  sum["notes"] = "the stable cycle reached from a kick of 0.5 deg per unit time; unstable cycles are not searched for "
+                 "in a lag model yet";
+  // The CFD trajectory (--history, or the model's first free run) and the model's run from its start.
+  fs::path sim = c.history;
+  if (sim.empty()) {
+    std::ifstream in(file);
+    const json mj = json::parse(in);
+    if (mj.contains("runs"))
+      for (const json& r : mj["runs"])
+        if (r.value("kind", "") == "free" && fs::exists(r.value("history", std::string()))) {
+          sim = r["history"].get<std::string>();
+          break;
+        }
+  }
+  bool have_sim = false;
+  if (!sim.empty()) {
+    const fitting::RollHistory h = fitting::read_history(sim);
+    std::ostringstream scsv, mcsv;
+    scsv.precision(8);
+    mcsv.precision(8);
+    scsv << "t,theta_deg,theta_dot_deg\n";
+    for (size_t i = 0; i < h.size(); ++i) scsv << h.t[i] << ',' << rad2deg(h.theta[i]) << ',' << rad2deg(h.rate[i]) << '\n';
+    const fitting::StateTrajectory tr =
+        fitting::lag_simulate(m, I, L, K, h.theta.front(), h.rate.front(), 0.0, h.t.back() - h.t.front(), 0.02);
+    mcsv << "t,theta_deg,theta_dot_deg\n";
+    for (size_t n = 0; n < tr.t.size(); ++n)
+      mcsv << h.t.front() + tr.t[n] << ',' << rad2deg(tr.y[n][0]) << ',' << rad2deg(tr.y[n][1]) << '\n';
+    io::write_atomic(c.out / "simulation.csv", scsv.str());
+    io::write_atomic(c.out / "model_from_simulation_start.csv", mcsv.str());
+    sum["simulation"] = fs::absolute(sim).string();
+    have_sim = true;
+  }
+  const std::string text = sum.dump(2) + "\n";
+  io::write_atomic(c.out / "summary.json", text);
+  std::ostringstream gp;
+  gp << "set terminal pngcairo size 900,800 font 'Sans,11'\nset grid\nset termoption noenhanced\n"
+     << "set datafile separator ','\nset output 'phase_portrait.png'\n"
+     << "set title 'lag model (tau " << m.tau << "), I " << I << ", lambda " << L << ", k " << K
+     << ": the theta, dtheta/dt projection'\nset xlabel 'theta (deg)'\nset ylabel 'dtheta/dt (deg per unit time)'\n"
+     << "set xrange [" << -1.3 * c.range_deg << ":" << 1.3 * c.range_deg << "]\nset yrange [" << -2.5 * c.range_deg
+     << ":" << 2.5 * c.range_deg << "]\n"
+     << "plot 'portrait.csv' skip 1 using 3:4 with lines lc 'gray70' title 'model, from rest of the flow'";
+  if (have_sim)
+    gp << ", 'simulation.csv' skip 1 using 2:3 with lines lw 2 lc 'red' title 'CFD (" << sim.parent_path().filename().string()
+       << ")', 'model_from_simulation_start.csv' skip 1 using 2:3 with lines lw 2 dt 2 lc 'blue' title 'model from the "
+          "CFD start'";
+  gp << "\n";
+  gnuplot(c.out, gp.str());
   return text;
 }
 

@@ -41,13 +41,30 @@ assert "linear" in s and "growth_rate" in s["linear"], s
 print("ok: fit --model lag: a1 + b1 = %.4f (-0.2), a4 = %.4f (-0.1), tau %.3g, rms %.2e" % (c["a1"] + m["lag"]["b"][0], c["a4"], m["lag"]["tau"], m["rms"]))
 PY
 [ -s "$work/lag/frequency_response.png" ] || fail "no frequency_response.png"
-"$bin" phase "$work/lag/model.json" --out "$work/lagphase" > /dev/null 2> "$work/lagphase.err" && fail "phase took a lag model"
-grep -q "a lag model" "$work/lagphase.err" && [ "$(wc -l < "$work/lagphase.err")" -eq 1 ] || fail "phase refusal: $(cat "$work/lagphase.err")"
+# phase of a lag model: the full state's eigenvalues at theta = 0 are the fit's linear
+# prediction; the cycle from a small kick; the history's trajectory and the model's.
+"$bin" phase "$work/lag/model.json" --history "$work/history.csv" --t-end 30 --out "$work/lagphase" > /dev/null 2> "$work/lagphase.err" ||
+  fail "phase of a lag model: $(cat "$work/lagphase.err")"
+python3 - "$work" <<'PY' || fail "lag phase"
+import json, sys
+w = sys.argv[1]
+p = json.load(open(w + "/lagphase/summary.json")); f = json.load(open(w + "/lag/summary.json"))
+ev = p["equilibria"][0]["eigenvalues"][0]
+assert abs(ev[0] - f["linear"]["growth_rate"]) < 1e-12 and abs(abs(ev[1]) - f["linear"]["frequency"]) < 1e-12, (ev, f["linear"])
+assert p["equilibria"][0]["type"] == "unstable focus", p
+# The van der Pol history's cycle: amplitude 2 sqrt(-a2 / a4) = 2 rad by averaging.
+assert p["limit_cycles"] and abs(p["lc_amplitude_deg"] - 114.6) < 3.0, p
+print("ok: phase of a lag model: %s, eigenvalue %.4f +- %.4f i, cycle %.1f deg" % (p["equilibria"][0]["type"], ev[0], abs(ev[1]), p["lc_amplitude_deg"]))
+PY
+[ -s "$work/lagphase/phase_portrait.png" ] && [ -s "$work/lagphase/model_from_simulation_start.csv" ] || fail "lag phase outputs"
+"$bin" phase "$work/lag/model.json" --hopf damping --hopf-range 0,1 --out "$work/lagphase2" > /dev/null 2> "$work/lagphase.err" &&
+  fail "--hopf taken for a lag model"
+grep -q "not for a lag model yet" "$work/lagphase.err" && [ "$(wc -l < "$work/lagphase.err")" -eq 1 ] || fail "refusal: $(cat "$work/lagphase.err")"
 "$bin" fit "$work/history.csv" "$work/history.csv" --out "$work/two" > /dev/null 2> "$work/two.err" && fail "12-term fit of two histories"
 grep -q "give --model lag" "$work/two.err" || fail "two-history message: $(cat "$work/two.err")"
 "$bin" fit "$work/history.csv" --model lag --lag-terms 2 --out "$work/lag2" > /dev/null 2> "$work/lag2.err" && fail "lag term 2 accepted"
 grep -q "duplicates a direct term" "$work/lag2.err" || fail "lag term 2 message: $(cat "$work/lag2.err")"
-echo "ok: phase refuses a lag model; 12-term refuses two histories; the lag refuses th' as input"
+echo "ok: phase --hopf refuses a lag model; 12-term refuses two histories; the lag refuses th' as input"
 # phase reads a tuning study's reduced_model.json too (one reader of model files).
 python3 - "$work" <<'PY'
 import json, sys
