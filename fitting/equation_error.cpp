@@ -184,6 +184,19 @@ std::vector<std::string> fit_warnings(const FitResult& r, const RollHistory& win
       out.push_back(os.str());
     }
   }
+  // With nonlinear terms, what the model does at small amplitudes (the onset, the
+  // stability of theta = 0, the growth from rest) is extrapolated from larger ones.
+  if (nonlinear > 0 && !wp.empty()) {
+    const double smallest = *std::min_element(wp.begin(), wp.end());
+    if (smallest * 180.0 / kPi > 5.0) {
+      std::ostringstream os;
+      os.precision(3);
+      os << "the window holds no half-cycle below " << smallest * 180.0 / kPi
+         << " deg: the model says nothing about small amplitudes (the stability of theta = 0, the onset, the growth "
+            "from rest); fit a run that grows from a small disturbance";
+      out.push_back(os.str());
+    }
+  }
   int loose = 0, fitted = 0;
   for (int k : r.terms) {
     if (k > 12) continue;

@@ -69,7 +69,9 @@ std::vector<double> half_cycle_peaks(const RollHistory& h);
 /// Whether a fit identifies its model, in words (empty when it does): a window that
 /// holds one amplitude only (the peaks vary by less than 25 %: the odd powers of
 /// theta and theta' are then nearly collinear with the linear terms) and
-/// coefficients whose standard errors exceed their values.  With the whole history
+/// coefficients whose standard errors exceed their values; with nonlinear terms, a
+/// window with no half-cycle below 5 degrees (the model then says nothing about small
+/// amplitudes).  With the whole history
 /// it names a window that includes the growth (from the first half-cycle above 10 %
 /// of the largest peak).
 std::vector<std::string> fit_warnings(const FitResult& r, const RollHistory& window, const RollHistory& full);

@@ -1,6 +1,8 @@
 // Model identification: coefficients recovered from synthetic histories.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cmath>
 #include <random>
 #include <sstream>
@@ -119,6 +121,10 @@ TEST(EquationError, WarnsWhenTheWindowHoldsOneAmplitude) {
   ASSERT_GE(wc.size(), 2u);
   EXPECT_NE(wc[0].find("one amplitude"), std::string::npos) << wc[0];
   EXPECT_NE(wc.back().find("--from"), std::string::npos) << wc.back();
+  // The saturated cycle (20 degrees) holds no small amplitudes: said too.
+  EXPECT_TRUE(std::any_of(wc.begin(), wc.end(), [](const std::string& w) {
+    return w.find("says nothing about small amplitudes") != std::string::npos;
+  }));
   const FitResult rg = fit_equation_error(all, FitOptions{});
   const auto wg = fit_warnings(rg, all, all);
   EXPECT_TRUE(wg.empty()) << wg.front();
