@@ -120,47 +120,50 @@ int state_rhs(realtype t, N_Vector y, N_Vector yd, void* data) {
 StateTrajectory integrate_states(const StateRhs& f, std::vector<double> y0, double t_end, double dt_out,
                                  const OdeOptions& o) {
   const auto n = static_cast<sunindextype>(y0.size());
-  Context c;
-  N_Vector y = check_ptr(N_VNew_Serial(n, c.ctx), "N_VNew_Serial");
-  for (sunindextype i = 0; i < n; ++i) NV_Ith_S(y, i) = y0[static_cast<size_t>(i)];
-  void* mem = check_ptr(CVodeCreate(CV_BDF, c.ctx), "CVodeCreate");
-  SUNMatrix A = check_ptr(SUNDenseMatrix(n, n, c.ctx), "SUNDenseMatrix");
-  SUNLinearSolver ls = check_ptr(SUNLinSol_Dense(y, A, c.ctx), "SUNLinSol_Dense");
-  StateTrajectory tr;
-  try {
-    check(CVodeSetErrHandlerFn(mem, quiet_cvode, nullptr), "CVodeSetErrHandlerFn");
-    check(CVodeInit(mem, state_rhs, 0.0, y), "CVodeInit");
-    check(CVodeSStolerances(mem, o.rtol, o.atol), "CVodeSStolerances");
-    check(CVodeSetUserData(mem, const_cast<StateRhs*>(&f)), "CVodeSetUserData");
-    check(CVodeSetLinearSolver(mem, ls, A), "CVodeSetLinearSolver");
-    check(CVodeSetMaxNumSteps(mem, 200000), "CVodeSetMaxNumSteps");
-    tr.t.push_back(0.0);
-    tr.y.push_back(y0);
-    const int steps = static_cast<int>(std::ceil(t_end / dt_out - 1e-9));
-    for (int s = 1; s <= steps; ++s) {
-      double t = 0.0;
-      if (CVode(mem, std::min(t_end, s * dt_out), y, &t, CV_NORMAL) < 0) {
-        tr.diverged = true;
-        break;
-      }
-      tr.t.push_back(t);
-      tr.y.emplace_back(N_VGetArrayPointer(y), N_VGetArrayPointer(y) + n);
-      if (std::abs(NV_Ith_S(y, 0)) > o.divergence_bound) {
-        tr.diverged = true;
-        break;
-      }
+  // The solver's objects, freed in reverse order of making whatever happens.
+  struct Owned {
+    Context c;
+    N_Vector y = nullptr;
+    void* mem = nullptr;
+    SUNMatrix A = nullptr;
+    SUNLinearSolver ls = nullptr;
+    ~Owned() {
+      if (mem) CVodeFree(&mem);
+      if (ls) SUNLinSolFree(ls);
+      if (A) SUNMatDestroy(A);
+      if (y) N_VDestroy(y);
     }
-  } catch (...) {
-    CVodeFree(&mem);
-    SUNLinSolFree(ls);
-    SUNMatDestroy(A);
-    N_VDestroy(y);
-    throw;
+  } o_;
+  o_.y = check_ptr(N_VNew_Serial(n, o_.c.ctx), "N_VNew_Serial");
+  N_Vector y = o_.y;
+  for (sunindextype i = 0; i < n; ++i) NV_Ith_S(y, i) = y0[static_cast<size_t>(i)];
+  o_.mem = check_ptr(CVodeCreate(CV_BDF, o_.c.ctx), "CVodeCreate");
+  o_.A = check_ptr(SUNDenseMatrix(n, n, o_.c.ctx), "SUNDenseMatrix");
+  o_.ls = check_ptr(SUNLinSol_Dense(y, o_.A, o_.c.ctx), "SUNLinSol_Dense");
+  void* mem = o_.mem;
+  StateTrajectory tr;
+  check(CVodeSetErrHandlerFn(mem, quiet_cvode, nullptr), "CVodeSetErrHandlerFn");
+  check(CVodeInit(mem, state_rhs, 0.0, y), "CVodeInit");
+  check(CVodeSStolerances(mem, o.rtol, o.atol), "CVodeSStolerances");
+  check(CVodeSetUserData(mem, const_cast<StateRhs*>(&f)), "CVodeSetUserData");
+  check(CVodeSetLinearSolver(mem, o_.ls, o_.A), "CVodeSetLinearSolver");
+  check(CVodeSetMaxNumSteps(mem, 200000), "CVodeSetMaxNumSteps");
+  tr.t.push_back(0.0);
+  tr.y.push_back(y0);
+  const int steps = static_cast<int>(std::ceil(t_end / dt_out - 1e-9));
+  for (int s = 1; s <= steps; ++s) {
+    double t = 0.0;
+    if (CVode(mem, std::min(t_end, s * dt_out), y, &t, CV_NORMAL) < 0) {
+      tr.diverged = true;
+      break;
+    }
+    tr.t.push_back(t);
+    tr.y.emplace_back(N_VGetArrayPointer(y), N_VGetArrayPointer(y) + n);
+    if (std::abs(NV_Ith_S(y, 0)) > o.divergence_bound) {
+      tr.diverged = true;
+      break;
+    }
   }
-  CVodeFree(&mem);
-  SUNLinSolFree(ls);
-  SUNMatDestroy(A);
-  N_VDestroy(y);
   return tr;
 }
 

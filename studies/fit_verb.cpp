@@ -379,11 +379,7 @@ std::string run_phase_in(const PhaseCommand& c) {
   bool have_sim = false;
   if (!sim.empty()) {
     const fitting::RollHistory h = fitting::read_history(sim);
-    std::ostringstream scsv;
-    scsv.precision(8);
-    scsv << "t,theta_deg,theta_dot_deg\n";
-    for (size_t n = 0; n < h.size(); ++n) scsv << h.t[n] << ',' << rad2deg(h.theta[n]) << ',' << rad2deg(h.rate[n]) << '\n';
-    io::write_atomic(c.out / "simulation.csv", scsv.str());
+    io::write_atomic(c.out / "simulation.csv", trajectory_csv(h.t, h.theta, h.rate));
     sum["simulation_history"] = fs::absolute(sim).string();
     have_sim = true;
   }
@@ -413,6 +409,15 @@ std::string run_phase_in(const PhaseCommand& c) {
   return text;
 }
 }  // namespace
+
+std::string trajectory_csv(const std::vector<double>& t, const std::vector<double>& theta,
+                           const std::vector<double>& rate, double t_offset) {
+  std::ostringstream os;
+  os.precision(8);
+  os << "t,theta_deg,theta_dot_deg\n";
+  for (size_t n = 0; n < t.size(); ++n) os << t_offset + t[n] << ',' << rad2deg(theta[n]) << ',' << rad2deg(rate[n]) << '\n';
+  return os.str();
+}
 
 // The results go to a work folder that replaces c.out whole when the command has
 // finished (studies/result_folder.hpp): a failed command leaves c.out as it was.

@@ -48,6 +48,11 @@ struct PhaseCommand {
   std::vector<std::string> marks;  // "label=value": vertical lines on the diagram (other onset estimates)
 };
 
+/// "t,theta_deg,theta_dot_deg" rows of a trajectory (rad in, degrees out): the
+/// simulation and model tracks of the phase plots.
+std::string trajectory_csv(const std::vector<double>& t, const std::vector<double>& theta,
+                           const std::vector<double>& rate, double t_offset = 0.0);
+
 /// `phase` of a lag model (studies/lag_fit_verb.cpp): trajectories of its three states
 /// projected on theta-theta', its equilibrium's eigenvalues, its limit cycle, and the
 /// CFD history it was fitted to (or --history) with the model's run from its start.

@@ -335,19 +335,16 @@ std::string run_phase_lag(const PhaseCommand& c, const fs::path& file) {
   bool have_sim = false;
   if (!sim.empty()) {
     const fitting::RollHistory h = fitting::read_history(sim);
-    std::ostringstream scsv, mcsv;
-    scsv.precision(8);
-    mcsv.precision(8);
-    scsv << "t,theta_deg,theta_dot_deg\n";
-    for (size_t i = 0; i < h.size(); ++i) scsv << h.t[i] << ',' << rad2deg(h.theta[i]) << ',' << rad2deg(h.rate[i]) << '\n';
     const fitting::StateTrajectory tr =
         fitting::lag_simulate(m, I, L, K, h.theta.front(), h.rate.front(), 0.0, h.t.back() - h.t.front(), 0.02);
-    mcsv << "t,theta_deg,theta_dot_deg\n";
-    for (size_t n = 0; n < tr.t.size(); ++n)
-      mcsv << h.t.front() + tr.t[n] << ',' << rad2deg(tr.y[n][0]) << ',' << rad2deg(tr.y[n][1]) << '\n';
-    io::write_atomic(c.out / "simulation.csv", scsv.str());
-    io::write_atomic(c.out / "model_from_simulation_start.csv", mcsv.str());
-    sum["simulation"] = fs::absolute(sim).string();
+    std::vector<double> th(tr.t.size()), om(tr.t.size());
+    for (size_t n = 0; n < tr.t.size(); ++n) {
+      th[n] = tr.y[n][0];
+      om[n] = tr.y[n][1];
+    }
+    io::write_atomic(c.out / "simulation.csv", trajectory_csv(h.t, h.theta, h.rate));
+    io::write_atomic(c.out / "model_from_simulation_start.csv", trajectory_csv(tr.t, th, om, h.t.front()));
+    sum["simulation_history"] = fs::absolute(sim).string();
     have_sim = true;
   }
   const std::string text = sum.dump(2) + "\n";

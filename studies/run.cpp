@@ -215,7 +215,7 @@ json summary_object(const Study& st, const RunSummary& r) {
     const bool have_load = ::getloadavg(load, 3) == 3;
     sum["threads"] = {{"max", t.max_threads}, {"adaptive", t.adaptive}, {"steps_on_one", t.units_single},
                       {"steps_on_max", t.units_team}, {"switches", t.switches},
-                      {"mean_step_s_one", t.mean_single_s}, {"mean_step_s_max", t.mean_team_s}};
+                      {"median_step_s_one", t.median_single_s}, {"median_step_s_max", t.median_team_s}};
     if (have_load) sum["load_average"] = {load[0], load[1], load[2]};
   }
   sum["steps"] = r.steps;

@@ -9,6 +9,8 @@
 #include <complex>
 #include <random>
 
+#include <Eigen/Dense>
+
 #include "core/types.hpp"
 #include "fitting/lag_model.hpp"
 
@@ -134,7 +136,7 @@ TEST(LagModel, RecoversItsParametersWithNoiseWithinTheirStandardErrors) {
   within(r.model.b[1], m.b[1], r.b_std_error[1], "b3");
 }
 
-TEST(LagModel, WithoutLagTermsItIsTheTwelveTermFit) {
+TEST(LagModel, WithoutLagTermsItIsTheQuasiSteadyLeastSquaresFit) {
   LagModel m = known();
   m.lag_terms.clear();
   m.b.clear();
@@ -142,10 +144,16 @@ TEST(LagModel, WithoutLagTermsItIsTheTwelveTermFit) {
   LagFitOptions o = options();
   o.lag_terms.clear();
   const LagFitResult r = fit_lag(hs, {HistoryKind::forced}, o);
-  FitOptions eo;
-  eo.terms = o.terms;
-  const FitResult e = fit_equation_error(hs[0], eo);
-  for (int k : {0, 1, 2}) EXPECT_NEAR(r.model.a[k], e.a[k], 1e-8 * (std::abs(e.a[k]) + 1e-3)) << "a" << k + 1;
+  // The reference: the same least-squares problem solved directly (QR).
+  Eigen::MatrixXd X(static_cast<Eigen::Index>(hs[0].size()), 3);
+  Eigen::VectorXd y(X.rows());
+  for (Eigen::Index i = 0; i < X.rows(); ++i) {
+    const auto reg = regressors(hs[0].theta[static_cast<size_t>(i)], hs[0].rate[static_cast<size_t>(i)]);
+    for (int c = 0; c < 3; ++c) X(i, c) = reg[static_cast<size_t>(c)];
+    y(i) = hs[0].cr[static_cast<size_t>(i)];
+  }
+  const Eigen::VectorXd e = X.colPivHouseholderQr().solve(y);
+  for (int k : {0, 1, 2}) EXPECT_NEAR(r.model.a[k], e(k), 1e-9 * (std::abs(e(k)) + 1e-3)) << "a" << k + 1;
 }
 
 TEST(LagModel, WarnsWhatOneLargeFreeHistoryCannotTell) {

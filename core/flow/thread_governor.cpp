@@ -53,7 +53,7 @@ void ThreadGovernor::end(double seconds) {
   }
   ++since_probe_;
   // The load changed: the preferred team slowed down since the last decision.
-  const bool drift = reference_s_ > 0.0 && filled_[idx] == kWindow && mean_of(idx) > 1.3 * reference_s_;
+  const bool drift = reference_s_ > 0.0 && filled_[idx] == kWindow && median_of(idx) > 1.3 * reference_s_;
   if (since_probe_ >= interval_ || (drift && since_probe_ >= kWindow)) {
     if (drift) interval_ = kProbeEvery;
     since_probe_ = 0;
@@ -65,7 +65,7 @@ void ThreadGovernor::end(double seconds) {
 }
 
 // The median of a team's recent units: a unit held up by the scheduler does not move it.
-double ThreadGovernor::mean_of(int t) const {
+double ThreadGovernor::median_of(int t) const {
   const int n = filled_[static_cast<size_t>(t)];
   if (n == 0) return 0.0;
   std::array<double, kWindow> v = recent_[static_cast<size_t>(t)];
@@ -76,27 +76,27 @@ double ThreadGovernor::mean_of(int t) const {
 }
 
 void ThreadGovernor::decide() {
-  const double mean[2] = {mean_of(0), mean_of(1)};
-  stats_.mean_single_s = mean[0];
-  stats_.mean_team_s = mean[1];
+  const double median[2] = {median_of(0), median_of(1)};
+  stats_.median_single_s = median[0];
+  stats_.median_team_s = median[1];
   if (filled_[0] == 0 || filled_[1] == 0) return;
   const int pref = preferred_ == 1 ? 0 : 1, other = 1 - pref;
   // Against noise (on a loaded machine a team's units vary by several times): every
   // unit of the probe must beat the preferred team's median by 3 %.
   double slowest = 0.0;
   for (int n = 0; n < filled_[other]; ++n) slowest = std::max(slowest, recent_[static_cast<size_t>(other)][static_cast<size_t>(n)]);
-  if (slowest < 0.97 * mean[pref]) {
+  if (slowest < 0.97 * median[pref]) {
     preferred_ = other == 0 ? 1 : stats_.max_threads;
     ++stats_.switches;
     // The samples of the team left behind age from now on: start its window afresh.
     filled_[pref] = 0;
     next_[pref] = 0;
     interval_ = kProbeEvery;
-    reference_s_ = mean[other];
+    reference_s_ = median[other];
     return;
   }
   interval_ = std::min(2 * interval_, preferred_ == 1 ? kProbeEveryMaxSingle : kProbeEveryMax);
-  reference_s_ = mean[pref];
+  reference_s_ = median[pref];
 }
 
 }  // namespace wr

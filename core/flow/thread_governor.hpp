@@ -36,7 +36,7 @@ struct ThreadStats {
   long units_single = 0;    // units of work run on one thread
   long units_team = 0;      // units run on max_threads
   int switches = 0;         // changes of the preferred team
-  double mean_single_s = 0.0, mean_team_s = 0.0;  // recent median unit times (0: not measured)
+  double median_single_s = 0.0, median_team_s = 0.0;  // recent median unit times (0: not measured)
 };
 
 class ThreadGovernor {
@@ -63,7 +63,7 @@ class ThreadGovernor {
 
  private:
   void decide();
-  double mean_of(int t) const;
+  double median_of(int t) const;
   using clock = std::chrono::steady_clock;
   static constexpr int kWindow = 8;    // recent units of each team that are averaged
   static constexpr int kProbeEvery = 48;   // units on the preferred team before the first probes
@@ -74,7 +74,7 @@ class ThreadGovernor {
   int previous_threads_ = 1;  // restored on destruction
   int preferred_ = 1, team_ = 1;
   int since_probe_ = 0, probe_left_ = 0, interval_ = kProbeEvery;
-  double reference_s_ = 0.0;  // the preferred team's mean unit at the last decision
+  double reference_s_ = 0.0;  // the preferred team's median unit at the last decision
   bool skip_next_ = false;
   std::array<std::array<double, kWindow>, 2> recent_{};
   std::array<int, 2> filled_{}, next_{};
