@@ -16,46 +16,62 @@ using Mat = Eigen::MatrixXd;
 using CMat = Eigen::MatrixXcd;
 using cd = std::complex<double>;
 
-// E x' = M x (+ e4 v): states theta, theta', z, d, d' and, with a delay, the Pade states.
-// closed: the actuator's command is the controller's (delayed) output; else v is free.
-void descriptor(const FlapReducedModel& m, const FeedbackGains& g, bool closed, Mat& E, Mat& M) {
+// E x' = M x (+ e_act v): states theta, theta', z (with the integral), d, d', the Pade
+// states (with a delay, closed loop) and the lag model's x and y.  closed: the
+// actuator's command is the controller's (delayed) output; else v is free.
+struct Index {
+  int th = 0, om = 1, z = -1, d = -1, eta = -1, p1 = -1, p2 = -1, x = -1, x2 = -1, y = -1, n = 0;
+};
+Index descriptor(const FlapReducedModel& m, const FeedbackGains& g, bool closed, Mat& E, Mat& M) {
   const double Ie = m.props.composite_inertia(), A = m.props.coupling();
-  const bool pade = closed && g.delay > 0.0;
-  const int n = pade ? 7 : 5;
+  const LagModel& a = m.aero;
+  Index ix;
+  int n = 2;
+  if (g.ki != 0.0) ix.z = n++;  // without the integral z is not a state (its eigenvalue 0 is spurious)
+  ix.d = n++;
+  ix.eta = n++;
+  if (closed && g.delay > 0.0) {
+    ix.p1 = n++;
+    ix.p2 = n++;
+  }
+  if (a.has_state()) ix.x = n++;
+  if (a.lag2) ix.x2 = n++;
+  if (a.flap_lag) ix.y = n++;
+  ix.n = n;
   E = Mat::Zero(n, n);
   M = Mat::Zero(n, n);
   const double k = m.roll.stiffness, lambda = m.roll.damping;
-  E(0, 0) = 1.0, M(0, 1) = 1.0;                             // theta' = omega
-  E(1, 1) = Ie, E(1, 4) = -(m.f[2] - A);                    // the wing (Eq. 15 linearised)
-  M(1, 0) = m.a[0] - k, M(1, 1) = m.a[1] - lambda, M(1, 3) = m.f[0], M(1, 4) = m.f[1];
-  E(2, 2) = 1.0, M(2, 0) = 1.0;                             // z' = theta
-  E(3, 3) = 1.0, M(3, 4) = 1.0;                             // d' = eta
-  M(4, 3) = -1.0, M(4, 4) = -g.lag;                         // 0 = v - d - lag eta
-  if (!closed) return;
+  E(ix.th, ix.th) = 1.0, M(ix.th, ix.om) = 1.0;                             // theta' = omega
+  E(ix.om, ix.om) = Ie - a.added_inertia, E(ix.om, ix.eta) = -(a.f[2] - A);  // the wing (Eq. 15 linearised)
+  M(ix.om, ix.th) = a.a[0] - k, M(ix.om, ix.om) = a.a[1] - lambda, M(ix.om, ix.d) = a.f[0], M(ix.om, ix.eta) = a.f[1];
+  if (ix.z >= 0) E(ix.z, ix.z) = 1.0, M(ix.z, ix.th) = 1.0;  // z' = theta
+  E(ix.d, ix.d) = 1.0, M(ix.d, ix.eta) = 1.0;                  // d' = eta
+  M(ix.eta, ix.d) = -1.0, M(ix.eta, ix.eta) = -g.lag;          // 0 = v - d - lag eta
+  if (ix.x >= 0) {  // tau x' = b1 theta - x (the lag's input linearised at theta = 0)
+    double b1 = 0.0;
+    for (size_t c = 0; c < a.lag_terms.size(); ++c)
+      if (a.lag_terms[c] == 1) b1 = a.b[c];
+    E(ix.x, ix.x) = a.tau, M(ix.x, ix.th) = b1, M(ix.x, ix.x) = -1.0, M(ix.om, ix.x) = 1.0;
+  }
+  if (ix.x2 >= 0) E(ix.x2, ix.x2) = a.tau2, M(ix.x2, ix.th) = a.b2, M(ix.x2, ix.x2) = -1.0, M(ix.om, ix.x2) = 1.0;
+  if (ix.y >= 0) E(ix.y, ix.y) = a.flap_tau, M(ix.y, ix.d) = a.flap_gain, M(ix.y, ix.y) = -1.0, M(ix.om, ix.y) = 1.0;
+  if (!closed) return ix;
   // v = u(t - delay), u = -(Kp theta + Kd omega + Ki z); the (2,2) Pade approximant
   // e^{-sT} = 1 - (12/T) s / (s^2 + (6/T) s + 12/T^2).
-  const double c[3] = {-g.kp, -g.kd, -g.ki};
-  for (int j = 0; j < 3; ++j) M(4, j) += c[j];
-  if (pade) {
+  auto add_control = [&](int row) {
+    M(row, ix.th) += -g.kp;
+    M(row, ix.om) += -g.kd;
+    if (ix.z >= 0) M(row, ix.z) += -g.ki;
+  };
+  add_control(ix.eta);
+  if (ix.p1 >= 0) {
     const double T = g.delay;
-    M(4, 6) += -12.0 / T;
-    E(5, 5) = 1.0, M(5, 6) = 1.0;
-    E(6, 6) = 1.0, M(6, 5) = -12.0 / (T * T), M(6, 6) = -6.0 / T;
-    for (int j = 0; j < 3; ++j) M(6, j) += c[j];
+    M(ix.eta, ix.p2) += -12.0 / T;
+    E(ix.p1, ix.p1) = 1.0, M(ix.p1, ix.p2) = 1.0;
+    E(ix.p2, ix.p2) = 1.0, M(ix.p2, ix.p1) = -12.0 / (T * T), M(ix.p2, ix.p2) = -6.0 / T;
+    add_control(ix.p2);
   }
-  if (g.ki == 0.0) {  // without the integral, z is not a state of the loop (its eigenvalue 0 is spurious)
-    auto drop = [](Mat& X) {
-      Mat Y(X.rows() - 1, X.cols() - 1);
-      const Eigen::Index r = X.rows();
-      Y.topLeftCorner(2, 2) = X.topLeftCorner(2, 2);
-      Y.topRightCorner(2, r - 3) = X.topRightCorner(2, r - 3);
-      Y.bottomLeftCorner(r - 3, 2) = X.bottomLeftCorner(r - 3, 2);
-      Y.bottomRightCorner(r - 3, r - 3) = X.bottomRightCorner(r - 3, r - 3);
-      X = Y;
-    };
-    drop(E);
-    drop(M);
-  }
+  return ix;
 }
 
 FeedbackGains scaled(FeedbackGains g, double s) {
@@ -97,14 +113,13 @@ std::vector<std::complex<double>> closed_loop_eigenvalues(const FlapReducedModel
 
 std::complex<double> loop_gain(const FlapReducedModel& m, const FeedbackGains& g, double w) {
   Mat E, M;
-  descriptor(m, g, false, E, M);
+  const Index ix = descriptor(m, g, false, E, M);
   const cd iw(0.0, w);
   const CMat K = iw * E.cast<cd>() - M.cast<cd>();
-  const Eigen::Index n = E.rows();  // 5 states, or 4 without the integral
-  Eigen::VectorXcd b = Eigen::VectorXcd::Zero(n);
-  b(n - 1) = 1.0;  // the actuator's row
+  Eigen::VectorXcd b = Eigen::VectorXcd::Zero(ix.n);
+  b(ix.eta) = 1.0;  // the actuator's row
   const Eigen::VectorXcd x = K.fullPivLu().solve(b);
-  const cd u = -(g.kp * x(0) + g.kd * x(1) + (n == 5 ? g.ki * x(2) : cd(0.0)));
+  const cd u = -(g.kp * x(ix.th) + g.kd * x(ix.om) + (ix.z >= 0 ? g.ki * x(ix.z) : cd(0.0)));
   return -std::exp(-iw * g.delay) * u;
 }
 

@@ -1,11 +1,13 @@
 // Linear analysis of the feedback loop on the reduced model (docs/theory.md, "Feedback
 // flap control"): the reduced model with flap terms linearised at theta = 0,
 //
-//   I_e theta'' = (a1 - k) theta + (a2 - lambda) theta' + f1 d + f2 d' + (f3 - A) d''
+//   (I_e - m) theta'' = (a1 - k) theta + (a2 - lambda) theta' + f1 d + f2 d' + (f3 - A) d'' + x + x2 + y
 //   lag d' = u(t - delay) - d,   u = -(Kp theta + Kd theta' + Ki z),  z' = theta
+//   tau x' + x = b1 theta,  tau2 x2' + x2 = b2 theta,  tau_f y' + y = c d
+//   (a lag model's states, those it has)
 //
 // with I_e and A the wing-flap inertia and the flap's inertial coupling of Eq. 15
-// (Eq. 14 linearised at d = 0 is the same).  The states x = (theta, theta', z, d, d')
+// (Eq. 14 linearised at d = 0 is the same).  The states (theta, theta', z, d, d', x, x2, y)
 // follow E x' = M x + B v (v the actuator's command; the actuator row is algebraic,
 // so E is singular and the generalised eigenproblem has infinite eigenvalues, which
 // are dropped).  The delay is exact in the loop's frequency response and a (2,2) Pade

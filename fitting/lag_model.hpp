@@ -4,6 +4,9 @@
 //   C_r = P12(th, th') + x + m th''
 //   tau x' + x = g(th, th') = sum_k b_k phi_k(th, th'),
 //
+//   (second) + x2,                          tau2 x2' + x2 = b2 th
+//   (flaps)  + f1 d + f2 d' + f3 d'' + y,   tau_f y' + y = c d
+//
 // phi_k among the first six regressors of the 12-term model: th, th^3, th th'^2,
 // th'^3 (k = 1, 3, 5, 6; g may depend on amplitude).  th' and th^2 th' are refused:
 // each is the rate of th or th^3 / 3, and through the lag a rate term equals a direct
@@ -34,19 +37,33 @@ struct LagModel {
   std::vector<double> b;      // their coefficients
   double tau = 1.0;           // the lag (L / a_inf); no state when lag_terms is empty
   double added_inertia = 0.0; // m: C_r per rad per unit time squared
+  // A second, linear lag of the roll: tau2 x2' + x2 = b2 th (two time constants follow
+  // the derivatives over a wider band of frequencies than one).
+  bool lag2 = false;
+  double tau2 = 1.0, b2 = 0.0;
+  // The flaps' own moment (d = theta21, rad): quasi-steady terms and their own lag.
+  FlapCoefficients f{};       // f1 d + f2 d' + f3 d''
+  bool flap_lag = false;      // the flap state y: tau_f y' + y = c d
+  double flap_gain = 0.0;     // c
+  double flap_tau = 1.0;      // tau_f
   bool has_state() const { return !lag_terms.empty(); }
+  /// The wing's states: x (when has_state()) and x2 (when lag2).
+  int wing_states() const { return (has_state() ? 1 : 0) + (lag2 ? 1 : 0); }
+  bool has_flap_terms() const { return flap_lag || f[0] != 0.0 || f[1] != 0.0 || f[2] != 0.0; }
   /// g(th, th').
   double lag_input(double th, double thd) const;
-  /// The model's C_r along a history (th, th', th'' measured), the state from x0 at
-  /// the first row.
-  std::vector<double> cr_along(const RollHistory& h, double x0) const;
+  /// The model's C_r along a history (th, th', th'' and the flap's angle, rate and
+  /// acceleration measured), the states from x0 and y0 at the first row.
+  std::vector<double> cr_along(const RollHistory& h, double x0, double y0 = 0.0, double x20 = 0.0) const;
   /// Small-amplitude response to th = Re(e^{i w t}): C_r = Re(H(w) e^{i w t}); the
   /// forced-roll derivatives are Cr_theta = Re H, Cr_thetadot = Im H / w.
   std::complex<double> response(double w) const;
+  /// The same for the flap, d = Re(e^{i w t}): f1 + i w f2 - w^2 f3 + c / (1 + i w tau_f).
+  std::complex<double> flap_response(double w) const;
 };
 
 /// The roll dynamics I th'' + L th' + K th = C_r with the lag model, linearised at
-/// th = th' = x = 0: the eigenvalues of the 3 x 3 system (2 x 2 without a state).
+/// th = th' = x = x2 = 0: the eigenvalues of the (2 + wing_states()) square system.
 std::vector<std::complex<double>> linear_eigenvalues(const LagModel& m, double inertia, double damping,
                                                      double stiffness);
 
@@ -60,7 +77,8 @@ struct LagCycle {
   double period = 0.0;
   double t_settled = 0.0;
 };
-/// The free wing with the lag model from (th0, th0', x0): th, th', x every dt_out (CVODE).
+/// The free wing with the lag model from (th0, th0', x0), x2 at rest: th, th', then x
+/// and x2 (those the model has) every dt_out (CVODE).
 StateTrajectory lag_simulate(const LagModel& m, double inertia, double damping, double stiffness, double th0,
                              double thd0, double x0, double t_end, double dt_out);
 LagCycle lag_free_cycle(const LagModel& m, double inertia, double damping, double stiffness, double th0,
@@ -70,7 +88,11 @@ struct LagFitOptions {
   std::vector<int> terms = {1, 2, 3, 4, 5};  // of the quasi-steady part
   std::vector<int> lag_terms = {1};          // of g (1, 3, 5, 6)
   bool added_inertia = false;
-  double tau_min = 0.02, tau_max = 50.0;
+  bool lag2 = false;                         // the second, linear lag of the roll
+  bool equal_weights = false;                // each history's misfit scaled by its C_r's RMS
+  std::vector<int> flap_terms;               // f1..f3 as 1, 2, 3 (the histories' flap columns)
+  bool flap_lag = false;                     // the flap's own state y
+  double tau_min = 0.02, tau_max = 50.0;     // of tau and tau_f
   void validate() const;
 };
 
@@ -79,7 +101,12 @@ struct LagFitResult {
   Coefficients a_std_error{};
   std::vector<double> b_std_error;
   double tau_std_error = 0.0, added_inertia_std_error = 0.0;
+  double tau2_std_error = 0.0, b2_std_error = 0.0;
+  FlapCoefficients f_std_error{};
+  double flap_gain_std_error = 0.0, flap_tau_std_error = 0.0;
   std::vector<double> x0;            // the state's start in each history
+  std::vector<double> y0;            // the flap state's
+  std::vector<double> x20;           // the second state's
   std::vector<double> rms_by_history;  // C_r misfit of each history
   double rms = 0.0, r2 = 0.0;
   double condition = 0.0;            // of the scaled Jacobian at the solution

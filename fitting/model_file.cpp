@@ -83,12 +83,35 @@ ModelFile read_model_file(const std::filesystem::path& file) {
       m.lag.added_inertia = mj.value("added_inertia", 0.0);
       if (m.lag.b.size() != m.lag.lag_terms.size() || !(m.lag.tau > 0.0))
         throw InputError(name, "the lag needs tau > 0 and as many b as k");
+      m.lag.f = m.f;
+      if (mj.contains("lag2")) {
+        const json& l2 = mj.at("lag2");
+        m.lag.lag2 = true;
+        m.lag.tau2 = l2.at("tau").get<double>();
+        m.lag.b2 = l2.at("b").get<double>();
+        if (!(m.lag.tau2 > 0.0)) throw InputError(name, "the second lag needs tau > 0");
+      }
+      if (mj.contains("flap_lag")) {
+        const json& fl = mj.at("flap_lag");
+        m.lag.flap_lag = true;
+        m.lag.flap_tau = fl.at("tau").get<double>();
+        m.lag.flap_gain = fl.at("c").get<double>();
+        if (!(m.lag.flap_tau > 0.0)) throw InputError(name, "the flap's lag needs tau > 0");
+      }
     }
   } catch (const InputError&) {
     throw;
   } catch (const std::exception& e) {
     throw InputError(name, std::string("not a model file: ") + InputError::one_line(e.what()));
   }
+  return m;
+}
+
+LagModel ModelFile::aero() const {
+  if (kind == "lag") return lag;
+  LagModel m;
+  m.a = a;
+  m.f = f;
   return m;
 }
 

@@ -24,6 +24,9 @@ struct ModelFile {
   std::string method;
   double r2 = 0.0, rms = 0.0;
   int samples = 0;
+  /// The rolling-moment model: the lag model itself, or the 12-term one (a, f) as a
+  /// lag model with no state.
+  LagModel aero() const;
 };
 
 /// Reads a model file.  InputError on a missing or unreadable file, bad JSON, units

@@ -1,7 +1,9 @@
 // The reduced roll model with flap input (multi-fidelity tuning, docs/theory.md section 8):
 //   C_r = sum a_k r_k(th, th') + f1 theta21 + f2 theta21' + f3 theta21''
-// with the wing-flap dynamics of Eq. 15 (or 14) and theta21(t) from the flap law,
-// integrated by the same RK4 step as the coupled simulation's body.
+// and, for a lag model (fitting/lag_model.hpp), its states x and y and the added
+// inertia, with the wing-flap dynamics of Eq. 15 (or 14) and theta21(t) from the flap
+// law, integrated by the same RK4 step as the coupled simulation's body (the states
+// in the same step).
 #pragma once
 
 #include <vector>
@@ -10,18 +12,19 @@
 #include "core/dynamics/flap_law.hpp"
 #include "core/dynamics/roll_dynamics.hpp"
 #include "fitting/equation_error.hpp"
+#include "fitting/lag_model.hpp"
 #include "fitting/roll_moment_model.hpp"
 
 namespace wr::fitting {
 
 struct FlapReducedModel {
-  Coefficients a{};
-  FlapCoefficients f{};
+  LagModel aero;  // the rolling moment: aero.a, aero.f and, for a lag model, its states
   RollDynamics roll;
   WingFlapProperties props;
   FlapModel model = FlapModel::linear;
+  /// The quasi-steady moment (without the states and the added inertia).
   double moment(double th, double om, const FlapMotion& m) const {
-    return evaluate(a, th, om) + f[0] * m.angle + f[1] * m.rate + f[2] * m.acceleration;
+    return evaluate(aero.a, th, om) + aero.f[0] * m.angle + aero.f[1] * m.rate + aero.f[2] * m.acceleration;
   }
 };
 

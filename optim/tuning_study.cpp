@@ -406,8 +406,8 @@ class TuningStudy {
       m.samples = fr.samples;
       out_.model = m;
     }
-    rm_.a = out_.model->a;
-    rm_.f = out_.model->f;
+    rm_.aero.a = out_.model->a;
+    rm_.aero.f = out_.model->f;
     rm_.roll = st_.dynamics.roll;
     rm_.props = st_.flap_mass();
     rm_.model = st_.flaps.model;

@@ -14,6 +14,10 @@ struct FitCommand {
   std::string model = "12-term";  // or "lag": the model with the flow's state (several inputs)
   std::string lag_terms = "1";    // phi_k of the lag's input: 1, 3, 5, 6
   bool added_inertia = false;     // the lag model's theta'' term
+  std::string flap_terms;         // lag model: the flap's quasi-steady terms, of f1, f2, f3
+  bool flap_lag = false;          // lag model: the flap's own state
+  bool second_lag = false;        // lag model: a second, linear lag of the roll
+  bool equal_weights = false;     // lag model: each run's misfit scaled by its C_r's RMS
   std::vector<double> cycle_damping;  // lag model: the free wing's limit cycle at these dampings
   std::optional<double> from, to;
   std::string terms;  // "a1,a2,..." or empty for all twelve

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 
 #include "core/io/output.hpp"
@@ -65,6 +66,7 @@ struct Input {
   fitting::RollHistory h;
   fitting::HistoryKind kind = fitting::HistoryKind::other;
   double frequency = 0.0, amplitude_deg = 0.0;  // forced runs
+  double flap_frequency = 0.0;                 // runs whose flaps follow a sine law
   json summary;
 };
 
@@ -84,6 +86,8 @@ Input read_input(const fs::path& history, const FitCommand& c) {
     } else if (st.motion.kind == MotionKind::free_roll) {
       in.kind = fitting::HistoryKind::free;
     }
+    if (st.flaps.enabled && !st.flaps.feedback && st.flaps.law.decay == FlapDecay::none && st.flaps.law.frequency > 0.0)
+      in.flap_frequency = st.flaps.law.frequency;
   } else if (in.summary.contains("Cr_thetadot")) {
     in.kind = fitting::HistoryKind::forced;
   } else if (in.summary.contains("dynamics")) {
@@ -96,6 +100,26 @@ Input read_input(const fs::path& history, const FitCommand& c) {
   }
   in.h = all.window(c.from.value_or(t0), c.to.value_or(t1));
   return in;
+}
+
+// The first harmonic of C_r per radian of flap, over the whole periods after the first
+// of a run whose flaps follow a sine of frequency w: C_r1 / d1 (complex amplitudes).
+std::optional<std::complex<double>> flap_harmonic(const fitting::RollHistory& h, double w) {
+  if (h.flap.empty() || !(w > 0.0)) return std::nullopt;
+  const double T = 2.0 * kPi / w, t_first = h.t.front() + T;
+  const int periods = static_cast<int>(std::floor((h.t.back() - t_first) / T + 1e-9));
+  if (periods < 1) return std::nullopt;
+  const double t_last = t_first + periods * T;
+  std::complex<double> c(0.0), d(0.0);
+  for (size_t i = 1; i < h.size(); ++i) {  // trapezoids on [t_first, t_last]
+    const double a = h.t[i - 1], b = h.t[i];
+    if (a < t_first - 1e-12 || b > t_last + 1e-9) continue;
+    const std::complex<double> ea = std::exp(std::complex<double>(0.0, -w * a)), eb = std::exp(std::complex<double>(0.0, -w * b));
+    c += 0.5 * (b - a) * (h.cr[i - 1] * ea + h.cr[i] * eb);
+    d += 0.5 * (b - a) * (h.flap[i - 1] * ea + h.flap[i] * eb);
+  }
+  if (std::abs(d) == 0.0) return std::nullopt;
+  return c / d;
 }
 
 const char* kind_name(fitting::HistoryKind k) {
@@ -136,6 +160,10 @@ std::string run_fit_lag(const FitCommand& c) {
                             : numbers_of(c.terms, "--terms", 'a', 1, 12);
   o.lag_terms = numbers_of(c.lag_terms, "--lag-terms", 'p', 1, 6);
   o.added_inertia = c.added_inertia;
+  if (!c.flap_terms.empty()) o.flap_terms = numbers_of(c.flap_terms, "--flap-terms", 'f', 1, 3);
+  o.flap_lag = c.flap_lag;
+  o.lag2 = c.second_lag;
+  o.equal_weights = c.equal_weights;
   o.validate();
   std::vector<Input> inputs;
   for (const fs::path& p : c.inputs) inputs.push_back(read_input(p, c));
@@ -157,6 +185,16 @@ std::string run_fit_lag(const FitCommand& c) {
     model["coefficients"]["a" + std::to_string(k)] = m.a[static_cast<size_t>(k - 1)];
     model["std_errors"]["a" + std::to_string(k)] = r.a_std_error[static_cast<size_t>(k - 1)];
   }
+  for (int k : o.flap_terms) {
+    model["coefficients"]["f" + std::to_string(k)] = m.f[static_cast<size_t>(k - 1)];
+    model["std_errors"]["f" + std::to_string(k)] = r.f_std_error[static_cast<size_t>(k - 1)];
+  }
+  if (m.lag2)
+    model["lag2"] = {{"tau", m.tau2}, {"tau_std_error", r.tau2_std_error}, {"b", m.b2}, {"b_std_error", r.b2_std_error},
+                     {"input", "th"}};
+  if (m.flap_lag)
+    model["flap_lag"] = {{"tau", m.flap_tau}, {"tau_std_error", r.flap_tau_std_error}, {"c", m.flap_gain},
+                         {"c_std_error", r.flap_gain_std_error}, {"input", "theta21"}};
   json lag = {{"tau", m.tau}, {"tau_std_error", r.tau_std_error}, {"k", m.lag_terms}, {"b", m.b},
               {"b_std_errors", r.b_std_error}};
   for (int k : m.lag_terms) lag["terms"].push_back(phi_name(k));
@@ -168,6 +206,8 @@ std::string run_fit_lag(const FitCommand& c) {
                              {"kind", kind_name(inputs[k].kind)},
                              {"window", {inputs[k].h.t.front(), inputs[k].h.t.back()}},
                              {"x0", r.x0[k]},
+                             {"y0", r.y0[k]},
+                             {"x20", r.x20[k]},
                              {"rms", r.rms_by_history[k]}});
   model["rms"] = r.rms;
   model["r2"] = r.r2;
@@ -189,6 +229,8 @@ std::string run_fit_lag(const FitCommand& c) {
               {"condition", r.condition}, {"samples", r.samples}, {"tau", m.tau},
               {"coefficients", model["coefficients"]}, {"lag", lag}, {"warnings", r.warnings},
               {"iterations", r.iterations}};
+  if (m.flap_lag) sum["flap_lag"] = model["flap_lag"];
+  if (m.lag2) sum["lag2"] = model["lag2"];
   if (model.contains("dynamics") && model["dynamics"].contains("inertia")) {
     const json& d = model["dynamics"];
     const double I = d["inertia"].get<double>(), L = d.value("damping", 0.0), K = d.value("stiffness", 0.0);
@@ -196,6 +238,7 @@ std::string run_fit_lag(const FitCommand& c) {
     fitting::LagModel quasi = m;  // the same fit without its state: what the lag adds
     quasi.lag_terms.clear();
     quasi.b.clear();
+    quasi.lag2 = false;
     sum["linear_without_state"] = linear_prediction(quasi, I, L, K);
     model["linear"] = sum["linear"];
     // The free wing's limit cycle (from a kick of 0.5 deg per unit time, the state at rest).
@@ -217,11 +260,11 @@ std::string run_fit_lag(const FitCommand& c) {
   fr.precision(10);
   cfd.precision(10);
   fit.precision(12);
-  fr << "frequency,Cr_theta,Cr_thetadot\n";
+  fr << "frequency,Cr_theta,Cr_thetadot,flap_in_phase,flap_out_of_phase\n";
   for (int n = 0; n <= 200; ++n) {
     const double w = 0.1 * std::pow(100.0, n / 200.0);
-    const std::complex<double> H = m.response(w);
-    fr << w << ',' << H.real() << ',' << H.imag() / w << '\n';
+    const std::complex<double> H = m.response(w), F = m.flap_response(w);
+    fr << w << ',' << H.real() << ',' << H.imag() / w << ',' << F.real() << ',' << F.imag() << '\n';
   }
   cfd << "frequency,amplitude_deg,Cr_theta,Cr_thetadot\n";
   json points = json::array();
@@ -238,10 +281,24 @@ std::string run_fit_lag(const FitCommand& c) {
                         {"model_Cr_thetadot", H.imag() / in.frequency}});
     }
   sum["forced_points"] = points;
+  // Runs with sine flaps: the flap's moment per radian, CFD (first harmonic) against the model.
+  std::ostringstream fcfd;
+  fcfd.precision(10);
+  fcfd << "frequency,in_phase,out_of_phase\n";
+  json flap_points = json::array();
+  for (const Input& in : inputs)
+    if (const auto H = flap_harmonic(in.h, in.flap_frequency)) {
+      const std::complex<double> F = m.flap_response(in.flap_frequency);
+      fcfd << in.flap_frequency << ',' << H->real() << ',' << H->imag() << '\n';
+      flap_points.push_back({{"frequency", in.flap_frequency},
+                             {"cfd", {H->real(), H->imag()}},
+                             {"model", {F.real(), F.imag()}}});
+    }
+  if (!flap_points.empty()) sum["flap_points"] = flap_points;
   fit << "sample,run,t,theta_deg,Cr,Cr_fit\n";
   long row = 0;
   for (size_t k = 0; k < inputs.size(); ++k) {
-    const std::vector<double> cr = m.cr_along(inputs[k].h, r.x0[k]);
+    const std::vector<double> cr = m.cr_along(inputs[k].h, r.x0[k], r.y0[k], r.x20[k]);
     for (size_t i = 0; i < cr.size(); ++i)
       fit << row++ << ',' << k << ',' << inputs[k].h.t[i] << ',' << rad2deg(inputs[k].h.theta[i]) << ','
           << inputs[k].h.cr[i] << ',' << cr[i] << '\n';
@@ -249,6 +306,7 @@ std::string run_fit_lag(const FitCommand& c) {
   io::write_atomic(c.out / "model.json", model.dump(2) + "\n");
   io::write_atomic(c.out / "frequency_response.csv", fr.str());
   io::write_atomic(c.out / "frequency_response_cfd.csv", cfd.str());
+  if (!flap_points.empty()) io::write_atomic(c.out / "flap_response_cfd.csv", fcfd.str());
   io::write_atomic(c.out / "fit.csv", fit.str());
   const std::string text = sum.dump(2) + "\n";
   io::write_atomic(c.out / "summary.json", text);
@@ -264,6 +322,22 @@ std::string run_fit_lag(const FitCommand& c) {
         "'frequency_response_cfd.csv' skip 1 using 1:4 with points pt 7 ps 1.3 title 'CFD (the runs fitted, every amplitude)', 0 with lines "
         "lc 'gray' notitle\nunset multiplot\n";
   gnuplot(c.out, gp.str());
+  if (!flap_points.empty() || m.has_flap_terms()) {
+    std::ostringstream gfl;
+    gfl << "set terminal pngcairo size 900,800 font 'Sans,11'\nset grid\nset termoption noenhanced\n"
+        << "set datafile separator ','\nset output 'flap_response.png'\nset logscale x\n"
+        << "set multiplot layout 2,1 title 'the flaps moment per radian of flap against frequency (tau_f "
+        << (m.flap_lag ? m.flap_tau : 0.0) << ")'\nset xlabel 'frequency (rad per unit time)'\n";
+    const std::string pts = flap_points.empty() ? "" : ", 'flap_response_cfd.csv' skip 1 using 1:";
+    gfl << "set ylabel 'in phase with the flap'\nset key left top\nplot 'frequency_response.csv' skip 1 using 1:4 "
+           "with lines lw 2 title 'model'"
+        << (pts.empty() ? "" : pts + "2 with points pt 7 ps 1.3 title 'CFD (first harmonic)'") << "\n"
+        << "set ylabel 'in quadrature (leading)'\nplot 'frequency_response.csv' skip 1 using 1:5 with lines lw 2 "
+           "title 'model'"
+        << (pts.empty() ? "" : pts + "3 with points pt 7 ps 1.3 title 'CFD (first harmonic)'")
+        << ", 0 with lines lc 'gray' notitle\nunset multiplot\n";
+    gnuplot(c.out, gfl.str());
+  }
   std::ostringstream gf;
   gf << "set terminal pngcairo size 1100,500 font 'Sans,11'\nset grid\nset termoption noenhanced\n"
      << "set datafile separator ','\nset output 'fit.png'\nset xlabel 'sample (the runs one after another)'\n"

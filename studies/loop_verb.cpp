@@ -19,13 +19,10 @@ namespace wr::study {
 
 namespace {
 
-// The wing and flap coefficients of fit's model.json or a tuning study's
+// The rolling-moment model of fit's model.json (12-term or lag) or a tuning study's
 // reduced_model.json (fitting/model_file.hpp).
 void read_coefficients(const fs::path& file, fitting::FlapReducedModel& m) {
-  const fitting::ModelFile mf = fitting::read_model_file(file);
-  fitting::require_quasi_steady(mf, file, "loop");
-  m.a = mf.a;
-  m.f = mf.f;
+  m.aero = fitting::read_model_file(file).aero();
 }
 
 json complex_list(const std::vector<std::complex<double>>& v) {
@@ -126,6 +123,8 @@ std::string run_loop_in(const LoopCommand& c) {
   json sum;
   sum["study"] = c.study.stem().string();
   sum["model"] = c.model.string();
+  sum["model_kind"] = m.aero.wing_states() > 0 || m.aero.flap_lag ? "lag" : "12-term";
+  sum["model_states"] = m.aero.wing_states() + (m.aero.flap_lag ? 1 : 0);
   sum["gains"] = {{"kp", g.kp}, {"kd", g.kd}, {"ki", g.ki}, {"lag", g.lag}, {"delay", g.delay}};
   sum["open_loop_eigenvalues"] = complex_list(open);
   sum["closed_loop_eigenvalues"] = complex_list(closed);
@@ -140,11 +139,12 @@ std::string run_loop_in(const LoopCommand& c) {
   sum["crossover_frequency"] = r.crossover_frequency;
   sum["delay_margin"] = finite_or_null(r.delay_margin);
   // The flaps' authority at the rock's frequency: the moment per radian of flap,
-  // aerodynamic (f1 + i w f2 - w^2 f3) and inertial (+w^2 A, Eq. 15's reaction).
+  // aerodynamic (f1 + i w f2 - w^2 f3, and the flap's lag c / (1 + i w tau_f) of a lag
+  // model) and inertial (+w^2 A, Eq. 15's reaction).
   {
     const double w = open.empty() ? 0.0 : std::abs(open.front().imag());
     const double A = m.props.coupling();
-    const std::complex<double> aero(m.f[0] - w * w * m.f[2], w * m.f[1]), inertial(w * w * A, 0.0);
+    const std::complex<double> aero = m.aero.flap_response(w), inertial(w * w * A, 0.0);
     const auto total = aero + inertial;
     sum["flap_authority"] = {{"frequency", w},
                              {"aerodynamic", {aero.real(), aero.imag()}},

@@ -79,6 +79,10 @@ int run_main(int argc, char** argv) {
   fit->add_option("--model", fitc.model, "12-term (default) or lag: the 12-term part plus a first-order lag state of the flow");
   fit->add_option("--lag-terms", fitc.lag_terms, "--model lag: the lag's input terms, of 1 (th), 3 (th^3), 5 (th th'^2), 6 (th'^3); default 1");
   fit->add_flag("--added-inertia", fitc.added_inertia, "--model lag: also fit an added-inertia term m th''");
+  fit->add_option("--flap-terms", fitc.flap_terms, "--model lag: the flap's quasi-steady terms, of f1 (d), f2 (d'), f3 (d'')");
+  fit->add_flag("--equal-weights", fitc.equal_weights, "--model lag: each run weighs the same (its misfit divided by its C_r's RMS)");
+  fit->add_flag("--second-lag", fitc.second_lag, "--model lag: a second, linear lag of the roll, tau2 x2' + x2 = b2 th");
+  fit->add_flag("--flap-lag", fitc.flap_lag, "--model lag: the flap's own lag state, tau_f y' + y = c d");
   fit->add_option("--cycle-damping", fitc.cycle_damping, "--model lag: the free wing's limit cycle at these dampings (default: the run's)")
       ->delimiter(',');
   fit->add_option("--from", fitc.from, "window start time");

@@ -27,7 +27,7 @@ wingrock_test(NAME test_study_fuzz LINK wingrock::studies LABELS unit SOURCES te
 target_compile_definitions(test_study_fuzz PRIVATE WINGROCK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 wingrock_test(NAME test_fitting LINK wingrock::fitting LABELS unit
   SOURCES test_fitting.cpp test_reduced_ode.cpp test_output_error.cpp test_models.cpp test_hopf.cpp test_closed_loop.cpp
-  test_lag_model.cpp test_model_file.cpp)
+  test_lag_model.cpp test_lag_flap.cpp test_model_file.cpp)
 wingrock_test(NAME test_tuner LINK wingrock::optim LABELS unit SOURCES test_tuner.cpp)
 wingrock_test(NAME test_study LINK wingrock::studies LABELS unit SOURCES test_study.cpp)
 wingrock_test(NAME test_allocation LINK wingrock::core LABELS unit SOURCES test_allocation.cpp)

@@ -22,9 +22,9 @@ namespace {
 FlapReducedModel plant(double a1, double a2, double f1) {
   FlapReducedModel m;
   m.roll = RollDynamics{1.0, 0.0, 0.0};
-  m.a[0] = a1;
-  m.a[1] = a2;
-  m.f[0] = f1;
+  m.aero.a[0] = a1;
+  m.aero.a[1] = a2;
+  m.aero.f[0] = f1;
   m.props = WingFlapProperties{1.0, 0.0, 0.0, 0.0, 0.0};
   return m;
 }
@@ -72,11 +72,11 @@ TEST(ClosedLoop, LagIntegralAndFlapRateTermsMatchTheCharacteristicPolynomial) {
   // flap's inertial coupling A (here f3 - A = -c): multiply out
   // s (tau s + 1)(Ie s^2 - b s - a) + (f1 + f2 s - c s^2) (Kp s + Kd s^2 + Ki) = 0.
   FlapReducedModel m = plant(-3.0, 0.3, -1.0);
-  m.f[1] = -0.2;
-  m.f[2] = -0.05;  // f3
+  m.aero.f[1] = -0.2;
+  m.aero.f[2] = -0.05;  // f3
   // Flap inertia: A = 2 ixx2 - m2 l2^2 / 2 - m2 l1 l2 with ixx2 = 0.1, m2 = 0: A = 0.2.
   m.props = WingFlapProperties{0.8, 0.1, 0.0, 0.0, 0.0};
-  const double Ie = 0.8 + 0.2, A = 0.2, c = -(m.f[2] - A);
+  const double Ie = 0.8 + 0.2, A = 0.2, c = -(m.aero.f[2] - A);
   FeedbackGains g;
   g.kp = 0.5, g.kd = -0.7, g.ki = 0.2, g.lag = 0.3;
   const double a = -3.0, b = 0.3, tau = g.lag, f1 = -1.0, f2 = -0.2;

@@ -101,16 +101,16 @@ namespace {
 // (a2 > lambda) is stabilised at the predicted rate.
 TEST(ReducedFeedback, PdLawStabilisesTheRockAtThePredictedRate) {
   FlapReducedModel m;
-  m.a[0] = -0.0627;
-  m.a[1] = 0.0122;
-  m.f[0] = 0.05;
+  m.aero.a[0] = -0.0627;
+  m.aero.a[1] = 0.0122;
+  m.aero.f[0] = 0.05;
   m.roll.inertia = 0.02;
   m.roll.damping = 0.0;
   m.roll.stiffness = 0.0;
   m.props.ixx1 = 0.02;  // no flap mass: Eq. 15 is I th'' = C_r - lambda th' - k th
   FeedbackGains g;
   g.kd = 0.8;
-  const double I = 0.02, c1 = -m.f[0] * g.kd + m.a[1], c0 = 0.0627;
+  const double I = 0.02, c1 = -m.aero.f[0] * g.kd + m.aero.a[1], c0 = 0.0627;
   const double sigma = 0.5 * c1 / I, omega = std::sqrt(c0 / I - sigma * sigma);
   const FlapResponse r = simulate(m, FlapFeedback(g, 1e-3), RollMotion{0.1, 0.0, 0.0}, 0.0, 12.0, 1e-3);
   ASSERT_FALSE(r.diverged);

@@ -101,9 +101,9 @@ INSTANTIATE_TEST_SUITE_P(Tuner, EachAlgorithm,
 TEST(Tuner, ReducedLinearModelReachesTheSuperpositionOptimum) {
   fitting::FlapReducedModel m;
   m.roll = RollDynamics{1.0, 0.0, 0.0};
-  m.a[0] = -36.0;  // a1: stiffness
-  m.a[1] = -0.6;   // a2: damping
-  m.f[0] = 3.0;    // flap moment per rad
+  m.aero.a[0] = -36.0;  // a1: stiffness
+  m.aero.a[1] = -0.6;   // a2: damping
+  m.aero.f[0] = 3.0;    // flap moment per rad
   m.props = WingFlapProperties{1.0, 0.0, 0.0, 0.0, 0.0};
   const RollMotion start{deg2rad(2.0), 0.0, 0.0};
   ObjectiveSpec obj;
@@ -345,9 +345,9 @@ TEST(Tuner, FeedbackGainsAreTunedOnTheReducedModel) {
   // Plant: I theta'' = +0.4 theta' - 4 theta + 1.5 theta21 (unstable without control).
   fitting::FlapReducedModel m;
   m.roll = RollDynamics{1.0, 0.0, 0.0};
-  m.a[0] = -4.0;
-  m.a[1] = 0.4;
-  m.f[0] = -1.5;  // theta21 = -Kd theta' gives the moment +1.5 Kd theta': Kd < 0 damps
+  m.aero.a[0] = -4.0;
+  m.aero.a[1] = 0.4;
+  m.aero.f[0] = -1.5;  // theta21 = -Kd theta' gives the moment +1.5 Kd theta': Kd < 0 damps
   m.props = WingFlapProperties{1.0, 0.0, 0.0, 0.0, 0.0};
   sp.kd = {-3.0, 0.0};
   const RollMotion start{deg2rad(3.0), 0.0, 0.0};
@@ -446,8 +446,8 @@ TEST(Tuner, RobustDesignScoresTheWorstOrMeanCondition) {
   ASSERT_EQ(b->best.conditions.size(), 2u);
   // Each condition's parts, recomputed independently.
   fitting::FlapReducedModel m;
-  m.a = model.a;
-  m.f = model.f;
+  m.aero.a = model.a;
+  m.aero.f = model.f;
   m.props = sim.flaps.mass;
   std::vector<double> each;
   for (double k : {-0.8, 0.8}) {
