@@ -166,6 +166,19 @@ std::vector<double> LagModel::cr_along(const RollHistory& h, double x0, double y
   return cr;
 }
 
+LagStates LagModel::states_after(const RollHistory& h) const {
+  LagStates s;
+  for (size_t i = 1; i < h.size(); ++i) {
+    const double dt = h.t[i] - h.t[i - 1];
+    if (has_state())
+      s.x = lag_step(s.x, lag_input(h.theta[i - 1], h.rate[i - 1]), lag_input(h.theta[i], h.rate[i]), dt, tau);
+    if (lag2) s.x2 = lag_step(s.x2, b2 * h.theta[i - 1], b2 * h.theta[i], dt, tau2);
+    if (flap_lag)
+      s.y = lag_step(s.y, flap_gain * flap_column(h, 0, i - 1), flap_gain * flap_column(h, 0, i), dt, flap_tau);
+  }
+  return s;
+}
+
 std::complex<double> LagModel::flap_response(double w) const {
   const std::complex<double> iw(0.0, w);
   std::complex<double> H = f[0] + iw * f[1] - f[2] * w * w;

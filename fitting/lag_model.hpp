@@ -31,6 +31,11 @@
 
 namespace wr::fitting {
 
+/// The lag model's states at one time: the roll's x and x2, the flap's y.
+struct LagStates {
+  double x = 0.0, x2 = 0.0, y = 0.0;
+};
+
 struct LagModel {
   Coefficients a{};           // the quasi-steady part (zero where not fitted)
   std::vector<int> lag_terms; // k of phi_k (1..6) in g
@@ -58,6 +63,9 @@ struct LagModel {
   /// Small-amplitude response to th = Re(e^{i w t}): C_r = Re(H(w) e^{i w t}); the
   /// forced-roll derivatives are Cr_theta = Re H, Cr_thetadot = Im H / w.
   std::complex<double> response(double w) const;
+  /// The states at the last row of a history, from rest (zero) at its first: the
+  /// flow's memory of the motion, to start a reduced march from a coupled run's time.
+  LagStates states_after(const RollHistory& h) const;
   /// The same for the flap, d = Re(e^{i w t}): f1 + i w f2 - w^2 f3 + c / (1 + i w tau_f).
   std::complex<double> flap_response(double w) const;
 };

@@ -115,12 +115,4 @@ LagModel ModelFile::aero() const {
   return m;
 }
 
-void require_quasi_steady(const ModelFile& m, const std::filesystem::path& file, const std::string& what) {
-  if (m.kind == "lag")
-    throw InputError(file.string(), "a lag model (kind \"lag\", from `wingrock fit --model lag`): " + what +
-                                        " does not take models with the flow's state yet; its linear predictions "
-                                        "(growth rate, frequency, onset in damping) and cycles are in the fit's "
-                                        "summary.json");
-}
-
 }  // namespace wr::fitting

@@ -1,5 +1,6 @@
 // The one reader of model files: `wingrock fit`'s model.json (12-term, or kind "lag")
-// and a tuning study's reduced_model.json (arrays a and f), for phase, loop and tune.
+// and a tuning study's reduced_model.json (arrays a and f), for phase, loop and tune
+// (each takes both kinds).
 // A bad or foreign file is one InputError naming the file and the problem.
 #pragma once
 
@@ -32,9 +33,5 @@ struct ModelFile {
 /// Reads a model file.  InputError on a missing or unreadable file, bad JSON, units
 /// other than rad, an unknown coefficient, or a file of neither form.
 ModelFile read_model_file(const std::filesystem::path& file);
-
-/// Throws InputError naming `file` when the model carries the flow's state, which
-/// `what` (phase, loop, tune.model) does not take yet.
-void require_quasi_steady(const ModelFile& m, const std::filesystem::path& file, const std::string& what);
 
 }  // namespace wr::fitting

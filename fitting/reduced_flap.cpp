@@ -43,7 +43,7 @@ FlapResponse march(const FlapReducedModel& m, const RollMotion& start, double t_
   auto plus = [](const S& s, double h, const S& d) {
     return S{s.th + h * d.th, s.om + h * d.om, s.x + h * d.x, s.x2 + h * d.x2, s.y + h * d.y};
   };
-  S s{start.theta, start.rate, 0.0, 0.0, 0.0};
+  S s{start.theta, start.rate, m.start.x, m.start.x2, m.start.y};
   const long n = std::lround((t_end - t_start) / dt);
   r.t.reserve(static_cast<size_t>(n + 1));
   for (long i = 0; i <= n; ++i) {

@@ -22,6 +22,7 @@ struct FlapReducedModel {
   RollDynamics roll;
   WingFlapProperties props;
   FlapModel model = FlapModel::linear;
+  LagStates start;  // the lag model's states where a march starts (LagModel::states_after)
   /// The quasi-steady moment (without the states and the added inertia).
   double moment(double th, double om, const FlapMotion& m) const {
     return evaluate(aero.a, th, om) + aero.f[0] * m.angle + aero.f[1] * m.rate + aero.f[2] * m.acceleration;

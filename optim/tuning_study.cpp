@@ -265,12 +265,16 @@ class TuningStudy {
   Outcome reduced_one(const FlapControl& c, int cond) const {
     fitting::FlapReducedModel m = rm_;
     const RollMotion* start = &cx_.start.march.body;
+    const RollHistory* before = &cx_.start.history;
     if (cond >= 0) {
       const SimulationOptions s = ts_.conditions[static_cast<size_t>(cond)].apply(st_);
       m.roll = s.dynamics.roll;
       m.props = s.flap_mass();
       start = &cx_.condition_starts[static_cast<size_t>(cond)].march.body;
+      before = &cx_.condition_starts[static_cast<size_t>(cond)].history;
     }
+    // A lag model starts with the flow's memory of the uncontrolled motion up to t0.
+    if (m.aero.wing_states() > 0 || m.aero.flap_lag) m.start = m.aero.states_after(*before);
     const auto& body = *start;
     const auto r = c.feedback
                        ? fitting::simulate(m, FlapFeedback(c.gains, st_.time.dt), body, ts_.t0, st_.time.t_end,
@@ -406,8 +410,12 @@ class TuningStudy {
       m.samples = fr.samples;
       out_.model = m;
     }
-    rm_.aero.a = out_.model->a;
-    rm_.aero.f = out_.model->f;
+    if (out_.model->lag) {
+      rm_.aero = *out_.model->lag;
+    } else {
+      rm_.aero.a = out_.model->a;
+      rm_.aero.f = out_.model->f;
+    }
     rm_.roll = st_.dynamics.roll;
     rm_.props = st_.flap_mass();
     rm_.model = st_.flaps.model;

@@ -80,6 +80,7 @@ struct ReducedModelInfo {
   std::vector<int> terms;
   fitting::Coefficients a{};
   fitting::FlapCoefficients f{};
+  std::optional<fitting::LagModel> lag;  // a model with the flow's state (fit --model lag): used whole
   double r2 = 0.0, rms = 0.0;
   int samples = 0;
 };

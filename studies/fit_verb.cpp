@@ -155,14 +155,9 @@ std::string run_fit_in(const FitCommand& c) {
 
 namespace wr::study {
 
-namespace {
-
-// The bifurcation diagram in the --hopf parameter: at each of c.bifurcation values the
-// Poincare-section solver's limit cycles (stable and unstable), the equilibrium's
-// stability, the Hopf point, and CFD cycles from c.cfd.
-void write_bifurcation(const PhaseCommand& c, const fitting::ReducedModel& m,
-                       const std::function<void(fitting::ReducedModel&, double)>& set, double range,
-                       const fitting::HopfPoint& h) {
+void write_bifurcation_diagram(const PhaseCommand& c,
+                               const std::function<std::vector<BifurcationCycle>(double)>& cycles_at,
+                               const std::function<double(double)>& growth_at, std::optional<double> hopf) {
   if (c.bifurcation < 2 || c.bifurcation > 2000)
     throw InputError("--bifurcation", "the number of parameter values must lie in [2, 2000]");
   const double lo = c.hopf_range[0], hi = c.hopf_range[1];
@@ -188,14 +183,11 @@ void write_bifurcation(const PhaseCommand& c, const fitting::ReducedModel& m,
   }
   for (int i = 0; i < c.bifurcation; ++i) {
     const double p = lo + (hi - lo) * i / (c.bifurcation - 1);
-    fitting::ReducedModel x = m;
-    set(x, p);
-    for (const auto& l : fitting::find_limit_cycles(x, 1e-3 * range, range)) {
+    for (const BifurcationCycle& l : cycles_at(p)) {
       (l.stable ? any_stable : any_unstable) = true;
-      csv << p << ',' << rad2deg(l.amplitude) << ',' << l.period << ',' << (l.stable ? 1 : 0) << ',' << l.multiplier
-          << '\n';
+      csv << p << ',' << l.amplitude_deg << ',' << l.period << ',' << (l.stable ? 1 : 0) << ',' << l.multiplier << '\n';
     }
-    const double g = fitting::equilibrium_growth(x);
+    const double g = growth_at(p);
     eq << p << ',' << g << ',' << (g < 0.0 ? 1 : 0) << '\n';
   }
   fs::create_directories(c.out);
@@ -246,12 +238,36 @@ void write_bifurcation(const PhaseCommand& c, const fitting::ReducedModel& m,
         "'theta = 0 stable', "
      << "'bifurcation_equilibrium.csv' skip 1 using 1:($3 < 0.5 ? 0 : 1/0) with lines lw 4 dt 2 lc rgb '#c00000' title "
         "'theta = 0 unstable'";
-  if (h.found) gp << ", '-' using 1:2 with points pt 4 ps 2.5 lw 2 lc rgb '#0050c0' title 'Hopf point (model)'";
+  if (hopf) gp << ", '-' using 1:2 with points pt 4 ps 2.5 lw 2 lc rgb '#0050c0' title 'Hopf point (model)'";
   if (have_cfd)
     gp << ", 'bifurcation_cfd.csv' skip 1 using 1:2 with points pt 9 ps 2.2 lc rgb '#e08020' title 'CFD limit cycles'";
   gp << "\n";
-  if (h.found) gp << h.parameter << ",0\ne\n";
+  if (hopf) gp << *hopf << ",0\ne\n";
   gnuplot(c.out, gp.str());
+}
+
+namespace {
+
+// The bifurcation diagram of the 12-term model: the Poincare-section solver's limit
+// cycles (stable and unstable) at each value.
+void write_bifurcation(const PhaseCommand& c, const fitting::ReducedModel& m,
+                       const std::function<void(fitting::ReducedModel&, double)>& set, double range,
+                       const fitting::HopfPoint& h) {
+  auto at = [&](double p) {
+    fitting::ReducedModel x = m;
+    set(x, p);
+    return x;
+  };
+  write_bifurcation_diagram(
+      c,
+      [&](double p) {
+        std::vector<BifurcationCycle> out;
+        for (const auto& l : fitting::find_limit_cycles(at(p), 1e-3 * range, range))
+          out.push_back({rad2deg(l.amplitude), l.period, l.stable, l.multiplier});
+        return out;
+      },
+      [&](double p) { return fitting::equilibrium_growth(at(p)); },
+      h.found ? std::optional<double>(h.parameter) : std::nullopt);
 }
 
 }  // namespace
@@ -260,13 +276,7 @@ namespace {
 std::string run_phase_in(const PhaseCommand& c) {
   // One reader for fit's model.json and a tuning study's reduced_model.json.
   const fitting::ModelFile mf = fitting::read_model_file(c.model);
-  if (mf.kind == "lag") {
-    if (!c.hopf.empty() || c.bifurcation > 0)
-      throw InputError(c.hopf.empty() ? "--bifurcation" : "--hopf",
-                       "not for a lag model yet; its onset in damping is in the fit's summary.json (linear), its "
-                       "cycles with fit --cycle-damping");
-    return run_phase_lag(c, c.model);
-  }
+  if (mf.kind == "lag") return run_phase_lag(c, c.model);
   fitting::ReducedModel m;
   m.a = mf.a;  // the flap terms, if any, are not in the phase plane (the flaps held at 0)
   auto dyn = [&](const char* name, const std::optional<double>& flag, const std::optional<double>& file) -> double {

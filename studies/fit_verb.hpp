@@ -2,6 +2,7 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -56,6 +57,20 @@ struct PhaseCommand {
 /// simulation and model tracks of the phase plots.
 std::string trajectory_csv(const std::vector<double>& t, const std::vector<double>& theta,
                            const std::vector<double>& rate, double t_offset = 0.0);
+
+/// One limit cycle of a bifurcation diagram (amplitude in degrees).
+struct BifurcationCycle {
+  double amplitude_deg = 0.0, period = 0.0;
+  bool stable = true;
+  double multiplier = 0.0;  // the Floquet (Poincare) multiplier, 0 where not computed
+};
+
+/// Writes bifurcation.csv, bifurcation_equilibrium.csv, bifurcation.png (and the CFD
+/// cycles of c.cfd, the marks of c.marks) over c.hopf_range at c.bifurcation values:
+/// the cycles and the equilibrium's growth rate at each value, the Hopf point.
+void write_bifurcation_diagram(const PhaseCommand& c,
+                               const std::function<std::vector<BifurcationCycle>(double)>& cycles_at,
+                               const std::function<double(double)>& growth_at, std::optional<double> hopf);
 
 /// `phase` of a lag model (studies/lag_fit_verb.cpp): trajectories of its three states
 /// projected on theta-theta', its equilibrium's eigenvalues, its limit cycle, and the

@@ -394,6 +394,50 @@ std::string run_phase_lag(const PhaseCommand& c, const fs::path& file) {
   sum["lc_period"] = lc.settled ? json(lc.period) : json(nullptr);
   sum["notes"] = "the stable cycle reached from a kick of 0.5 deg per unit time; unstable cycles are not searched for "
                  "in a lag model yet";
+  // --hopf damping|stiffness: where the full state's least stable eigenvalue crosses zero
+  // in that parameter; --bifurcation N: the stable cycle reached from a small kick at N
+  // values of it.
+  if (c.bifurcation > 0 && c.hopf.empty())
+    throw InputError("--bifurcation", "give the parameter with --hopf and its range with --hopf-range");
+  if (!c.hopf.empty()) {
+    if (c.hopf != "damping" && c.hopf != "stiffness")
+      throw InputError("--hopf", "a lag model takes damping or stiffness, got \"" + c.hopf + "\"");
+    if (c.hopf_range.size() != 2 || !(c.hopf_range[0] < c.hopf_range[1]))
+      throw InputError("--hopf-range", "give lo,hi with lo < hi for the --hopf parameter");
+    const bool damp = c.hopf == "damping";
+    auto eig = [&](double p) { return fitting::linear_eigenvalues(m, I, damp ? p : L, damp ? K : p).front(); };
+    const double lo = c.hopf_range[0], hi = c.hopf_range[1];
+    std::optional<double> hopf;
+    const int scan = 400;
+    for (int i = 0; i < scan && !hopf; ++i) {
+      double a = lo + (hi - lo) * i / scan, b = lo + (hi - lo) * (i + 1) / scan;
+      double ga = eig(a).real();
+      if ((ga > 0.0) == (eig(b).real() > 0.0)) continue;
+      for (int it = 0; it < 100; ++it) {
+        const double mid = 0.5 * (a + b), gm = eig(mid).real();
+        if ((gm > 0.0) == (ga > 0.0)) a = mid, ga = gm;
+        else b = mid;
+      }
+      hopf = 0.5 * (a + b);
+    }
+    json hj = {{"parameter", c.hopf}, {"range", c.hopf_range}, {"found", hopf.has_value()}};
+    if (hopf) hj.update({{"value", *hopf}, {"frequency", std::abs(eig(*hopf).imag())}});
+    sum["hopf"] = hj;
+    if (c.bifurcation > 0) {
+      if (c.bifurcation > 400) throw InputError("--bifurcation", "at most 400 values for a lag model");
+      write_bifurcation_diagram(
+          c,
+          [&](double p) {
+            std::vector<BifurcationCycle> out;
+            const fitting::LagCycle at =
+                fitting::lag_free_cycle(m, I, damp ? p : L, damp ? K : p, 0.0, deg2rad(0.5));
+            if (at.settled) out.push_back({rad2deg(at.amplitude), at.period, true, 0.0});
+            return out;
+          },
+          [&](double p) { return eig(p).real(); }, hopf);
+      sum["bifurcation"] = {{"values", c.bifurcation}, {"cycles", "stable, reached from a kick of 0.5 deg per unit time"}};
+    }
+  }
   // The CFD trajectory (--history, or the model's first free run) and the model's run from its start.
   fs::path sim = c.history;
   if (sim.empty()) {

@@ -282,11 +282,11 @@ optim::ReducedModelInfo read_model(const fs::path& file) {
   if (!fs::exists(file)) throw InputError("tune.model", "no reduced model " + file.string());
   // fit's model.json or an earlier study's reduced_model.json (fitting/model_file.hpp).
   const fitting::ModelFile mf = fitting::read_model_file(file);
-  fitting::require_quasi_steady(mf, file, "tune.model");
   optim::ReducedModelInfo m;
   m.method = mf.method.empty() ? "from " + file.string() : mf.method;
   m.a = mf.a;
   m.f = mf.f;
+  if (mf.kind == "lag") m.lag = mf.lag;
   m.terms = mf.terms;
   m.r2 = mf.r2;
   m.rms = mf.rms;
@@ -514,6 +514,8 @@ std::string run_tune_body(const TuneCommand& c) {
   const optim::Parts& uncontrolled_reduced = o.uncontrolled_reduced;
   json model_json;
   if (o.model) {
+    model_json["kind"] = o.model->lag ? "lag" : "12-term";
+    if (!ts.model.empty()) model_json["file"] = fs::absolute(ts.model).string();
     model_json["method"] = o.model->method;
     model_json["terms"] = o.model->terms;
     model_json["a"] = o.model->a;

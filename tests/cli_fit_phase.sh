@@ -57,9 +57,30 @@ assert p["limit_cycles"] and abs(p["lc_amplitude_deg"] - 114.6) < 3.0, p
 print("ok: phase of a lag model: %s, eigenvalue %.4f +- %.4f i, cycle %.1f deg" % (p["equilibria"][0]["type"], ev[0], abs(ev[1]), p["lc_amplitude_deg"]))
 PY
 [ -s "$work/lagphase/phase_portrait.png" ] && [ -s "$work/lagphase/model_from_simulation_start.csv" ] || fail "lag phase outputs"
-"$bin" phase "$work/lag/model.json" --hopf damping --hopf-range 0,1 --out "$work/lagphase2" > /dev/null 2> "$work/lagphase.err" &&
-  fail "--hopf taken for a lag model"
-grep -q "not for a lag model yet" "$work/lagphase.err" && [ "$(wc -l < "$work/lagphase.err")" -eq 1 ] || fail "refusal: $(cat "$work/lagphase.err")"
+# --hopf damping of a lag model: the full state's eigenvalue crosses zero where the fit's
+# linear prediction puts the onset; --bifurcation draws the stable cycles against it.
+"$bin" phase "$work/lag/model.json" --hopf damping --hopf-range 0,1 --bifurcation 6 --out "$work/lagphase2" > /dev/null \
+  2> "$work/lagphase.err" || fail "phase --hopf of a lag model: $(cat "$work/lagphase.err")"
+python3 - "$work" <<'PY' || fail "lag hopf"
+import json, sys
+w = sys.argv[1]
+p = json.load(open(w + "/lagphase2/summary.json")); f = json.load(open(w + "/lag/summary.json"))
+onset = f["linear"]["onset_damping"]
+assert p["hopf"]["found"] and abs(p["hopf"]["value"] - onset) < 1e-6 * max(1.0, abs(onset)), (p["hopf"], onset)
+rows = open(w + "/lagphase2/bifurcation_equilibrium.csv").read().split()[1:]
+assert len(rows) == 6, rows
+# Below the onset the equilibrium is unstable, above it stable.
+for r in rows:
+    lam, g, stable = r.split(",")
+    assert (float(lam) > onset) == (stable == "1"), r
+print("ok: phase --hopf of a lag model at the fit's onset %.5f; --bifurcation's equilibrium changes there" % onset)
+PY
+"$bin" phase "$work/lag/model.json" --hopf a3 --hopf-range 0,1 --out "$work/lagphase3" > /dev/null 2> "$work/lagphase.err" &&
+  fail "--hopf a3 taken for a lag model"
+grep -q "damping or stiffness" "$work/lagphase.err" && [ "$(wc -l < "$work/lagphase.err")" -eq 1 ] || fail "refusal: $(cat "$work/lagphase.err")"
+"$bin" fit "$work/history.csv" "$work/history.csv" --model lag --flap-lag --out "$work/lagf" > /dev/null 2> "$work/lagf.err" &&
+  fail "flap lag fitted without flap columns"
+grep -q "no history moves its flaps" "$work/lagf.err" && [ "$(wc -l < "$work/lagf.err")" -eq 1 ] || fail "flap message: $(cat "$work/lagf.err")"
 "$bin" fit "$work/history.csv" "$work/history.csv" --out "$work/two" > /dev/null 2> "$work/two.err" && fail "12-term fit of two histories"
 grep -q "give --model lag" "$work/two.err" || fail "two-history message: $(cat "$work/two.err")"
 "$bin" fit "$work/history.csv" --model lag --lag-terms 2 --out "$work/lag2" > /dev/null 2> "$work/lag2.err" && fail "lag term 2 accepted"

@@ -158,6 +158,26 @@ for f in ("root_locus.csv", "loop_gain.csv"):
     assert sum(1 for _ in open(sys.argv[1] + "/" + f)) > 100, f
 print("ok loop: closed-loop eigenvalues %s (analytic), open-loop growth %.3f" % (ev, s["open_loop_growth_rate"]))
 PY
+# The same loop with a lag model: the wing's lag tau x' + x = b1 theta and the flaps' own
+# lag tau_f y' + y = c d join the system; each closed-loop eigenvalue is a root of
+# (1 + tau s)(1 + tau_f s)(I s^2 - a2 s - a1) - b1 (1 + tau_f s) + (f1 (1 + tau_f s) + c)(Kp + Kd s)(1 + tau s).
+cat > "$work/lag.json" <<'JS'
+{"kind": "lag", "units": "rad", "coefficients": {"a1": -0.05, "a2": 0.006, "f1": -0.01},
+ "lag": {"tau": 0.6, "k": [1], "b": [0.02]}, "flap_lag": {"tau": 0.5, "c": -0.02}}
+JS
+"$bin" loop "$study" --model "$work/lag.json" "${lp[@]}" --out "$work/loop_lag" > /dev/null || fail "loop of a lag model"
+python3 - "$work/loop_lag" <<'PY' || fail "lag loop eigenvalues"
+import json, sys
+s = json.load(open(sys.argv[1] + "/summary.json"))
+I, a1, a2, f1, kp, kd, tau, b1, tf, c = 0.02, -0.05, 0.006, -0.01, 0.7, -1.5, 0.6, 0.02, 0.5, -0.02
+P = lambda z: (1 + tau * z) * (1 + tf * z) * (I * z * z - a2 * z - a1) - b1 * (1 + tf * z) + (f1 * (1 + tf * z) + c) * (kp + kd * z) * (1 + tau * z)
+ev = [complex(x, y) for x, y in s["closed_loop_eigenvalues"]]
+assert len(ev) == 4 and all(abs(P(e)) < 1e-10 * (1 + abs(e) ** 4) for e in ev), [(e, abs(P(e))) for e in ev]
+assert s["model_kind"] == "lag" and s["model_states"] == 2, s
+w = s["flap_authority"]["frequency"]; aero = complex(*s["flap_authority"]["aerodynamic"])
+assert abs(aero - (f1 + c / (1 + 1j * w * tf))) < 1e-12, aero
+print("ok loop of a lag model: 4 closed-loop eigenvalues are roots of the characteristic polynomial; flap authority with its lag")
+PY
 "$bin" loop "$study" --model "$work/model.json" --out "$work/loop_bad" > /dev/null 2> "$work/loop_bad.err" &&
   fail "loop analysis without the feedback law accepted"
 grep -q "flaps.law" "$work/loop_bad.err" || fail "message: $(cat "$work/loop_bad.err")"

@@ -47,16 +47,30 @@ TEST(ModelFile, ReadsFitsModelAndTheTunersReducedModelAlike) {
   EXPECT_FALSE(b.inertia);
 }
 
-TEST(ModelFile, ReadsTheLagModelAndPhaseLoopAndTuneRefuseIt) {
-  const fs::path p = write("lag.json", R"({"kind": "lag", "units": "rad", "coefficients": {"a1": 0.05, "a2": -0.03},
-    "lag": {"tau": 0.61, "k": [1, 3], "b": [-0.18, 1.2]}, "added_inertia": 0.0004})");
+TEST(ModelFile, ReadsTheLagModelWithItsSecondLagAndTheFlapsLag) {
+  const fs::path p = write("lag.json", R"({"kind": "lag", "units": "rad", "coefficients": {"a1": 0.05, "a2": -0.03,
+    "f1": -0.02, "f3": 0.0003}, "lag": {"tau": 0.61, "k": [1, 3], "b": [-0.18, 1.2]}, "added_inertia": 0.0004,
+    "lag2": {"tau": 0.2, "b": -0.01}, "flap_lag": {"tau": 0.5, "c": -0.04}})");
   const ModelFile m = read_model_file(p);
   EXPECT_EQ(m.kind, "lag");
-  EXPECT_DOUBLE_EQ(m.lag.tau, 0.61);
-  EXPECT_EQ(m.lag.lag_terms, (std::vector<int>{1, 3}));
-  EXPECT_DOUBLE_EQ(m.lag.a[0], 0.05);
-  EXPECT_DOUBLE_EQ(m.lag.added_inertia, 0.0004);
-  EXPECT_THROW(require_quasi_steady(m, p, "phase"), InputError);
+  const LagModel a = m.aero();
+  EXPECT_DOUBLE_EQ(a.tau, 0.61);
+  EXPECT_EQ(a.lag_terms, (std::vector<int>{1, 3}));
+  EXPECT_DOUBLE_EQ(a.a[0], 0.05);
+  EXPECT_DOUBLE_EQ(a.added_inertia, 0.0004);
+  EXPECT_TRUE(a.lag2);
+  EXPECT_DOUBLE_EQ(a.tau2, 0.2);
+  EXPECT_DOUBLE_EQ(a.b2, -0.01);
+  EXPECT_DOUBLE_EQ(a.f[0], -0.02);
+  EXPECT_DOUBLE_EQ(a.f[2], 0.0003);
+  EXPECT_TRUE(a.flap_lag);
+  EXPECT_DOUBLE_EQ(a.flap_tau, 0.5);
+  EXPECT_DOUBLE_EQ(a.flap_gain, -0.04);
+  // A 12-term file is the lag model with no state.
+  const LagModel q = read_model_file(write("q.json", R"({"coefficients": {"a1": 0.05, "f2": 0.01}})")).aero();
+  EXPECT_EQ(q.wing_states(), 0);
+  EXPECT_FALSE(q.flap_lag);
+  EXPECT_DOUBLE_EQ(q.f[1], 0.01);
 }
 
 TEST(ModelFile, BadFilesAreOneLineNamingTheFile) {
@@ -68,6 +82,10 @@ TEST(ModelFile, BadFilesAreOneLineNamingTheFile) {
       {"neither.json", R"({"something": 1})"},
       {"kind.json", R"({"kind": "neural", "coefficients": {"a1": 1}})"},
       {"notau.json", R"({"kind": "lag", "coefficients": {"a1": 1}, "lag": {"k": [1], "b": [0.1]}})"},
+      {"flaptau.json", R"({"kind": "lag", "coefficients": {"a1": 1}, "lag": {"tau": 1, "k": [1], "b": [0.1]},
+        "flap_lag": {"tau": -1, "c": 0.1}})"},
+      {"lag2b.json", R"({"kind": "lag", "coefficients": {"a1": 1}, "lag": {"tau": 1, "k": [1], "b": [0.1]},
+        "lag2": {"tau": 0.5}})"},
       {"shortarray.json", R"({"a": [1, 2], "f": [0, 0, 0]})"}};
   for (const auto& [name, text] : bad) {
     const fs::path p = write(name, text);
