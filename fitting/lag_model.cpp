@@ -232,11 +232,12 @@ std::vector<std::complex<double>> linear_eigenvalues(const LagModel& m, double i
   return out;
 }
 
-StateTrajectory lag_simulate(const LagModel& m, double I, double L, double K, double th0, double thd0, double x0,
-                             double t_end, double dt_out) {
+StateTrajectory lag_simulate_from(const LagModel& m, double I, double L, double K, std::vector<double> y0,
+                                  double t_end, double dt_out) {
   const double Ie = I - m.added_inertia;
   if (!(Ie > 0.0)) throw InputError("model", "the added inertia is not smaller than the wing's: no dynamics");
   const int ix = m.has_state() ? 2 : -1, ix2 = m.lag2 ? 2 + (m.has_state() ? 1 : 0) : -1;
+  if (static_cast<int>(y0.size()) != 2 + m.wing_states()) throw InputError("model", "a start of the wrong size");
   auto f = [&](double, const double* y, double* yd) {
     const double th = y[0], om = y[1], x = ix >= 0 ? y[ix] : 0.0, x2 = ix2 >= 0 ? y[ix2] : 0.0;
     yd[0] = om;
@@ -246,10 +247,21 @@ StateTrajectory lag_simulate(const LagModel& m, double I, double L, double K, do
   };
   OdeOptions o;
   o.divergence_bound = 3.0;
+  return integrate_states(f, std::move(y0), t_end, dt_out, o);
+}
+
+StateTrajectory lag_simulate(const LagModel& m, double I, double L, double K, double th0, double thd0, double x0,
+                             double t_end, double dt_out) {
   std::vector<double> y0 = {th0, thd0};
-  if (ix >= 0) y0.push_back(x0);
-  if (ix2 >= 0) y0.push_back(0.0);
-  return integrate_states(f, y0, t_end, dt_out, o);
+  if (m.has_state()) y0.push_back(x0);
+  if (m.lag2) y0.push_back(0.0);
+  return lag_simulate_from(m, I, L, K, std::move(y0), t_end, dt_out);
+}
+
+double LagCycle::largest_multiplier() const {
+  double r = 0.0;
+  for (const auto& z : multipliers) r = std::max(r, std::abs(z));
+  return r;
 }
 
 LagCycle lag_free_cycle(const LagModel& m, double I, double L, double K, double th0, double thd0, double t_end) {
@@ -258,11 +270,15 @@ LagCycle lag_free_cycle(const LagModel& m, double I, double L, double K, double 
   c.diverged = tr.diverged;
   // Peaks of |th| (th' changing sign) with their times.
   std::vector<double> peak, when;
+  std::vector<size_t> at;
   for (size_t i = 1; i + 1 < tr.t.size(); ++i) {
     const double a0 = std::abs(tr.y[i - 1][0]), a1 = std::abs(tr.y[i][0]), a2 = std::abs(tr.y[i + 1][0]);
     if (a1 >= a0 && a1 > a2) {
+      // The peak's time from the parabola through the three samples.
+      const double den = a0 - 2.0 * a1 + a2, h = tr.t[i + 1] - tr.t[i];
       peak.push_back(a1);
-      when.push_back(tr.t[i]);
+      when.push_back(tr.t[i] + (den != 0.0 ? 0.5 * h * (a0 - a2) / den : 0.0));
+      at.push_back(i);
     }
   }
   if (c.diverged || peak.size() < 8) return c;
@@ -281,6 +297,33 @@ LagCycle lag_free_cycle(const LagModel& m, double I, double L, double K, double 
       c.t_settled = when[k];
       break;
     }
+  if (!c.settled) return c;
+  // The monodromy matrix of the full state over one period from a sample on the cycle,
+  // by central differences; its eigenvalue nearest 1 is the motion along the orbit.
+  c.state = tr.y[at[n - 1]];
+  const size_t d = c.state.size();
+  auto after_period = [&](std::vector<double> y0) {
+    const StateTrajectory p = lag_simulate_from(m, I, L, K, std::move(y0), c.period, c.period);
+    return p.y.back();
+  };
+  Eigen::MatrixXd Mo(static_cast<Eigen::Index>(d), static_cast<Eigen::Index>(d));
+  for (size_t j = 0; j < d; ++j) {
+    double scale = 0.0;
+    for (const auto& y : tr.y) scale = std::max(scale, std::abs(y[j]));
+    const double h = 1e-5 * std::max(scale, 1e-8);
+    std::vector<double> yp = c.state, ym = c.state;
+    yp[j] += h;
+    ym[j] -= h;
+    const std::vector<double> fp = after_period(yp), fm = after_period(ym);
+    for (size_t i = 0; i < d; ++i) Mo(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = (fp[i] - fm[i]) / (2.0 * h);
+  }
+  const Eigen::VectorXcd mu = Mo.eigenvalues();
+  Eigen::Index trivial = 0;
+  for (Eigen::Index k = 1; k < mu.size(); ++k)
+    if (std::abs(mu(k) - 1.0) < std::abs(mu(trivial) - 1.0)) trivial = k;
+  for (Eigen::Index k = 0; k < mu.size(); ++k)
+    if (k != trivial) c.multipliers.push_back(mu(k));
+  std::sort(c.multipliers.begin(), c.multipliers.end(), [](auto x, auto y) { return std::abs(x) > std::abs(y); });
   return c;
 }
 

@@ -84,11 +84,20 @@ struct LagCycle {
   double amplitude = 0.0;   // rad
   double period = 0.0;
   double t_settled = 0.0;
+  std::vector<double> state;  // the full state (th, th', x, x2) at a peak of the cycle
+  // The Floquet multipliers of the periodic orbit of the full state (the trivial one, 1,
+  // removed), from the monodromy matrix by finite differences over one period: the
+  // cycle is stable when all lie inside the unit circle.
+  std::vector<std::complex<double>> multipliers;
+  double largest_multiplier() const;  // |mu| of the least stable (0 without multipliers)
 };
 /// The free wing with the lag model from (th0, th0', x0), x2 at rest: th, th', then x
 /// and x2 (those the model has) every dt_out (CVODE).
 StateTrajectory lag_simulate(const LagModel& m, double inertia, double damping, double stiffness, double th0,
                              double thd0, double x0, double t_end, double dt_out);
+/// The same from a full state y0 (th, th', then x and x2 as the model has them).
+StateTrajectory lag_simulate_from(const LagModel& m, double inertia, double damping, double stiffness,
+                                  std::vector<double> y0, double t_end, double dt_out);
 LagCycle lag_free_cycle(const LagModel& m, double inertia, double damping, double stiffness, double th0,
                         double thd0, double t_end = 400.0);
 

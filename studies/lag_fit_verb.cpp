@@ -388,12 +388,21 @@ std::string run_phase_lag(const PhaseCommand& c, const fs::path& file) {
   sum["dynamics"] = {{"inertia", I}, {"damping", L}, {"stiffness", K}};
   sum["equilibria"] = json::array({{{"theta_deg", 0.0}, {"type", type}, {"eigenvalues", eigen}}});
   json cycles = json::array();
-  if (lc.settled) cycles.push_back({{"amplitude_deg", rad2deg(lc.amplitude)}, {"period", lc.period}, {"stable", true}});
+  if (lc.settled) {
+    json mu = json::array();
+    for (const auto& z : lc.multipliers) mu.push_back({z.real(), z.imag()});
+    cycles.push_back({{"amplitude_deg", rad2deg(lc.amplitude)},
+                      {"period", lc.period},
+                      {"stable", lc.largest_multiplier() < 1.0},
+                      {"floquet_multipliers", mu},
+                      {"largest_multiplier", lc.largest_multiplier()}});
+  }
   sum["limit_cycles"] = cycles;
   sum["lc_amplitude_deg"] = lc.settled ? json(rad2deg(lc.amplitude)) : json(nullptr);
   sum["lc_period"] = lc.settled ? json(lc.period) : json(nullptr);
-  sum["notes"] = "the stable cycle reached from a kick of 0.5 deg per unit time; unstable cycles are not searched for "
-                 "in a lag model yet";
+  sum["notes"] = "the cycle reached from a kick of 0.5 deg per unit time, with the Floquet multipliers of the full "
+                 "state's periodic orbit (the trivial one removed); unstable cycles are not searched for in a lag model "
+                 "yet";
   // --hopf damping|stiffness: where the full state's least stable eigenvalue crosses zero
   // in that parameter; --bifurcation N: the stable cycle reached from a small kick at N
   // values of it.
@@ -431,7 +440,8 @@ std::string run_phase_lag(const PhaseCommand& c, const fs::path& file) {
             std::vector<BifurcationCycle> out;
             const fitting::LagCycle at =
                 fitting::lag_free_cycle(m, I, damp ? p : L, damp ? K : p, 0.0, deg2rad(0.5));
-            if (at.settled) out.push_back({rad2deg(at.amplitude), at.period, true, 0.0});
+            if (at.settled)
+              out.push_back({rad2deg(at.amplitude), at.period, at.largest_multiplier() < 1.0, at.largest_multiplier()});
             return out;
           },
           [&](double p) { return eig(p).real(); }, hopf);

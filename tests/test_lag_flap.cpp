@@ -212,5 +212,37 @@ TEST(LagFlap, ReducedMarchWithTheStatesFollowsTheEigenvalues) {
   EXPECT_NEAR(peak_rate(r1), closed.front().real(), 0.01 * std::abs(closed.front().real()) + 2e-3);
 }
 
+TEST(LagFlap, FloquetMultiplierOfAPlanarCycleIsTheExponentOfTheDivergence) {
+  // No state: th'' = (a1 th + a2 th' + a4 th^2 th' - K th) / I, a Van der Pol cycle.  Its
+  // one nontrivial multiplier is exp(integral over a period of the divergence
+  // (a2 + a4 th^2) / I) (Liouville).
+  LagModel m;
+  m.a[0] = -0.2;
+  m.a[1] = 0.1;
+  m.a[3] = -0.1;
+  const double I = 1.0, K = 1.0;
+  const LagCycle c = lag_free_cycle(m, I, 0.0, K, 0.0, 0.05, 300.0);
+  ASSERT_TRUE(c.settled);
+  ASSERT_EQ(c.multipliers.size(), 1u);
+  const int n = 20000;
+  const StateTrajectory tr = lag_simulate_from(m, I, 0.0, K, c.state, c.period, c.period / n);
+  double integral = 0.0;
+  for (size_t i = 1; i < tr.t.size(); ++i) {
+    auto div = [&](size_t k) { return (m.a[1] + m.a[3] * tr.y[k][0] * tr.y[k][0]) / I; };
+    integral += 0.5 * (tr.t[i] - tr.t[i - 1]) * (div(i) + div(i - 1));
+  }
+  EXPECT_NEAR(std::abs(c.multipliers[0]), std::exp(integral), 1e-4);
+  EXPECT_LT(c.largest_multiplier(), 1.0);
+  // With the lag state the orbit has one more multiplier, and the cycle stays stable.
+  LagModel l = m;
+  l.lag_terms = {1};
+  l.b = {0.02};
+  l.tau = 0.5;
+  const LagCycle cl = lag_free_cycle(l, I, 0.0, K, 0.0, 0.05, 300.0);
+  ASSERT_TRUE(cl.settled);
+  EXPECT_EQ(cl.multipliers.size(), 2u);
+  EXPECT_LT(cl.largest_multiplier(), 1.0);
+}
+
 }  // namespace
 }  // namespace wr::fitting
