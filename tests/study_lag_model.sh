@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Study (ctest -L study, about 5 minutes on two cores): the lag model identified from
+# Study (ctest -L study, about 2 minutes on two cores): the lag model identified from
 # forced-roll runs and forced-flap runs on the fixed wing (no free and no controlled run
 # in the fit) predicts the free wing's onset in bearing damping inside the CFD bracket
 # [0.024, 0.032], its small-amplitude growth rate within 10 % of the measured 0.324 and
