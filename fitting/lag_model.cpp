@@ -232,6 +232,27 @@ std::vector<std::complex<double>> linear_eigenvalues(const LagModel& m, double i
   return out;
 }
 
+LagHopf lag_hopf(const LagModel& m, double I, double L, double K, bool in_damping, double lo, double hi) {
+  auto eig = [&](double p) { return linear_eigenvalues(m, I, in_damping ? p : L, in_damping ? K : p).front(); };
+  LagHopf h;
+  const int scan = 400;
+  for (int i = 0; i < scan; ++i) {
+    double a = lo + (hi - lo) * i / scan, b = lo + (hi - lo) * (i + 1) / scan;
+    double ga = eig(a).real();
+    if ((ga > 0.0) == (eig(b).real() > 0.0)) continue;
+    for (int it = 0; it < 100; ++it) {
+      const double mid = 0.5 * (a + b), gm = eig(mid).real();
+      if ((gm > 0.0) == (ga > 0.0)) a = mid, ga = gm;
+      else b = mid;
+    }
+    h.found = true;
+    h.parameter = 0.5 * (a + b);
+    h.frequency = std::abs(eig(h.parameter).imag());
+    return h;
+  }
+  return h;
+}
+
 StateTrajectory lag_simulate_from(const LagModel& m, double I, double L, double K, std::vector<double> y0,
                                   double t_end, double dt_out) {
   const double Ie = I - m.added_inertia;

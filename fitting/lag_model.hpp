@@ -75,6 +75,16 @@ struct LagModel {
 std::vector<std::complex<double>> linear_eigenvalues(const LagModel& m, double inertia, double damping,
                                                      double stiffness);
 
+/// Where the least stable eigenvalue of linear_eigenvalues crosses zero as the damping
+/// (in_damping) or the stiffness runs over [lo, hi]: the first crossing of a 400-point
+/// scan, refined by bisection; found = false when there is none.
+struct LagHopf {
+  bool found = false;
+  double parameter = 0.0, frequency = 0.0;
+};
+LagHopf lag_hopf(const LagModel& m, double inertia, double damping, double stiffness, bool in_damping, double lo,
+                 double hi);
+
 /// The free wing with the lag model, I th'' + L th' + K th = C_r (CVODE): released at
 /// (th0, th0'), the state at rest (x = 0).  Its limit cycle, when the motion settles
 /// into one: the amplitude (the mean of the last peaks of |th|) and the period.

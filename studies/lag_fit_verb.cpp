@@ -9,6 +9,7 @@
 #include <optional>
 #include <sstream>
 
+#include "core/dynamics/forced_roll.hpp"
 #include "core/io/output.hpp"
 #include "core/types.hpp"
 #include "fitting/lag_model.hpp"
@@ -66,7 +67,7 @@ struct Input {
   fitting::RollHistory h;
   fitting::HistoryKind kind = fitting::HistoryKind::other;
   double frequency = 0.0, amplitude_deg = 0.0;  // forced runs
-  double flap_frequency = 0.0;                 // runs whose flaps follow a sine law
+  double flap_frequency = 0.0, flap_amplitude = 0.0, flap_t0 = 0.0;  // runs whose flaps follow a sine law (rad)
   json summary;
 };
 
@@ -87,7 +88,7 @@ Input read_input(const fs::path& history, const FitCommand& c) {
       in.kind = fitting::HistoryKind::free;
     }
     if (st.flaps.enabled && !st.flaps.feedback && st.flaps.law.decay == FlapDecay::none && st.flaps.law.frequency > 0.0)
-      in.flap_frequency = st.flaps.law.frequency;
+      in.flap_frequency = st.flaps.law.frequency, in.flap_amplitude = st.flaps.law.amplitude, in.flap_t0 = st.flaps.law.t0;
   } else if (in.summary.contains("Cr_thetadot")) {
     in.kind = fitting::HistoryKind::forced;
   } else if (in.summary.contains("dynamics")) {
@@ -102,53 +103,33 @@ Input read_input(const fs::path& history, const FitCommand& c) {
   return in;
 }
 
-// The first harmonic of C_r per radian of flap, over the whole periods after the first
-// of a run whose flaps follow a sine of frequency w: C_r1 / d1 (complex amplitudes).
-std::optional<std::complex<double>> flap_harmonic(const fitting::RollHistory& h, double w) {
-  if (h.flap.empty() || !(w > 0.0)) return std::nullopt;
-  const double T = 2.0 * kPi / w, t_first = h.t.front() + T;
-  const int periods = static_cast<int>(std::floor((h.t.back() - t_first) / T + 1e-9));
-  if (periods < 1) return std::nullopt;
-  const double t_last = t_first + periods * T;
-  std::complex<double> c(0.0), d(0.0);
-  for (size_t i = 1; i < h.size(); ++i) {  // trapezoids on [t_first, t_last]
-    const double a = h.t[i - 1], b = h.t[i];
-    if (a < t_first - 1e-12 || b > t_last + 1e-9) continue;
-    const std::complex<double> ea = std::exp(std::complex<double>(0.0, -w * a)), eb = std::exp(std::complex<double>(0.0, -w * b));
-    c += 0.5 * (b - a) * (h.cr[i - 1] * ea + h.cr[i] * eb);
-    d += 0.5 * (b - a) * (h.flap[i - 1] * ea + h.flap[i] * eb);
-  }
-  if (std::abs(d) == 0.0) return std::nullopt;
-  return c / d;
+// The first harmonic of C_r per radian of flap of a run whose flaps follow the sine
+// d = A sin(w (t - t0)) from t0, by the forced-roll analysis (core/dynamics/forced_roll.hpp)
+// with the flap as the motion, the first period dropped: in phase c1 / A, in quadrature c2 / A.
+std::optional<std::complex<double>> flap_harmonic(const fitting::RollHistory& h, double amplitude, double w,
+                                                  double t0) {
+  if (h.flap.empty() || !(w > 0.0) || amplitude == 0.0) return std::nullopt;
+  std::vector<double> t, cr, d;
+  for (size_t i = 0; i < h.size(); ++i)
+    if (h.t[i] >= t0 - 1e-12) {
+      t.push_back(h.t[i] - t0);
+      cr.push_back(h.cr[i]);
+      d.push_back(h.flap[i]);
+    }
+  const ForcedRollDerivatives r = analyse_forced_roll(t, cr, d, amplitude, w);
+  if (!r.ok) return std::nullopt;
+  return std::complex<double>(r.Cr_theta, r.Cr_thetadot * w);
 }
 
 const char* kind_name(fitting::HistoryKind k) {
   return k == fitting::HistoryKind::forced ? "forced" : k == fitting::HistoryKind::free ? "free" : "other";
 }
 
-// The damping lambda in [lo, hi] at which the linearised wing's least stable
-// eigenvalue crosses zero (NaN when it does not in that range).
-double onset_damping(const fitting::LagModel& m, double I, double K, double lo, double hi) {
-  auto growth = [&](double L) { return fitting::linear_eigenvalues(m, I, L, K).front().real(); };
-  double glo = growth(lo), ghi = growth(hi);
-  if ((glo > 0.0) == (ghi > 0.0)) return std::nan("");
-  for (int it = 0; it < 100; ++it) {
-    const double mid = 0.5 * (lo + hi), g = growth(mid);
-    if ((g > 0.0) == (glo > 0.0)) {
-      lo = mid;
-      glo = g;
-    } else {
-      hi = mid;
-    }
-  }
-  return 0.5 * (lo + hi);
-}
-
 json linear_prediction(const fitting::LagModel& m, double I, double L, double K) {
   const auto ev = fitting::linear_eigenvalues(m, I, L, K);
   json j = {{"growth_rate", ev.front().real()}, {"frequency", std::abs(ev.front().imag())}};
-  const double onset = onset_damping(m, I, K, 0.0, 1.0);
-  j["onset_damping"] = std::isfinite(onset) ? json(onset) : json(nullptr);
+  const fitting::LagHopf onset = fitting::lag_hopf(m, I, L, K, true, 0.0, 1.0);
+  j["onset_damping"] = onset.found ? json(onset.parameter) : json(nullptr);
   return j;
 }
 
@@ -287,7 +268,7 @@ std::string run_fit_lag(const FitCommand& c) {
   fcfd << "frequency,in_phase,out_of_phase\n";
   json flap_points = json::array();
   for (const Input& in : inputs)
-    if (const auto H = flap_harmonic(in.h, in.flap_frequency)) {
+    if (const auto H = flap_harmonic(in.h, in.flap_amplitude, in.flap_frequency, in.flap_t0)) {
       const std::complex<double> F = m.flap_response(in.flap_frequency);
       fcfd << in.flap_frequency << ',' << H->real() << ',' << H->imag() << '\n';
       flap_points.push_back({{"frequency", in.flap_frequency},
@@ -415,22 +396,10 @@ std::string run_phase_lag(const PhaseCommand& c, const fs::path& file) {
       throw InputError("--hopf-range", "give lo,hi with lo < hi for the --hopf parameter");
     const bool damp = c.hopf == "damping";
     auto eig = [&](double p) { return fitting::linear_eigenvalues(m, I, damp ? p : L, damp ? K : p).front(); };
-    const double lo = c.hopf_range[0], hi = c.hopf_range[1];
-    std::optional<double> hopf;
-    const int scan = 400;
-    for (int i = 0; i < scan && !hopf; ++i) {
-      double a = lo + (hi - lo) * i / scan, b = lo + (hi - lo) * (i + 1) / scan;
-      double ga = eig(a).real();
-      if ((ga > 0.0) == (eig(b).real() > 0.0)) continue;
-      for (int it = 0; it < 100; ++it) {
-        const double mid = 0.5 * (a + b), gm = eig(mid).real();
-        if ((gm > 0.0) == (ga > 0.0)) a = mid, ga = gm;
-        else b = mid;
-      }
-      hopf = 0.5 * (a + b);
-    }
+    const fitting::LagHopf found = fitting::lag_hopf(m, I, L, K, damp, c.hopf_range[0], c.hopf_range[1]);
+    const std::optional<double> hopf = found.found ? std::optional<double>(found.parameter) : std::nullopt;
     json hj = {{"parameter", c.hopf}, {"range", c.hopf_range}, {"found", hopf.has_value()}};
-    if (hopf) hj.update({{"value", *hopf}, {"frequency", std::abs(eig(*hopf).imag())}});
+    if (hopf) hj.update({{"value", *hopf}, {"frequency", found.frequency}});
     sum["hopf"] = hj;
     if (c.bifurcation > 0) {
       if (c.bifurcation > 400) throw InputError("--bifurcation", "at most 400 values for a lag model");

@@ -133,7 +133,10 @@ TEST(LagFlap, IdenticalLagsAreReportedAsOne) {
   o.lag_terms = {1};
   o.lag2 = true;
   const LagFitResult r = fit_lag(hs, std::vector<HistoryKind>(hs.size(), HistoryKind::forced), o);
-  EXPECT_FALSE(r.warnings.empty());
+  const bool said = std::any_of(r.warnings.begin(), r.warnings.end(), [](const std::string& w) {
+    return w.find("same time constant") != std::string::npos || w.find("second lag is not identified") != std::string::npos;
+  });
+  EXPECT_TRUE(said) << (r.warnings.empty() ? std::string("no warning") : r.warnings.front());
 }
 
 // The plant of Eq. 15 with flaps of inertial coupling A and the lag model's states.
