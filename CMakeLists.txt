@@ -16,6 +16,7 @@ option(WINGROCK_NATIVE "Compile for this machine's instruction set (-march=nativ
 # Every dependency comes from Debian packages; nothing is downloaded.
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(spectra 1.0 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(NLopt REQUIRED)
 find_package(Ceres REQUIRED)

@@ -15,6 +15,7 @@ wingrock_library(core
   flow/time_levels.cpp
   flow/thread_governor.cpp
   flow/analysis.cpp
+  flow/stability.cpp
   dynamics/limit_cycle.cpp
   dynamics/flap_law.cpp
   dynamics/flap_feedback.cpp
@@ -26,4 +27,4 @@ wingrock_library(core
   theory/theory.cpp
   io/output.cpp
   io/history.cpp)
-target_link_libraries(wingrock_core PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX)
+target_link_libraries(wingrock_core PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX Spectra::Spectra)

@@ -51,6 +51,26 @@ std::string crossflow_script(const std::string& title, double w, double vs, cons
   return os.str();
 }
 
+std::string mode_script(const std::string& title, double w, const std::string& file, const std::string& what) {
+  std::ostringstream os;
+  // The mode's own scale: the vectors drawn to a fixed fraction of the plot.
+  // (stats before the ranges: a one-column stats is filtered by the x range.)  The
+  // scales over the plotted window only: cells near the far field do not set them.
+  os << kHead << "stats '" << file << ".dat' using ((abs($1) < " << w << " && $2 > " << -0.6 * w << " && $2 < " << w
+     << ") ? sqrt($4**2 + $5**2) : 0) nooutput\nvmax = STATS_max\n"
+     << "stats '" << file << ".dat' using ((abs($1) < " << w << " && $2 > " << -0.6 * w << " && $2 < " << w
+     << ") ? abs($3) : 0) nooutput\ncmax = STATS_max\n"
+     << "set output '" << file << ".png'\nset title '" << title << ": " << what << "'\n"
+     << "set xlabel 'y / x'\nset ylabel 'z / x'\nset size ratio -1\n"
+     << "set xrange [" << -w << ":" << w << "]\nset yrange [" << -0.6 * w << ":" << w << "]\n"
+     << "set cbrange [-cmax:cmax]\nset view map\nset pm3d map corners2color c1\n"
+     << "set palette defined (-1 'blue', 0 'white', 1 'red')\nset cblabel 'pressure perturbation (C_p)'\n"
+     << "splot '" << file << ".dat' using 1:2:3 with pm3d notitle, \\\n"
+     << "      '' every 1:2 using 1:2:(0):($4*" << 0.06 * w << "/vmax):($5*" << 0.06 * w
+     << "/vmax):(0) with vectors head size 0.003,20 lc rgb 'black' notitle\n";
+  return os.str();
+}
+
 std::string residual_script(const std::string& title) {
   std::ostringstream os;
   os << kHead << "set datafile separator ','\nset output 'residual.png'\nset title '" << title

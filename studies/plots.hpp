@@ -26,6 +26,9 @@ std::string crossflow_script(const std::string& title, double half_width, double
 std::string fit_script(const std::string& title);
 /// Fig. 2-style phase planes: theta' vs theta, C_r vs theta, C_n vs theta.
 std::string phase_plane_script(const std::string& title);
+/// A flow mode's crossflow plane (FILE.dat of io::mode_crossflow_table): the pressure
+/// perturbation in colour (symmetric range) and the velocity perturbation as vectors.
+std::string mode_script(const std::string& title, double half_width, const std::string& file, const std::string& what);
 std::string residual_script(const std::string& title);
 /// Forced roll: C_r against theta (loop.png), the analysed cycles [t0, t1] drawn
 /// over the whole run, with the fitted linear loop C_r = mean + Cr_theta (theta -

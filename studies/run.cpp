@@ -122,6 +122,28 @@ void write_field_outputs(const Study& st, const FlowSolver& solver, const RollSt
   }
 }
 
+// The stability analysis's modes: mode<N>_crossflow.dat (and .png) at the wing's
+// section (conical) or at each station (3-D).
+void write_mode_outputs(const Study& st, const FlowSolver& solver, const FlowStability& fs, const fs::path& dir) {
+  const double w = 1.6 * st.geometry.semi_span() + 0.02;
+  for (size_t m = 0; m < fs.modes.size(); ++m) {
+    const FlowEigenmode& e = fs.modes[m];
+    std::ostringstream what;
+    what << "mode " << m + 1 << ", growth rate " << std::setprecision(4) << e.growth_rate << ", frequency "
+         << e.frequency;
+    std::vector<std::pair<int, std::string>> layers;
+    if (solver.grid().is_conical())
+      layers.emplace_back(0, "mode" + std::to_string(m + 1) + "_crossflow");
+    else
+      for (double x : st.output.stations)
+        layers.emplace_back(solver.grid().layer_at(x), station_tag(x) + "mode" + std::to_string(m + 1) + "_crossflow");
+    for (const auto& [k, file] : layers) {
+      io::write_atomic(dir / (file + ".dat"), io::mode_crossflow_table(solver, e.shape, k));
+      if (st.output.plots) gnuplot(dir, mode_script(st.name, w, file, what.str()));
+    }
+  }
+}
+
 // A summary key that applies to some runs only.
 template <class T>
 void put(json& sum, const char* key, const std::optional<T>& v) {
@@ -190,6 +212,27 @@ json summary_object(const Study& st, const RunSummary& r) {
     sum["mode_frequency"] = m.frequency;
     sum["mode_oscillatory"] = m.oscillatory;
     sum["mode_fit_rms"] = m.fit_rms;
+  }
+  if (r.stability) {
+    const FlowStability& fs = *r.stability;
+    json modes = json::array();
+    for (const FlowEigenmode& m : fs.modes)
+      modes.push_back({{"growth_rate", m.growth_rate}, {"frequency", m.frequency},
+                       {"multiplier", {m.multiplier.real(), m.multiplier.imag()}}, {"residual", m.residual},
+                       {"antisymmetry", m.antisymmetry}});
+    const char* sym = st.stability.symmetry == ModeSymmetry::antisymmetric ? "antisymmetric"
+                      : st.stability.symmetry == ModeSymmetry::symmetric ? "symmetric"
+                                                                         : "all";
+    sum["stability"] = {{"symmetry", sym}, {"horizon", st.stability.horizon},
+                        {"dt", st.stability.horizon / fs.steps_per_operation},
+                        {"steps_per_operation", fs.steps_per_operation}, {"operations", fs.operations},
+                        {"restarts", fs.restarts}, {"converged", fs.converged}, {"base_drift", fs.base_drift},
+                        {"modes", modes}};
+    if (!fs.modes.empty()) {
+      sum["stability_growth_rate"] = fs.modes.front().growth_rate;
+      sum["stability_frequency"] = fs.modes.front().frequency;
+      sum["stability_residual"] = fs.modes.front().residual;
+    }
   }
   if (r.forced_roll) {
     const ForcedRollDerivatives& d = *r.forced_roll;
@@ -336,6 +379,15 @@ std::string run(const Study& st, const RunOptions& ro) {
     bar->update(m, "t " + fmt(ms.t) + " theta " + fmt(rad2deg(ms.body.theta)) + " deg");
   };
   std::set<std::string> printed;  // warnings shown as they arose
+  obs.stability_operation = [&](int n, int expected) {
+    if (ro.quiet) return;
+    if (!marching) {
+      marching = true;
+      bar.reset();
+      bar.emplace(st.name + " stability", expected, st.output.progress_every_s);
+    }
+    bar->update(std::min(n, expected), "linearised march " + std::to_string(n));
+  };
   obs.warning = [&printed, &ro](const std::string& line) {
     if (!ro.quiet) std::fprintf(stderr, "wingrock: note: %s\n", line.c_str());
     printed.insert(line);
@@ -391,6 +443,7 @@ std::string run(const Study& st, const RunOptions& ro) {
   else
     io::write_atomic(stage.dir() / "history.csv", history_csv(sim->history()));
   write_field_outputs(st, sim->solver(), sim->frame(), stage.dir(), "");
+  if (r.stability) write_mode_outputs(st, sim->solver(), *r.stability, stage.dir());
   if (track_vortices) {
     io::write_atomic(stage.dir() / "vortex.csv", vortex_rows.str());
     if (st.output.plots) {

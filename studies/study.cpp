@@ -91,6 +91,15 @@ Study parse(TomlReader& r, const std::string& name, bool tune_allowed) {
            {{"van-albada", Limiter::van_albada}, {"minmod", Limiter::minmod}, {"none", Limiter::none}});
   r.number("solver.perturbation", s.perturbation);
   r.number("solver.march_seed", s.march_seed);
+  r.integer("stability.modes", s.stability.modes);
+  r.number("stability.horizon", s.stability.horizon);
+  r.number("stability.dt", s.stability.dt);
+  r.integer("stability.krylov", s.stability.krylov);
+  r.integer("stability.max_restarts", s.stability.max_restarts);
+  r.number("stability.tolerance", s.stability.tolerance);
+  r.number("stability.epsilon", s.stability.epsilon);
+  r.choice("stability.symmetry", s.stability.symmetry,
+           {{"antisymmetric", ModeSymmetry::antisymmetric}, {"symmetric", ModeSymmetry::symmetric}, {"all", ModeSymmetry::all}});
   r.choice("motion.kind", s.motion.kind,
            {{"fixed", MotionKind::fixed},
             {"roll-rate", MotionKind::roll_rate},

@@ -105,6 +105,9 @@ void SimulationOptions::validate() const {
     if (solver.steady) throw InputError("solver.steady", "must be false for motion.kind = \"free-roll\"");
   }
   time.validate(solver.steady);
+  stability.validate();
+  if (stability.modes > 0 && !solver.steady)
+    throw InputError("stability.modes", "analyses a steady flow: it needs solver.steady = true");
   if (!(reference.area > 0.0)) throw InputError("reference.area", "must be positive, got " + std::to_string(reference.area));
   if (!(reference.length > 0.0))
     throw InputError("reference.length", "must be positive, got " + std::to_string(reference.length));
@@ -320,7 +323,26 @@ const SteadyReport& CoupledSimulation::start() {
       if (observers_.warning) observers_.warning(line);
     }
   }
-  if (o.solver.steady) return steady_;
+  if (o.solver.steady) {
+    if (o.stability.modes > 0) {
+      // The least-stable modes of the converged flow (each operation a linearised march).
+      const int krylov = o.stability.krylov > 0 ? o.stability.krylov : std::max(20, 3 * o.stability.modes + 2);
+      governor_->begin();
+      stability_ = flow_stability(*solver_, s0, o.stability, [&](int n) {
+        governor_->end();
+        governor_->begin();
+        if (observers_.stability_operation) observers_.stability_operation(n, krylov + 2 * o.stability.modes);
+      });
+      governor_->end();
+      if (!stability_->converged) {
+        std::ostringstream os;
+        os << "the stability analysis did not converge in " << stability_->restarts << " restarts ("
+           << stability_->operations << " linearised marches): the modes given are the last Ritz estimates";
+        warnings_.push_back(os.str());
+      }
+    }
+    return steady_;
+  }
   // The flow's own mode: a disturbance of the converged flow, released at t = 0.
   if (o.march_seed != 0.0) solver_->perturb_antisymmetric(o.march_seed);
   march_->start(body0);
@@ -448,6 +470,7 @@ RunSummary CoupledSimulation::summary() const {
     r.steady_start_Cr = start_cr_;
     r.steps = steady_.iterations;
   }
+  r.stability = stability_;
   if (march_) {
     r.steps = march_->state().step - first_step_;
     if (marched_) {

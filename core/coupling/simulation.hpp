@@ -29,6 +29,7 @@
 #include "core/dynamics/flow_mode.hpp"
 #include "core/dynamics/forced_roll.hpp"
 #include "core/dynamics/limit_cycle.hpp"
+#include "core/flow/stability.hpp"
 #include "core/flow/thread_governor.hpp"
 #include "core/io/history.hpp"
 
@@ -103,6 +104,7 @@ struct SimulationOptions {
   double march_seed = 0.0;    // antisymmetric seed added to the converged steady flow at t = 0
   DisturbanceOptions disturbance;
   FlapOptions flaps;
+  FlowStabilityOptions stability;  // steady studies: the least-stable modes of the converged flow
   /// Throws InputError naming the key and the value.
   void validate() const;
   /// The flap mass properties in use (the given ones or the uniform plate).
@@ -128,6 +130,8 @@ struct SimulationObservers {
   std::function<void(const class CoupledSimulation&, double t)> snapshot;
   /// At a checkpoint moment; `checkpoint()` gives the state to write.
   std::function<void(const class CoupledSimulation&, CheckpointReason, double t)> checkpoint;
+  /// Stability analysis: after each linearised march (count so far, expected count).
+  std::function<void(int, int)> stability_operation;
   /// A warning line (also kept in the summary).
   std::function<void(const std::string&)> warning;
 };
@@ -154,7 +158,8 @@ struct RunSummary {
   std::optional<LimitCycle> limit_cycle;  // time-accurate runs (theta in degrees)
   std::optional<double> theta_final_deg;
   std::optional<ForcedRollDerivatives> forced_roll;  // forced-roll runs
-  std::optional<FlowMode> flow_mode;  // a fixed wing in time: C_r's relaxation after t_end / 4
+  std::optional<FlowMode> flow_mode;
+  std::optional<FlowStability> stability;  // steady runs with stability.modes > 0  // a fixed wing in time: C_r's relaxation after t_end / 4
   // Flaps.
   std::optional<double> flap_effort, flap_t0, flap_max_deg, nd_residual_max, grid_min_volume_ratio;
   // Loads at the end.
@@ -231,6 +236,7 @@ class CoupledSimulation {
   bool started_ = false, continued_ = false;
   std::optional<bool> start_symmetric_;
   std::optional<double> start_cr_;
+  std::optional<FlowStability> stability_;
   std::vector<std::string> warnings_;
   long first_step_ = 0;
   // Costs and flap measures of this run.

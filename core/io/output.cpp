@@ -161,3 +161,31 @@ std::string crossflow_table(const FlowSolver& s, const RollState& rs, int k) {
 }
 
 }  // namespace wr::io
+
+namespace wr::io {
+
+std::string mode_crossflow_table(const FlowSolver& s, const std::vector<State>& shape, int k) {
+  const Grid& g = s.grid();
+  const double gam = s.flow().gamma, q = s.flow().q_inf();
+  std::ostringstream os;
+  os.precision(7);
+  for (int i = 0; i <= g.ni(); ++i) {
+    const int ii = g.wrap(i);
+    for (int j = 0; j < g.nj(); ++j) {
+      const Vec3& c = g.centroid(ii, j, k);
+      const State& q0 = s.q(ii, j, k);
+      const State& d = shape[static_cast<size_t>((static_cast<long>(k) * g.nj() + j) * g.ni() + ii)];
+      // The linearised primitive perturbation: du = (dm - u drho) / rho,
+      // dp = (gamma - 1) (dE - u . dm + |u|^2 / 2 drho).
+      const double rho = q0[0];
+      const Vec3 u(q0[1] / rho, q0[2] / rho, q0[3] / rho), dm(d[1], d[2], d[3]);
+      const Vec3 du = (dm - u * d[0]) / rho;
+      const double dp = (gam - 1.0) * (d[4] - u.dot(dm) + 0.5 * u.squaredNorm() * d[0]);
+      os << c.y() / c.x() << ' ' << c.z() / c.x() << ' ' << dp / q << ' ' << du.y() << ' ' << du.z() << '\n';
+    }
+    os << '\n';
+  }
+  return os.str();
+}
+
+}  // namespace wr::io

@@ -32,5 +32,9 @@ std::string pvd(const std::vector<std::pair<double, std::string>>& files);
 /// cell centre, blank line between i lines) for contour and vector plots; v', w' the
 /// conical crossflow velocity (conical) or the plane's (v, w) relative to the frame (3-D).
 std::string crossflow_table(const FlowSolver& solver, const RollState& s, int k = 0);
+/// A mode's crossflow plane (layer k): y/x, z/x, the pressure perturbation over q_inf
+/// and the crossflow velocity perturbation (v, w), linearised about the solver's
+/// flow; `shape` holds the conserved perturbation of every interior cell (k, j, i order).
+std::string mode_crossflow_table(const FlowSolver& solver, const std::vector<State>& shape, int k = 0);
 
 }  // namespace wr::io
