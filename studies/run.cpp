@@ -479,6 +479,12 @@ std::string run(const Study& st, const RunOptions& ro) {
     }
   }
   json sum = summary_object(st, r);
+  if (!sim->continuation().empty()) {
+    json stages = json::array();
+    for (const auto& [a, rep] : sim->continuation())
+      stages.push_back({{"alpha_deg", a}, {"iterations", rep.iterations}, {"residual_drop", rep.drop()}});
+    sum["continuation"] = stages;
+  }
   // A restarted run summarises the whole run: the steps and wall time of all pieces.
   pieces.push_back(this_piece());
   if (!st.solver.steady) {

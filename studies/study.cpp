@@ -1,6 +1,7 @@
 #include "studies/study.hpp"
 
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <fstream>
 #include <iomanip>
@@ -89,8 +90,24 @@ Study parse(TomlReader& r, const std::string& name, bool tune_allowed) {
            {{"block", FactorizationKind::block}, {"diagonal", FactorizationKind::diagonal}});
   r.choice("solver.limiter", s.solver.limiter,
            {{"van-albada", Limiter::van_albada}, {"minmod", Limiter::minmod}, {"none", Limiter::none}});
+  r.boolean("solver.impose_symmetry", s.solver.impose_symmetry);
   r.number("solver.perturbation", s.perturbation);
   r.number("solver.march_seed", s.march_seed);
+  r.numbers("solver.continuation_alpha_deg", s.continuation_alpha_deg, 0, "[38.0, 40.0]");
+  // The same stages as a range: from continuation_from_deg towards flow.alpha_deg in
+  // steps of at most continuation_step_deg (none when the start is at or past it).
+  double from = 0.0, step = 1.0;
+  const bool have_from = r.number("solver.continuation_from_deg", from, false);
+  r.number("solver.continuation_step_deg", step, have_from);
+  if (have_from) {
+    if (!s.continuation_alpha_deg.empty())
+      throw InputError("solver.continuation_from_deg", "conflicts with solver.continuation_alpha_deg: give one of them");
+    if (!(step > 0.0 && step <= 30.0))
+      throw InputError("solver.continuation_step_deg", "must lie in (0, 30], got " + std::to_string(step));
+    const double gap = s.flow.alpha_deg - from;
+    const int n = gap > 0.0 ? static_cast<int>(std::ceil(gap / step - 1e-9)) : 0;
+    for (int m = 0; m < n; ++m) s.continuation_alpha_deg.push_back(from + gap * m / n);
+  }
   r.integer("stability.modes", s.stability.modes);
   r.number("stability.horizon", s.stability.horizon);
   r.number("stability.dt", s.stability.dt);

@@ -35,6 +35,7 @@ wingrock_test(NAME test_parallel LINK wingrock::core LABELS unit SOURCES test_pa
 wingrock_test(NAME test_freestream LINK wingrock::core LABELS verification SOURCES test_freestream.cpp)
 wingrock_test(NAME test_three_d LINK wingrock::core LABELS verification SOURCES test_three_d.cpp)
 wingrock_test(NAME test_flaps LINK wingrock::core LABELS verification SOURCES test_flaps.cpp)
+wingrock_test(NAME test_stability LINK wingrock::core LABELS verification SOURCES test_stability.cpp)
 foreach(t cone delta_theory far_field time_accuracy)
   wingrock_test(NAME test_${t} LINK wingrock::core LABELS verification-slow SOURCES test_${t}.cpp)
 endforeach()

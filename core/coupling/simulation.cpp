@@ -106,6 +106,13 @@ void SimulationOptions::validate() const {
   }
   time.validate(solver.steady);
   stability.validate();
+  for (double a : continuation_alpha_deg)
+    if (!(a > -60.0 && a < 60.0))
+      throw InputError("solver.continuation_alpha_deg", "incidence " + std::to_string(a) + " lies outside (-60, 60)");
+  if (continuation_alpha_deg.size() > 50)
+    throw InputError("solver.continuation_alpha_deg", "at most 50 stages, got " + std::to_string(continuation_alpha_deg.size()));
+  if (solver.impose_symmetry && perturbation != 0.0)
+    throw InputError("solver.impose_symmetry", "cannot hold a flow seeded by solver.perturbation symmetric");
   if (stability.modes > 0 && !solver.steady)
     throw InputError("stability.modes", "analyses a steady flow: it needs solver.steady = true");
   if (!(reference.area > 0.0)) throw InputError("reference.area", "must be positive, got " + std::to_string(reference.area));
@@ -287,7 +294,28 @@ const SteadyReport& CoupledSimulation::start() {
   // The steady start holds the wing still at its initial angle (released at t = 0).
   RollState s0 = free_roll ? RollState{body0.theta, 0.0} : o.motion.at(0.0);
   if (o.motion.steady_start_at_rest) s0.rate = 0.0;
-  solver_->set_uniform(o.flow.state(s0.theta));
+  if (o.continuation_alpha_deg.empty()) {
+    solver_->set_uniform(o.flow.state(s0.theta));
+  } else {
+    // The continuation: each stage converged from the last (the first from its free stream).
+    FlowConditions f = o.flow;
+    f.alpha_deg = o.continuation_alpha_deg.front();
+    solver_->set_flow(f);
+    solver_->set_uniform(f.state(s0.theta));
+    for (double a : o.continuation_alpha_deg) {
+      f.alpha_deg = a;
+      solver_->set_flow(f);
+      governor_->begin();
+      SteadyReport rep = solver_->solve_steady(s0, [&](int it, double r) {
+        governor_->end();
+        governor_->begin();
+        if (observers_.steady_iteration) observers_.steady_iteration(it + 1, o.solver.max_iters, r);
+      });
+      governor_->end();
+      continuation_.emplace_back(a, std::move(rep));
+    }
+    solver_->set_flow(o.flow);
+  }
   if (o.perturbation != 0.0) solver_->perturb_antisymmetric(o.perturbation);
   governor_->begin();
   steady_ = solver_->solve_steady(s0, [&](int it, double r) {

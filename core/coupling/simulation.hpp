@@ -102,6 +102,10 @@ struct SimulationOptions {
   ReferenceValues reference;
   double perturbation = 0.0;  // antisymmetric seed of the initial field
   double march_seed = 0.0;    // antisymmetric seed added to the converged steady flow at t = 0
+  /// A continuation start: the steady flow converged at each of these incidences in
+  /// turn (from the free stream at the first), each the start of the next, then at
+  /// flow.alpha_deg (the perturbation, if any, added before that last one).
+  std::vector<double> continuation_alpha_deg;
   DisturbanceOptions disturbance;
   FlapOptions flaps;
   FlowStabilityOptions stability;  // steady studies: the least-stable modes of the converged flow
@@ -210,6 +214,8 @@ class CoupledSimulation {
   const RollHistory& history() const { return history_; }
   /// Steady runs: the convergence history (residual, C_N, C_r per iteration).
   const SteadyReport& steady_report() const { return steady_; }
+  /// The continuation's stages before the last (incidence, what the iteration did).
+  const std::vector<std::pair<double, SteadyReport>>& continuation() const { return continuation_; }
   const std::vector<double>& steady_cn() const { return steady_cn_; }
   const std::vector<double>& steady_cr() const { return steady_cr_; }
   /// The whole state now (restart bit for bit).
@@ -232,6 +238,7 @@ class CoupledSimulation {
   Schedule schedule_;
   RollHistory history_;
   SteadyReport steady_;
+  std::vector<std::pair<double, SteadyReport>> continuation_;
   std::vector<double> steady_cn_, steady_cr_;
   bool started_ = false, continued_ = false;
   std::optional<bool> start_symmetric_;

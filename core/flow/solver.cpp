@@ -28,6 +28,31 @@ FlowSolver::FlowSolver(const Grid& grid, const FlowConditions& flow, const Solve
   set_uniform(flow_.state(0.0));
 }
 
+void FlowSolver::symmetrize() {
+  const int ni = grid_.ni();
+  if (ni % 2 != 0) throw std::invalid_argument("symmetrize: an odd number of cells around");
+  for (int k = 0; k < grid_.nk(); ++k)
+    for (int j = 0; j < grid_.nj(); ++j)
+      for (int i = 0; i < ni; ++i) {
+        const int m = ((ni / 2 - 1 - i) % ni + ni) % ni;
+        if (m < i) continue;
+        State& a = q(i, j, k);
+        State& b = q(m, j, k);
+        State mb = b;
+        mb[2] = -mb[2];  // b's mirror image
+        const State avg = 0.5 * (a + mb);
+        a = avg;
+        b = avg;
+        b[2] = -b[2];
+      }
+}
+
+void FlowSolver::set_flow(const FlowConditions& flow) {
+  flow.validate();
+  if (flow.gamma != flow_.gamma) throw std::invalid_argument("set_flow: gamma cannot change");
+  flow_ = flow;
+}
+
 void FlowSolver::set_uniform(const State& qu) {
   std::fill(field_.data().begin(), field_.data().end(), qu);
   time_.have_history = false;
@@ -189,6 +214,7 @@ SteadyReport FlowSolver::solve_steady(const RollState& s, const std::function<vo
     const int k = it - ramp_start;
     cfl_now_ = ramp > 0 && k < ramp ? std::min(cap, std::pow(cap, static_cast<double>(k) / ramp)) : cap;
     const double r = steady_iteration(s);
+    if (options_.impose_symmetry) symmetrize();
     std::string bad = non_physical_cell();
     if (bad.empty() && !std::isfinite(r)) bad = "a non-finite residual";
     if (bad.empty() && rep.residual_first > 0.0 && r > 100.0 * rep.residual_first) {

@@ -83,6 +83,13 @@ class FlowSolver {
   const SolverOptions& options() const { return options_; }
 
   void set_uniform(const State& q);
+  /// New free-stream conditions (a continuation in incidence or Mach) for the field
+  /// as it is; gamma must not change (std::invalid_argument).
+  void set_flow(const FlowConditions& flow);
+  /// Replaces the field by its mirror-symmetric part (y -> -y, the y momentum
+  /// flipped): the steady iteration with solver.impose_symmetry holds the flow on the
+  /// symmetric branch, stable or not.
+  void symmetrize();
   /// Adds a small antisymmetric (in y) disturbance of the crossflow, relative size eps.
   void perturb_antisymmetric(double eps);
 

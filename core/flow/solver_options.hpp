@@ -23,6 +23,7 @@ struct SolverOptions {
   int cfl_ramp = 50;               // steady: iterations to ramp the CFL from 1
   int subiterations = 6;           // pseudo-time iterations per physical step
   double residual_drop = 10.0;     // steady: stop after this many orders
+  bool impose_symmetry = false;    // steady: the field made mirror-symmetric after each iteration
   bool far_field_wall = false;     // verification: replace the wall by far field
   void validate() const;
   /// The CFL used: cfl, or the scheme's default when cfl is 0 (central 20; upwind 5,
