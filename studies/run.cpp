@@ -269,6 +269,14 @@ json summary_object(const Study& st, const RunSummary& r) {
   sum["CY"] = r.CY;
   sum["wall_cp_asymmetry"] = r.wall_cp_asymmetry;
   sum["symmetric"] = r.wall_cp_asymmetry < 1e-6;
+  sum["flow_asymmetry"] = r.flow_asymmetry;
+  if (r.vortices) {
+    // The primary vortices: the cell of least pressure above the wing on each side
+    // (y / x, z / x) and its suction -Cp (the core's strength as the pressure shows it).
+    auto core = [](const analysis::VortexCore& c) { return json{{"y", c.y}, {"z", c.z}, {"suction", -c.cp}}; };
+    sum["vortex_left"] = core(r.vortices->left);
+    sum["vortex_right"] = core(r.vortices->right);
+  }
   put(sum, "cone_surface_cp", r.cone_surface_cp);
   put(sum, "shock_angle_deg", r.shock_angle_deg);
   if (r.tm_surface_cp) sum["taylor_maccoll"] = {{"surface_cp", *r.tm_surface_cp}, {"shock_angle_deg", *r.tm_shock_angle_deg}};

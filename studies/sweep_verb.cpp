@@ -176,9 +176,20 @@ std::vector<std::string> lines_of(const std::string& text) {
   return out;
 }
 
+// A summary value by key; "a.b" reaches into the object a (vortex_left.y).
+const json* value_at(const json& sum, const std::string& key) {
+  if (sum.contains(key)) return &sum.at(key);
+  const size_t dot = key.find('.');
+  if (dot == std::string::npos) return nullptr;
+  const std::string head = key.substr(0, dot);
+  if (!sum.contains(head) || !sum.at(head).is_object()) return nullptr;
+  return value_at(sum.at(head), key.substr(dot + 1));
+}
+
 std::string cell_of(const json& sum, const std::string& key) {
-  if (!sum.contains(key)) return "";
-  const json& v = sum.at(key);
+  const json* p = value_at(sum, key);
+  if (!p) return "";
+  const json& v = *p;
   if (v.is_number()) return number_text(v.get<double>());
   if (v.is_boolean()) return v.get<bool>() ? "true" : "false";
   if (v.is_null()) return "";
@@ -368,7 +379,8 @@ std::string run_sweep(const SweepCommand& c) {
     for (size_t a = 0; a < s.axes.size(); ++a) row[s.axes[a].key] = k.x[a];
     for (const auto& col : s.columns) {
       csv << ',' << cell_of(sum, col);
-      row[col] = sum.contains(col) ? sum.at(col) : json(nullptr);
+      const json* v = value_at(sum, col);
+      row[col] = v ? *v : json(nullptr);
     }
     csv << ',' << optim::status_name(e.status) << '\n';
     if (!e.message.empty()) row["message"] = e.message;

@@ -528,6 +528,8 @@ RunSummary CoupledSimulation::summary() const {
   r.Cr = L.Cr;
   r.CY = L.CY;
   r.wall_cp_asymmetry = analysis::wall_asymmetry(*solver_);
+  r.flow_asymmetry = analysis::field_asymmetry(*solver_);
+  if (solver_->grid().is_conical() && o.geometry.body == Body::delta) r.vortices = analysis::vortex_cores(*solver_, 0);
   r.warnings = warnings_;
   // A shock at the far field: measured from the outer cells; for a cone at zero
   // incidence also from Taylor-Maccoll against the outer radius.

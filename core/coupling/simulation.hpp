@@ -29,6 +29,7 @@
 #include "core/dynamics/flow_mode.hpp"
 #include "core/dynamics/forced_roll.hpp"
 #include "core/dynamics/limit_cycle.hpp"
+#include "core/flow/analysis.hpp"
 #include "core/flow/stability.hpp"
 #include "core/flow/thread_governor.hpp"
 #include "core/io/history.hpp"
@@ -169,6 +170,8 @@ struct RunSummary {
   // Loads at the end.
   double CN = 0.0, Cr = 0.0, CY = 0.0;
   double wall_cp_asymmetry = 0.0;
+  double flow_asymmetry = 0.0;  // analysis::field_asymmetry at the end
+  std::optional<analysis::VortexPair> vortices;  // conical: the primary vortices' cores at the end
   // Circular cone at zero incidence: measured and Taylor-Maccoll.
   std::optional<double> cone_surface_cp, shock_angle_deg, tm_surface_cp, tm_shock_angle_deg;
   /// The far field: max |p - p_inf| / q over the outermost cells (a shock that meets

@@ -92,4 +92,21 @@ VortexPair vortex_cores(const FlowSolver& s, int k) {
   return v;
 }
 
+double field_asymmetry(const FlowSolver& s) {
+  const Grid& g = s.grid();
+  const int ni = g.ni();
+  const State qinf = s.flow().state(0.0);
+  double odd = 0.0, all = 0.0;
+  for (int k = 0; k < g.nk(); ++k)
+    for (int j = 0; j < g.nj(); ++j)
+      for (int i = 0; i < ni; ++i) {
+        const int m = ((ni / 2 - 1 - i) % ni + ni) % ni;
+        State mq = s.q(m, j, k);
+        mq[2] = -mq[2];
+        odd += (0.5 * (s.q(i, j, k) - mq)).squaredNorm();
+        all += (s.q(i, j, k) - qinf).squaredNorm();
+      }
+  return all > 0.0 ? std::sqrt(odd / all) : 0.0;
+}
+
 }  // namespace wr::analysis

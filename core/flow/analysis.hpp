@@ -34,6 +34,11 @@ struct VortexPair {
 };
 VortexPair vortex_cores(const FlowSolver& solver, int k);
 
+/// The flow's departure from mirror symmetry: the RMS of the field's antisymmetric
+/// part (y -> -y, the y momentum flipped) over the RMS of its departure from the free
+/// stream at theta = 0.  0 for a symmetric flow; a fraction for an asymmetric one.
+double field_asymmetry(const FlowSolver& solver);
+
 /// Above this outer deviation a shock is taken to reach the far field.
 inline constexpr double kOuterShockDeviation = 0.1;
 
