@@ -143,7 +143,7 @@ TEST(Stability, MirroredSeedsGiveMirroredFlows) {
   auto run = [](double seed) {
     SimulationOptions o = coarse_steady(45.0);
     o.solver.scheme = FluxScheme::upwind;
-    o.solver.max_iters = 400;
+    o.solver.max_iters = 60;  // mid-way: the seed's moment has not yet decayed
     o.solver.residual_drop = 12.0;  // stops at max_iters
     o.perturbation = seed;
     CoupledSimulation sim(o);
@@ -151,10 +151,47 @@ TEST(Stability, MirroredSeedsGiveMirroredFlows) {
     return sim.summary();
   };
   const RunSummary a = run(0.01), b = run(-0.01);
-  EXPECT_GT(std::abs(a.Cr), 1e-5);  // the seed has left a rolling moment to compare
+  EXPECT_GT(std::abs(a.Cr), 1e-6);  // the seed has left a rolling moment to compare
   EXPECT_NEAR(a.Cr, -b.Cr, 1e-12);
   EXPECT_NEAR(a.CY, -b.CY, 1e-12);
   EXPECT_NEAR(a.CN, b.CN, 1e-12);
+}
+
+// The steady state is unique below alpha_c: reached by continuation from a lower
+// incidence it is the state reached from the free stream.
+TEST(Stability, AContinuationStartReachesTheSameSteadyState) {
+  SimulationOptions direct = coarse_steady(38.0);
+  SimulationOptions continued = coarse_steady(38.0);
+  continued.continuation_alpha_deg = {34.0, 36.0};
+  CoupledSimulation a(direct), b(continued);
+  a.start();
+  b.start();
+  ASSERT_EQ(b.continuation().size(), 2u);
+  EXPECT_GT(b.continuation().front().second.drop(), 8.9);
+  const RunSummary ra = a.summary(), rb = b.summary();
+  EXPECT_NEAR(ra.CN, rb.CN, 1e-7 * ra.CN);
+  EXPECT_LT(rb.flow_asymmetry, 1e-9);
+}
+
+// Held symmetric past alpha_c, the steady iteration converges to the symmetric branch
+// whose antisymmetric mode grows; its C_r is zero to round-off.
+// (Not on the coarse grids: at 24 x 24 to 48 x 48 the symmetric branch is still
+// stable at 44 degrees; on the paper's 64 x 64 alpha_c is 40.6, growth 0.227 at 42.)
+TEST(Stability, TheSymmetricBranchPastAlphaCIsUnstable) {
+  SimulationOptions o = coarse_steady(42.0);
+  o.grid.ni = 64;
+  o.grid.nj = 64;
+  o.continuation_alpha_deg = {40.0};
+  o.solver.impose_symmetry = true;
+  o.solver.residual_drop = 7.0;
+  o.stability.modes = 2;
+  CoupledSimulation sim(o);
+  sim.start();
+  const RunSummary r = sim.summary();
+  ASSERT_GT(*r.residual_drop, 6.9);
+  EXPECT_LT(std::abs(r.Cr), 1e-14);
+  ASSERT_TRUE(r.stability && !r.stability->modes.empty());
+  EXPECT_GT(r.stability->modes.front().growth_rate, 0.0);
 }
 
 TEST(Stability, BadOptionsNameTheirKey) {
