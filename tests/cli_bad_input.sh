@@ -40,6 +40,10 @@ check diverging "diverged at step" "$good" --set solver.max_iters=3000 --set sol
 check bad_coupling "dynamics.coupling" "$good" --set motion.kind=free-roll --set solver.steady=false --set dynamics.coupling=magic
 check free_roll_steady "solver.steady" "$good" --set motion.kind=free-roll
 check bad_factorization "solver.factorization: expected one of block, diagonal" "$good" --set solver.factorization=lu
+check stability_unsteady "stability.modes: analyses a steady flow" "$good" --set stability.modes=2 --set solver.steady=false
+check stability_symmetry "stability.symmetry: expected one of" "$good" --set stability.modes=2 --set 'stability.symmetry="odd"'
+check continuation_both "solver.continuation_from_deg: conflicts" "$good" --set 'solver.continuation_alpha_deg=[30.0]' --set solver.continuation_from_deg=30
+check symmetry_seeded "solver.impose_symmetry" "$good" --set solver.impose_symmetry=true --set solver.perturbation=0.01
 # 3-D: a bad mode, flaps (conical only), the upwind scheme (conical only), an
 # asymmetric grid and a grid with too few cells on the wing.
 good3d='[case]

@@ -18,6 +18,7 @@ for r in rows:
     assert r["status"] == "ok", r
     assert r["Cr_thetadot"] != "", r
     assert float(r["cycles_used"]) >= 1, r
+    assert float(r["grid.ni"]) == 16, r  # a column reaching into a summary object
 # the first key varies fastest
 assert [float(r["motion.frequency"]) for r in rows] == [2, 4, 6, 2, 4, 6]
 assert [float(r["flow.alpha_deg"]) for r in rows] == [25, 25, 25, 35, 35, 35]
