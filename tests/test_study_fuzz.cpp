@@ -149,7 +149,7 @@ TEST(ResolvedStudy, ShippedStudiesResolveToAFixedPointWithEveryKey) {
       "time.cycles",   "time.steps_per_cycle", "flaps.max_angle_deg", "flaps.max_rate_deg", "flaps.kp",
       "flaps.kd",      "flaps.ki",             "flaps.delay",         "flaps.lag",          "flaps.ixx1",
       "flaps.ixx2",    "flaps.m2",             "flaps.l1",            "flaps.l2",           "time.dt",
-      "time.t_end"};
+      "time.t_end",    "solver.continuation_from_deg", "solver.continuation_step_deg"};
   int checked = 0;
   for (const char* dir : {"studies", "tests/data"})
     for (const auto& e : fs::directory_iterator(fs::path(WINGROCK_SOURCE_DIR) / dir)) {
