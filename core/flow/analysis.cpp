@@ -59,7 +59,7 @@ double wall_asymmetry(const FlowSolver& s) {
     const int ni = static_cast<int>(pts.size());
     // Face i spans points i..i+1 at phi = -2 pi i / ni; its mirror (y -> -y) is face ni/2 - 1 - i.
     for (int i = 0; i < ni; ++i) {
-      const int m = ((ni / 2 - 1 - i) % ni + ni) % ni;
+      const int m = s.grid().mirror_i(i);
       worst = std::max(worst, std::abs(pts[i].cp - pts[m].cp));
     }
   }
@@ -100,7 +100,7 @@ double field_asymmetry(const FlowSolver& s) {
   for (int k = 0; k < g.nk(); ++k)
     for (int j = 0; j < g.nj(); ++j)
       for (int i = 0; i < ni; ++i) {
-        const int m = ((ni / 2 - 1 - i) % ni + ni) % ni;
+        const int m = s.grid().mirror_i(i);
         State mq = s.q(m, j, k);
         mq[2] = -mq[2];
         odd += (0.5 * (s.q(i, j, k) - mq)).squaredNorm();

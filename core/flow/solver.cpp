@@ -34,7 +34,7 @@ void FlowSolver::symmetrize() {
   for (int k = 0; k < grid_.nk(); ++k)
     for (int j = 0; j < grid_.nj(); ++j)
       for (int i = 0; i < ni; ++i) {
-        const int m = ((ni / 2 - 1 - i) % ni + ni) % ni;
+        const int m = grid_.mirror_i(i);
         if (m < i) continue;
         State& a = q(i, j, k);
         State& b = q(m, j, k);

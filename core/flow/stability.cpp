@@ -104,7 +104,7 @@ std::vector<int> mirror_cells(const Grid& g) {
   const int ni = g.ni();
   if (ni % 2 != 0) throw std::invalid_argument("mirror_cells: an odd number of cells around");
   std::vector<int> m(static_cast<size_t>(ni));
-  for (int i = 0; i < ni; ++i) m[static_cast<size_t>(i)] = ((ni / 2 - 1 - i) % ni + ni) % ni;
+  for (int i = 0; i < ni; ++i) m[static_cast<size_t>(i)] = g.mirror_i(i);
   double scale = 0.0, worst = 0.0;
   for (int k = 0; k < g.nk(); ++k)
     for (int j = 0; j < g.nj(); ++j)

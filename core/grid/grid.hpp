@@ -92,6 +92,9 @@ class Grid {
   long point_index(int i, int j, int k) const { return pidx(wrap(i), j, k); }
 
   int ni() const { return ni_; }  // cells around
+  /// Cell (or wall face) i's mirror image in y (y -> -y, same j and k): the grids are
+  /// mirror-symmetric, point i at phi = -2 pi i / ni.
+  int mirror_i(int i) const { return ((ni_ / 2 - 1 - i) % ni_ + ni_) % ni_; }
   int nj() const { return nj_; }  // cells normal
   int nk() const { return nk_; }  // cells axial
   long cells() const { return static_cast<long>(ni_) * nj_ * nk_; }
