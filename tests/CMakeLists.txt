@@ -73,6 +73,8 @@ set_tests_properties(study_rock_free PROPERTIES TIMEOUT 3600)
 wingrock_script_test(study_rock3d study study_rock3d.sh ${WR} ${PROJECT_SOURCE_DIR} ${BIN}/study_rock3d)
 wingrock_script_test(study_lag_model study study_lag_model.sh ${WR} ${PROJECT_SOURCE_DIR} ${BIN}/study_lag_model)
 set_tests_properties(study_lag_model PROPERTIES TIMEOUT 3600)
+wingrock_script_test(study_alpha_c study study_alpha_c.sh ${WR} ${PROJECT_SOURCE_DIR} ${BIN}/study_alpha_c)
+set_tests_properties(study_alpha_c PROPERTIES TIMEOUT 3600)
 set_tests_properties(study_rock3d PROPERTIES TIMEOUT 3600)
 
 # The installed package: install this build into a folder, then configure, build
