@@ -55,7 +55,8 @@ TEST(Stability, ArnoldiRecoversAKnownSpectrum) {
   ASSERT_TRUE(r.converged);
   ASSERT_EQ(r.values.size(), 5u);
   // By decreasing modulus: 0.95, 0.949 (the pair), 0.860 (the pair); then 0.51 and 0.4.
-  const std::complex<double> want[5] = {{-0.95, 0.0}, {0.9, 0.3}, {0.9, -0.3}, {0.7, 0.5}, {0.7, -0.5}};
+  const std::complex<double> want[5] = {
+      {-0.95, 0.0}, {0.9, 0.3}, {0.9, -0.3}, {0.7, 0.5}, {0.7, -0.5}};
   for (const auto& w : want) {
     double best = 1e9;
     for (const auto& v : r.values) best = std::min(best, std::abs(v - w));
@@ -66,7 +67,9 @@ TEST(Stability, ArnoldiRecoversAKnownSpectrum) {
 }
 
 TEST(Stability, ArnoldiRefusesAKrylovSpaceTooSmall) {
-  const std::function<void(const double*, double*)> id = [](const double* x, double* y) { std::copy(x, x + 10, y); };
+  const std::function<void(const double*, double*)> id = [](const double* x, double* y) {
+    std::copy(x, x + 10, y);
+  };
   ArnoldiOptions o;
   o.eigenvalues = 4;
   o.krylov = 5;
@@ -90,7 +93,8 @@ TEST(Stability, TheGridsCellsAreMirrorImages) {
   CoupledSimulation sim(o);
   const std::vector<int> m = mirror_cells(sim.grid());
   ASSERT_EQ(static_cast<int>(m.size()), sim.grid().ni());
-  for (int i = 0; i < sim.grid().ni(); ++i) EXPECT_EQ(m[static_cast<size_t>(m[static_cast<size_t>(i)])], i);
+  for (int i = 0; i < sim.grid().ni(); ++i)
+    EXPECT_EQ(m[static_cast<size_t>(m[static_cast<size_t>(i)])], i);
 }
 
 // The least-stable antisymmetric mode against the seeded march's two-root Prony fit
@@ -143,7 +147,7 @@ TEST(Stability, MirroredSeedsGiveMirroredFlows) {
   auto run = [](double seed) {
     SimulationOptions o = coarse_steady(45.0);
     o.solver.scheme = FluxScheme::upwind;
-    o.solver.max_iters = 60;  // mid-way: the seed's moment has not yet decayed
+    o.solver.max_iters = 60;        // mid-way: the seed's moment has not yet decayed
     o.solver.residual_drop = 12.0;  // stops at max_iters
     o.perturbation = seed;
     CoupledSimulation sim(o);

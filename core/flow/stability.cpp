@@ -34,9 +34,11 @@ class FunctionOp {
 // The warning fires where Spectra's templates are instantiated (below) as well.
 ArnoldiResult leading_eigenpairs(int n, const std::function<void(const double*, double*)>& apply,
                                  const ArnoldiOptions& o, const std::vector<double>& start) {
-  if (o.eigenvalues < 1) throw std::invalid_argument("leading_eigenpairs: eigenvalues must be >= 1");
+  if (o.eigenvalues < 1)
+    throw std::invalid_argument("leading_eigenpairs: eigenvalues must be >= 1");
   if (!(o.krylov >= o.eigenvalues + 2 && o.krylov <= n))
-    throw std::invalid_argument("leading_eigenpairs: the Krylov size must lie in [eigenvalues + 2, n]");
+    throw std::invalid_argument(
+        "leading_eigenpairs: the Krylov size must lie in [eigenvalues + 2, n]");
   if (!start.empty() && static_cast<int>(start.size()) != n)
     throw std::invalid_argument("leading_eigenpairs: the start vector has the wrong size");
   int operations = 0;
@@ -56,7 +58,8 @@ ArnoldiResult leading_eigenpairs(int n, const std::function<void(const double*, 
   r.converged = eigs.info() == Spectra::CompInfo::Successful;
   const Eigen::VectorXcd mu = eigs.eigenvalues();
   const Eigen::MatrixXcd v = eigs.eigenvectors();
-  std::vector<double> xr(static_cast<size_t>(n)), xi(static_cast<size_t>(n)), yr(xr.size()), yi(xr.size());
+  std::vector<double> xr(static_cast<size_t>(n)), xi(static_cast<size_t>(n)), yr(xr.size()),
+      yi(xr.size());
   for (Eigen::Index m = 0; m < mu.size(); ++m) {
     r.values.push_back(mu[m]);
     std::vector<std::complex<double>> vec(static_cast<size_t>(n));
@@ -71,7 +74,8 @@ ArnoldiResult leading_eigenpairs(int n, const std::function<void(const double*, 
     if (complex_pair) apply(xi.data(), yi.data());
     double res = 0.0;
     for (int i = 0; i < n; ++i) {
-      const std::complex<double> av(yr[static_cast<size_t>(i)], complex_pair ? yi[static_cast<size_t>(i)] : 0.0);
+      const std::complex<double> av(yr[static_cast<size_t>(i)],
+                                    complex_pair ? yi[static_cast<size_t>(i)] : 0.0);
       res += std::norm(av - mu[m] * v(i, m));
     }
     r.residuals.push_back(std::sqrt(res));
@@ -82,23 +86,31 @@ ArnoldiResult leading_eigenpairs(int n, const std::function<void(const double*, 
 }
 
 void FlowStabilityOptions::validate() const {
-  if (modes < 0 || modes > 20) throw InputError("stability.modes", "must lie in [0, 20], got " + std::to_string(modes));
+  if (modes < 0 || modes > 20)
+    throw InputError("stability.modes", "must lie in [0, 20], got " + std::to_string(modes));
   if (modes == 0) return;
   if (!(horizon > 0.0 && horizon <= 100.0))
     throw InputError("stability.horizon", "must lie in (0, 100], got " + std::to_string(horizon));
   if (!(dt > 0.0 && dt <= horizon))
-    throw InputError("stability.dt", "must lie in (0, stability.horizon], got " + std::to_string(dt));
+    throw InputError("stability.dt",
+                     "must lie in (0, stability.horizon], got " + std::to_string(dt));
   if (krylov != 0 && (krylov < modes + 2 || krylov > 200))
-    throw InputError("stability.krylov", "must be 0 (automatic) or lie in [modes + 2, 200], got " + std::to_string(krylov));
+    throw InputError("stability.krylov", "must be 0 (automatic) or lie in [modes + 2, 200], got " +
+                                             std::to_string(krylov));
   if (max_restarts < 1 || max_restarts > 1000)
-    throw InputError("stability.max_restarts", "must lie in [1, 1000], got " + std::to_string(max_restarts));
+    throw InputError("stability.max_restarts",
+                     "must lie in [1, 1000], got " + std::to_string(max_restarts));
   if (!(tolerance > 0.0 && tolerance < 0.1))
-    throw InputError("stability.tolerance", "must lie in (0, 0.1), got " + std::to_string(tolerance));
+    throw InputError("stability.tolerance",
+                     "must lie in (0, 0.1), got " + std::to_string(tolerance));
   if (!(epsilon >= 1e-10 && epsilon <= 1e-3))
-    throw InputError("stability.epsilon", "must lie in [1e-10, 1e-3], got " + std::to_string(epsilon));
+    throw InputError("stability.epsilon",
+                     "must lie in [1e-10, 1e-3], got " + std::to_string(epsilon));
 }
 
-int FlowStabilityOptions::steps() const { return std::max(1, static_cast<int>(std::lround(horizon / dt))); }
+int FlowStabilityOptions::steps() const {
+  return std::max(1, static_cast<int>(std::lround(horizon / dt)));
+}
 
 std::vector<int> mirror_cells(const Grid& g) {
   const int ni = g.ni();
@@ -115,8 +127,8 @@ std::vector<int> mirror_cells(const Grid& g) {
         worst = std::max(worst, (a - Vec3(b.x(), -b.y(), b.z())).norm());
       }
   if (worst > 1e-9 * std::max(scale, 1.0))
-    throw std::invalid_argument("the grid is not mirror-symmetric in y (centroids differ by " + std::to_string(worst) +
-                                ")");
+    throw std::invalid_argument("the grid is not mirror-symmetric in y (centroids differ by " +
+                                std::to_string(worst) + ")");
   return m;
 }
 
@@ -168,7 +180,8 @@ double rms(const double* v, size_t n) {
 
 }  // namespace
 
-FlowStability flow_stability(FlowSolver& solver, const RollState& frame, const FlowStabilityOptions& o,
+FlowStability flow_stability(FlowSolver& solver, const RollState& frame,
+                             const FlowStabilityOptions& o,
                              const std::function<void(int)>& progress) {
   o.validate();
   if (o.modes < 1) throw std::invalid_argument("flow_stability: no modes asked for");
@@ -275,7 +288,8 @@ FlowStability flow_stability(FlowSolver& solver, const RollState& frame, const F
       const double size = rms(re.data(), n);
       e.shape.resize(static_cast<size_t>(g.cells()));
       for (size_t c = 0; c < e.shape.size(); ++c)
-        for (int v = 0; v < 5; ++v) e.shape[c][v] = size > 0.0 ? re[5 * c + static_cast<size_t>(v)] / size : 0.0;
+        for (int v = 0; v < 5; ++v)
+          e.shape[c][v] = size > 0.0 ? re[5 * c + static_cast<size_t>(v)] / size : 0.0;
       r.modes.push_back(std::move(e));
     }
   } catch (...) {
@@ -283,8 +297,9 @@ FlowStability flow_stability(FlowSolver& solver, const RollState& frame, const F
     throw;
   }
   solver.restore(base);
-  std::stable_sort(r.modes.begin(), r.modes.end(),
-                   [](const FlowEigenmode& a, const FlowEigenmode& b) { return a.growth_rate > b.growth_rate; });
+  std::stable_sort(
+      r.modes.begin(), r.modes.end(),
+      [](const FlowEigenmode& a, const FlowEigenmode& b) { return a.growth_rate > b.growth_rate; });
   return r;
 }
 

@@ -33,36 +33,37 @@ namespace wr {
 /// by its action y = A x.  Spectra's GenEigsSolver; `start` (size n, optional) is
 /// the first Krylov vector.
 struct ArnoldiOptions {
-  int eigenvalues = 4;     // wanted
-  int krylov = 20;         // Krylov subspace size (> eigenvalues + 1)
+  int eigenvalues = 4;  // wanted
+  int krylov = 20;      // Krylov subspace size (> eigenvalues + 1)
   int max_restarts = 50;
   double tolerance = 1e-8;  // Spectra's relative tolerance on |mu|
 };
 struct ArnoldiResult {
-  std::vector<std::complex<double>> values;               // by decreasing |mu|
+  std::vector<std::complex<double>> values;                // by decreasing |mu|
   std::vector<std::vector<std::complex<double>>> vectors;  // unit 2-norm
-  std::vector<double> residuals;  // ||A v - mu v|| of each pair
-  int operations = 0;             // applications of A
+  std::vector<double> residuals;                           // ||A v - mu v|| of each pair
+  int operations = 0;                                      // applications of A
   int restarts = 0;
   bool converged = false;
 };
 ArnoldiResult leading_eigenpairs(int n, const std::function<void(const double*, double*)>& apply,
-                                 const ArnoldiOptions& options, const std::vector<double>& start = {});
+                                 const ArnoldiOptions& options,
+                                 const std::vector<double>& start = {});
 
 enum class ModeSymmetry { antisymmetric, symmetric, all };
 
 struct FlowStabilityOptions {
-  int modes = 0;              // 0: no stability analysis
-  double horizon = 1.0;       // T of the march map
-  double dt = 0.05;           // its physical step
-  int krylov = 0;             // 0: max(20, 3 modes + 2)
+  int modes = 0;         // 0: no stability analysis
+  double horizon = 1.0;  // T of the march map
+  double dt = 0.05;      // its physical step
+  int krylov = 0;        // 0: max(20, 3 modes + 2)
   int max_restarts = 40;
   double tolerance = 1e-6;
-  double epsilon = 1e-7;      // the disturbance's RMS size per conserved variable
+  double epsilon = 1e-7;  // the disturbance's RMS size per conserved variable
   ModeSymmetry symmetry = ModeSymmetry::antisymmetric;
   /// Throws InputError naming the stability.* key.
   void validate() const;
-  int steps() const;          // horizon / dt, rounded
+  int steps() const;  // horizon / dt, rounded
 };
 
 struct FlowEigenmode {
@@ -80,7 +81,8 @@ struct FlowStability {
   int restarts = 0;
   int steps_per_operation = 0;
   bool converged = false;
-  double base_drift = 0.0;  // RMS change of the base flow itself over T (0 for an exact steady state)
+  double base_drift =
+      0.0;  // RMS change of the base flow itself over T (0 for an exact steady state)
 };
 
 /// Cell i's mirror cell (same j, k) of a mirror-symmetric grid; throws
@@ -90,7 +92,8 @@ std::vector<int> mirror_cells(const Grid& grid);
 /// The least-stable modes of the solver's current (steady) flow with the frame at
 /// `frame` fixed.  The solver's state is restored on return.  `progress` hears each
 /// linearised march (count so far).  Throws DivergenceError if a march does.
-FlowStability flow_stability(FlowSolver& solver, const RollState& frame, const FlowStabilityOptions& options,
+FlowStability flow_stability(FlowSolver& solver, const RollState& frame,
+                             const FlowStabilityOptions& options,
                              const std::function<void(int)>& progress = {});
 
 }  // namespace wr
