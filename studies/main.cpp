@@ -11,6 +11,7 @@
 #include "core/coupling/checkpoint.hpp"
 #include "studies/bench_verb.hpp"
 #include "studies/compare_verb.hpp"
+#include "studies/provenance.hpp"
 #include "studies/sweep_verb.hpp"
 #include "studies/tune_verb.hpp"
 #include "studies/fit_verb.hpp"
@@ -29,6 +30,7 @@ int run_main(int argc, char** argv);
 }
 
 int main(int argc, char** argv) {
+  wr::study::record_invocation(argc, argv);
   wr::study::ranks::Session mpi(argc, argv);  // MPI when started by mpirun or srun
   return run_main(argc, argv);
 }
@@ -155,7 +157,7 @@ int run_main(int argc, char** argv) {
 
   try {
     if (*version || app.get_subcommands().empty()) {
-      std::printf("wingrock 0.1.0 (%s, %s, %s)\n", wr::fitting::dependency_versions().c_str(),
+      std::printf("wingrock %s (%s, %s, %s)\n", wr::study::version_line().c_str(), wr::fitting::dependency_versions().c_str(),
                   wr::optim::nlopt_version().c_str(), Session::built_with_mpi() ? "MPI ranks" : "no MPI");
       if (app.get_subcommands().empty()) std::printf("%s", app.help().c_str());
       return 0;

@@ -31,6 +31,7 @@
 #include "core/io/output.hpp"
 #include "core/theory/theory.hpp"
 #include "studies/plots.hpp"
+#include "studies/provenance.hpp"
 #include "studies/progress.hpp"
 #include "studies/result_folder.hpp"
 
@@ -165,9 +166,29 @@ void put_limit_cycle(json& sum, const LimitCycle& lc) {
 
 const char* coupling_name(Coupling c) { return c == Coupling::paper ? "paper" : "subiterated"; }
 
+// The case as run: what decides the flow and the motion (the whole resolved study is
+// study.toml beside the summary).
+json case_record(const Study& st) {
+  const char* body = st.geometry.body == Body::cone ? "cone" : "delta";
+  const char* kinds[] = {"fixed", "roll-rate", "forced-roll", "free-roll"};
+  json c;
+  c["flow"] = {{"mach", st.flow.mach}, {"alpha_deg", st.flow.alpha_deg}, {"gamma", st.flow.gamma}};
+  c["geometry"] = {{"body", body}, {"sweep_deg", st.geometry.sweep_deg},
+                   {"thickness_ratio", st.geometry.thickness_ratio},
+                   {"cone_half_angle_deg", st.geometry.cone_half_angle_deg}};
+  c["motion"] = {{"kind", kinds[static_cast<int>(st.motion.kind)]}, {"theta_deg", st.motion.theta_deg},
+                 {"roll_rate", st.motion.roll_rate}, {"amplitude_deg", st.motion.amplitude_deg},
+                 {"frequency", st.motion.frequency}};
+  c["time"] = {{"dt", st.time.dt}, {"t_end", st.solver.steady ? 0.0 : st.time.t_end}};
+  if (!st.continuation_alpha_deg.empty()) c["continuation_alpha_deg"] = st.continuation_alpha_deg;
+  return c;
+}
+
 json summary_object(const Study& st, const RunSummary& r) {
   json sum;
   sum["study"] = st.name;
+  sum["program"] = program_record();
+  sum["case"] = case_record(st);
   sum["cells"] = r.cells;
   sum["grid"] = {{"ni", st.grid.ni},
                  {"nj", st.grid.nj},

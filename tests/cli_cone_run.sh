@@ -11,7 +11,7 @@ done
 if command -v gnuplot > /dev/null; then
   for f in surface_cp.png crossflow.png residual.png; do [ -s "$work/$f" ] || { echo "missing $f"; exit 1; }; done
 fi
-python3 - "$work/summary.json" <<'PY'
+python3 - "$work/summary.json" "$src/CMakeLists.txt" <<'PY'
 import json, sys
 s = json.load(open(sys.argv[1]))
 tm = s["taylor_maccoll"]
@@ -21,7 +21,18 @@ assert abs(s["cone_surface_cp"] / tm["surface_cp"] - 1) < 0.01, (s["cone_surface
 assert abs(s["shock_angle_deg"] - tm["shock_angle_deg"]) < 0.5
 assert s["residual_drop"] > 7.9
 assert s["shock_at_far_field"] is False and s["warnings"] == [], s["warnings"]
-print("cone study ok:", s["cone_surface_cp"], tm["surface_cp"], s["shock_angle_deg"], tm["shock_angle_deg"])
+# What produced it: the program (the CMake project's version) and the case.
+import re
+cm = open(sys.argv[2]).read()
+version = re.search(r"project\(wingrock VERSION ([0-9.]+)", cm).group(1)
+p = s["program"]
+assert p["version"] == version, (p["version"], version)
+assert p["build_type"] and p["threads"] >= 1 and p["ranks"] >= 1, p
+assert "cone.toml" in p["command"] and re.match(r"\d{4}-\d\d-\d\dT\d\d:\d\d:\d\dZ$", p["started"]), p
+assert p["commit"] == "" or re.match(r"[0-9a-f]{40}(-dirty)?$", p["commit"]), p["commit"]
+c = s["case"]
+assert c["geometry"]["body"] == "cone" and c["flow"]["mach"] > 1.0 and c["motion"]["kind"] == "fixed", c
+print("cone study ok:", s["cone_surface_cp"], tm["surface_cp"], s["shock_angle_deg"], tm["shock_angle_deg"], "version", p["version"])
 PY
 
 # A far field inside the shock (M 1.4, 20-degree cone, outer radius 1): a warning on
