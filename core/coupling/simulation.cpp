@@ -354,12 +354,12 @@ const SteadyReport& CoupledSimulation::start() {
   if (o.solver.steady) {
     if (o.stability.modes > 0) {
       // The least-stable modes of the converged flow (each operation a linearised march).
-      const int krylov = o.stability.krylov > 0 ? o.stability.krylov : std::max(20, 3 * o.stability.modes + 2);
+      const int expected = o.stability.krylov_size() + 2 * o.stability.modes;  // and the pairs' residuals
       governor_->begin();
       stability_ = flow_stability(*solver_, s0, o.stability, [&](int n) {
         governor_->end();
         governor_->begin();
-        if (observers_.stability_operation) observers_.stability_operation(n, krylov + 2 * o.stability.modes);
+        if (observers_.stability_operation) observers_.stability_operation(n, expected);
       });
       governor_->end();
       if (!stability_->converged) {

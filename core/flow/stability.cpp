@@ -247,8 +247,7 @@ FlowStability flow_stability(FlowSolver& solver, const RollState& frame,
     }
     ArnoldiOptions ao;
     ao.eigenvalues = o.modes;
-    ao.krylov = o.krylov > 0 ? o.krylov : std::max(20, 3 * o.modes + 2);
-    ao.krylov = std::min<int>(ao.krylov, static_cast<int>(n));
+    ao.krylov = std::min<int>(o.krylov_size(), static_cast<int>(n));
     ao.max_restarts = o.max_restarts;
     ao.tolerance = o.tolerance;
     const ArnoldiResult a = leading_eigenpairs(static_cast<int>(n), apply, ao, start);

@@ -63,6 +63,8 @@ struct FlowStabilityOptions {
   ModeSymmetry symmetry = ModeSymmetry::antisymmetric;
   /// Throws InputError naming the stability.* key.
   void validate() const;
+  /// The Krylov size used: krylov, or max(20, 3 modes + 2) when it is 0.
+  int krylov_size() const { return krylov > 0 ? krylov : (3 * modes + 2 > 20 ? 3 * modes + 2 : 20); }
   int steps() const;  // horizon / dt, rounded
 };
 
