@@ -11,131 +11,284 @@ namespace wr {
 
 namespace {
 
-// Dissipated vector: [rho, rho u, rho H] keeps total enthalpy uniform.
-inline State diss_vector(const State& q, double p) {
-  State w = q;
-  w[4] += p;
-  return w;
-}
-
 inline double sensor(double pm, double p0, double pp) {
   return std::abs(pp - 2.0 * p0 + pm) / (pp + 2.0 * p0 + pm);
 }
 
+// The padded planes a face row reads.
+struct StatePlanes {
+  const double *q0, *q1, *q2, *q3, *q4, *h, *p, *u, *v, *w, *nu;
+};
+
+// The fluxes of n faces of a row: face f lies between cells L = r0 + f - s and
+// R = r0 + f of the padded planes (s the stride of the faces' direction), its area
+// vector, grid flux and dissipation coefficient at [f].  The face flux is
+// 0.5 (F(qL) + F(qR)) from the cells' velocity and pressure, minus the blended
+// 2nd/4th differences of the dissipated vector [rho, rho u, rho H].
+inline void face_row(int n, long r0, long s, const StatePlanes& P, const double* __restrict sx,
+                     const double* __restrict sy, const double* __restrict sz,
+                     const double* __restrict sg, const double* __restrict lamf, double k2,
+                     double k4, double* __restrict f0, double* __restrict f1, double* __restrict f2,
+                     double* __restrict f3, double* __restrict f4) {
+  const double* __restrict q0 = P.q0 + r0;
+  const double* __restrict q1 = P.q1 + r0;
+  const double* __restrict q2 = P.q2 + r0;
+  const double* __restrict q3 = P.q3 + r0;
+  const double* __restrict q4 = P.q4 + r0;
+  const double* __restrict h = P.h + r0;
+  const double* __restrict p = P.p + r0;
+  const double* __restrict u = P.u + r0;
+  const double* __restrict v = P.v + r0;
+  const double* __restrict w = P.w + r0;
+  const double* __restrict nu = P.nu + r0;
+#pragma omp simd
+  for (int f = 0; f < n; ++f) {
+    const long R = f, L = f - s, LL = f - 2 * s, RR = f + s;
+    const double Sx = sx[f], Sy = sy[f], Sz = sz[f], g = sg[f];
+    const double UnL = u[L] * Sx + v[L] * Sy + w[L] * Sz, UnR = u[R] * Sx + v[R] * Sy + w[R] * Sz;
+    const double aL = UnL - g, aR = UnR - g;
+    const double pm = 0.5 * (p[L] + p[R]);
+    const double eps2 = k2 * lamf[f] * std::max(nu[L], nu[R]);
+    const double eps4 = std::max(0.0, k4 * lamf[f] - eps2);
+    auto diss = [&](const double* __restrict x) {
+      return eps2 * (x[R] - x[L]) - eps4 * (x[RR] - 3.0 * x[R] + 3.0 * x[L] - x[LL]);
+    };
+    f0[f] = 0.5 * (aL * q0[L] + aR * q0[R]) - diss(q0);
+    f1[f] = (0.5 * (aL * q1[L] + aR * q1[R]) + pm * Sx) - diss(q1);
+    f2[f] = (0.5 * (aL * q2[L] + aR * q2[R]) + pm * Sy) - diss(q2);
+    f3[f] = (0.5 * (aL * q3[L] + aR * q3[R]) + pm * Sz) - diss(q3);
+    f4[f] = (0.5 * (aL * q4[L] + aR * q4[R]) + 0.5 * (p[L] * UnL + p[R] * UnR)) - diss(h);
+  }
+}
+
 }  // namespace
+
+void CentralResidual::FacePlanes::resize(size_t n) {
+  for (auto* a : {&sx, &sy, &sz, &mx, &my, &mz, &sg}) a->assign(n, 0.0);
+}
+
+CentralResidual::CentralResidual(const FlowField& layout, const SolverOptions& options,
+                                 double gamma)
+    : Residual(layout, options, gamma) {
+  const size_t padded = layout.data().size();
+  for (auto* a : {&q0_, &q1_, &q2_, &q3_, &q4_, &h_, &nu_i_, &nu_j_}) a->assign(padded, 0.0);
+  if (layout.kpad() > 0) nu_k_.assign(padded, 0.0);
+  for (auto& r : rs_) r.assign(static_cast<size_t>(layout.cells()), 0.0);
+}
+
+void CentralResidual::cache_faces(const Grid& g) {
+  const int ni = g.ni(), nj = g.nj(), nk = g.nk();
+  auto fill = [](FacePlanes& fp, long at, const Vec3& S, const Vec3& M) {
+    fp.sx[at] = S[0], fp.sy[at] = S[1], fp.sz[at] = S[2];
+    fp.mx[at] = M[0], fp.my[at] = M[1], fp.mz[at] = M[2];
+  };
+  fi_.resize(static_cast<size_t>(ni) * nj * nk);
+  fj_.resize(static_cast<size_t>(ni) * (nj + 1) * nk);
+  for (int k = 0; k < nk; ++k)
+    for (int j = 0; j <= nj; ++j)
+      for (int i = 0; i < ni; ++i) {
+        if (j < nj)
+          fill(fi_, i + ni * (j + static_cast<long>(nj) * k), g.face_i(i, j, k),
+               g.moment_i(i, j, k));
+        fill(fj_, i + ni * (j + (nj + 1L) * k), g.face_j(i, j, k), g.moment_j(i, j, k));
+      }
+  if (!g.is_conical()) {
+    fk_.resize(static_cast<size_t>(ni) * nj * (nk + 1));
+    for (int k = 0; k <= nk; ++k)
+      for (int j = 0; j < nj; ++j)
+        for (int i = 0; i < ni; ++i)
+          fill(fk_, i + ni * (j + static_cast<long>(nj) * k), g.face_k(i, j, k),
+               g.moment_k(i, j, k));
+  }
+  faces_revision_ = g.revision();
+}
 
 void CentralResidual::evaluate(const Grid& grid_, const FlowField& f, const GridFluxes& gf,
                                const Vec3& omega, std::vector<State>& R) {
   const int ni = grid_.ni(), nj = grid_.nj(), nk = grid_.nk();
-  const std::vector<State>& q_ = f.data();
+  const bool three_d = f.kpad() > 0;
+  const long sj = f.idx(0, 1, 0) - f.idx(0, 0, 0);                // padded stride in j
+  const long sk = three_d ? f.idx(0, 0, 1) - f.idx(0, 0, 0) : 0;  // and in k
   auto idx = [&f](int i, int j, int k) { return f.idx(i, j, k); };
   auto cell = [&f](int i, int j, int k) { return f.cell(i, j, k); };
+  if (faces_revision_ != grid_.revision()) cache_faces(grid_);
 
   const size_t threads = static_cast<size_t>(omp_get_max_threads());
-  const size_t line = static_cast<size_t>(std::max({ni, nj, nk})) + 4;
-  const bool three_d = f.kpad() > 0;
-  if (sensor_.size() < threads || sensor_[0].size() < line)
-    sensor_.assign(std::max(threads, sensor_.size()), std::vector<double>(line));
-
-  // The face flux 0.5 (F(qL) + F(qR)) from the cells' velocity and pressure, minus
-  // the blended 2nd/4th differences of the dissipated vector.
-  auto face_flux = [&](long LL, long L, long Rr, long RR, double lamf, const Vec3& S, double sg,
-                       double nuL, double nuR) -> State {
-    const State &qL = q_[L], &qR = q_[Rr];
-    const double pL = p_[L], pR = p_[Rr];
-    const double UnL = vel_[L].dot(S), UnR = vel_[Rr].dot(S);
-    State fl = 0.5 * ((UnL - sg) * qL + (UnR - sg) * qR);
-    fl.segment<3>(1) += (0.5 * (pL + pR)) * S;
-    fl[4] += 0.5 * (pL * UnL + pR * UnR);
-    const double eps2 = options_.k2 * lamf * std::max(nuL, nuR);
-    const double eps4 = std::max(0.0, options_.k4 * lamf - eps2);
-    const State wLL = diss_vector(q_[LL], p_[LL]), wL = diss_vector(qL, pL),
-                wR = diss_vector(qR, pR), wRR = diss_vector(q_[RR], p_[RR]);
-    fl -= eps2 * (wR - wL) - eps4 * (wRR - 3.0 * wR + 3.0 * wL - wLL);
-    return fl;
+  const size_t line = static_cast<size_t>(std::max({ni, nj, nk})) + 1;
+  if (rows_.size() < threads || rows_[0].lamf.size() < line) {
+    rows_.resize(std::max(threads, rows_.size()));
+    for (auto& r : rows_)
+      for (auto* a : {&r.lamf, &r.f0, &r.f1, &r.f2, &r.f3, &r.f4}) a->assign(line, 0.0);
+  }
+  // The j faces are shared among the threads by layers k and, on the conical layer,
+  // by runs of i (every run owns whole columns of cells).
+  const int runs = nk >= 2 * static_cast<int>(threads)
+                       ? 1
+                       : std::min(static_cast<int>(threads), std::max(1, ni / 8));
+  const double k2 = options_.k2, k4 = options_.k4;
+  const double wx = omega[0], wy = omega[1], wz = omega[2];
+  auto grid_fluxes = [&](FacePlanes& fp, const std::vector<double>& deform) {
+    const long n = static_cast<long>(fp.sg.size());
+    const bool def = gf.moving && !deform.empty();
+#pragma omp for schedule(static)
+    for (long c = 0; c < n; ++c)
+      fp.sg[c] = wx * fp.mx[c] + wy * fp.my[c] + wz * fp.mz[c] + (def ? deform[c] : 0.0);
   };
+  const StatePlanes Pi{q0_.data(), q1_.data(), q2_.data(), q3_.data(), q4_.data(),  h_.data(),
+                       p_.data(),  ux_.data(), uy_.data(), uz_.data(), nu_i_.data()};
+  StatePlanes Pj = Pi, Pk = Pi;
+  Pj.nu = nu_j_.data();
+  Pk.nu = nu_k_.data();
+  double *r0 = rs_[0].data(), *r1 = rs_[1].data(), *r2 = rs_[2].data(), *r3 = rs_[3].data(),
+         *r4 = rs_[4].data();
 
-  // One parallel region for the whole residual: the cell terms, the i and j
-  // faces, the conical faces (each loop work-shared, a barrier after each).
+  // One parallel region for the whole residual: the cell terms, the sensors and grid
+  // fluxes, the i, j (and k) faces, the conical faces (each loop work-shared, a
+  // barrier after each).
 #pragma omp parallel
   {
     cell_terms(grid_, f, gf, omega, true);
-    double* nu = sensor_[static_cast<size_t>(omp_get_thread_num())].data() + 1;  // nu[-1 .. n]
-    // i faces: lines of constant (j, k).
+    Row& row = rows_[static_cast<size_t>(omp_get_thread_num())];
+    double *lamf = row.lamf.data(), *F0 = row.f0.data(), *F1 = row.f1.data(), *F2 = row.f2.data(),
+           *F3 = row.f3.data(), *F4 = row.f4.data();
+    grid_fluxes(fi_, gf.gi);
+    grid_fluxes(fj_, gf.gj);
+    if (three_d) grid_fluxes(fk_, gf.gk);
+    // The sensors: in i on every line (the ghosts wrap); in j and k off in the first
+    // and last cells (the stencil would reach the ghosts) and zero in the ghosts next
+    // to them.
+    const double* p = p_.data();
 #pragma omp for schedule(static)
-    for (int j = 0; j < nj; ++j)
-      for (int k = 0; k < nk; ++k) {
-        for (int i = -1; i <= ni; ++i)
-          nu[i] = sensor(p_[idx(i - 1, j, k)], p_[idx(i, j, k)], p_[idx(i + 1, j, k)]);
-        for (int i = 0; i < ni; ++i) R[cell(i, j, k)].setZero();
-        for (int fc = 0; fc < ni; ++fc) {
-          const long LL = idx(fc - 2, j, k), L = idx(fc - 1, j, k), Rr = idx(fc, j, k),
-                     RR = idx(fc + 1, j, k);
-          const double lamf = 0.5 * (scaled_i_[L] + scaled_i_[Rr]);
-          const State F = face_flux(LL, L, Rr, RR, lamf, grid_.face_i(fc, j, k),
-                                    gf.i(grid_, omega, fc, j, k), nu[fc - 1], nu[fc]);
-          R[cell(fc == 0 ? ni - 1 : fc - 1, j, k)] += F;
-          R[cell(fc, j, k)] -= F;
-        }
-      }
-      // j faces: lines of constant (i, k).
-#pragma omp for schedule(static)
-    for (int i = 0; i < ni; ++i)
-      for (int k = 0; k < nk; ++k) {
-        // The sensor is off in the first and last cells (its stencil would reach
-        // the ghosts).
-        nu[0] = 0.0;
-        for (int j = 1; j <= nj - 2; ++j)
-          nu[j] = sensor(p_[idx(i, j - 1, k)], p_[idx(i, j, k)], p_[idx(i, j + 1, k)]);
-        nu[nj - 1] = 0.0;
-        const Vec3& Sw = grid_.face_j(i, 0, k);
-        const double sgw = gf.j(grid_, omega, i, 0, k);
-        const InnerBoundary inner = grid_.inner(k);
-        if (options_.far_field_wall && inner == InnerBoundary::wall) {
-          // Verification mode: the wall face is a far-field face like the outer one.
-          const long LL = idx(i, -2, k), L = idx(i, -1, k), Rr = idx(i, 0, k), RR = idx(i, 1, k);
-          const State F = face_flux(LL, L, Rr, RR, scaled_j_[Rr], Sw, sgw, 0.0, 0.0);
-          R[cell(i, 0, k)] -= F;
-        } else if (inner == InnerBoundary::cut) {
-          // The wake's slit: an interior face between the cell and its partner across
-          // it (the ghosts hold the partner's cells), the same flux on both sides.
-          const long LL = idx(i, -2, k), L = idx(i, -1, k), Rr = idx(i, 0, k), RR = idx(i, 1, k);
-          const double lamf = 0.5 * (scaled_j_[Rr] + scaled_j_[idx(grid_.partner(i, k), 0, k)]);
-          const State F = face_flux(LL, L, Rr, RR, lamf, Sw, sgw, 0.0, 0.0);
-          R[cell(i, 0, k)] -= F;
-        } else if (inner == InnerBoundary::wall) {
-          add_wall_face(grid_, f, gf, omega, i, k, R);
-        }  // a pole's face has no area
-        for (int fc = 1; fc <= nj; ++fc) {
-          const long LL = idx(i, fc - 2, k), L = idx(i, fc - 1, k), Rr = idx(i, fc, k),
-                     RR = idx(i, fc + 1, k);
-          const double lamf = fc < nj ? 0.5 * (scaled_j_[L] + scaled_j_[Rr]) : scaled_j_[L];
-          // Near the wall the 4th difference reaches the mirrored ghost; that is intended.
-          const State F =
-              face_flux(LL, L, Rr, RR, lamf, grid_.face_j(i, fc, k), gf.j(grid_, omega, i, fc, k),
-                        nu[fc - 1], fc < nj ? nu[fc] : 0.0);
-          R[cell(i, fc - 1, k)] += F;
-          if (fc < nj) R[cell(i, fc, k)] -= F;
-        }
-      }
+    for (int jk = 0; jk < (nj + 2) * nk; ++jk) {
+      const int j = jk % (nj + 2) - 1, k = jk / (nj + 2);
+      const long c0 = idx(0, j, k);
+      if (j >= 0 && j < nj)
+        for (long c = c0 - 1; c <= c0 + ni; ++c) nu_i_[c] = sensor(p[c - 1], p[c], p[c + 1]);
+      const bool off = j <= 0 || j >= nj - 1;
+      for (long c = c0; c < c0 + ni; ++c) nu_j_[c] = off ? 0.0 : sensor(p[c - sj], p[c], p[c + sj]);
+    }
     if (three_d) {
-      // k faces: for each row j, plane by plane from the inflow (k = 0) to the exit, i
-      // innermost (contiguous); the sensor off in the first and last cells, as in j.
-      auto nu_k = [&](int i, int j, int k) {
-        return k <= 0 || k >= nk - 1 ? 0.0
-                                     : sensor(p_[idx(i, j, k - 1)], p_[idx(i, j, k)], p_[idx(i, j, k + 1)]);
-      };
+#pragma omp for schedule(static)
+      for (int jk = 0; jk < nj * (nk + 2); ++jk) {
+        const int j = jk % nj, k = jk / nj - 1;
+        const long c0 = idx(0, j, k);
+        const bool off = k <= 0 || k >= nk - 1;
+        for (long c = c0; c < c0 + ni; ++c)
+          nu_k_[c] = off ? 0.0 : sensor(p[c - sk], p[c], p[c + sk]);
+      }
+    }
+
+    // i faces: lines of constant (j, k); face fc between cells fc - 1 and fc, the
+    // residual of cell i the flux of face i + 1 less that of face i (face ni = face 0).
+#pragma omp for schedule(static)
+    for (int jk = 0; jk < nj * nk; ++jk) {
+      const int j = jk % nj, k = jk / nj;
+      const long c0 = idx(0, j, k), at = static_cast<long>(ni) * jk, out = cell(0, j, k);
+      const double* sc = scaled_i_.data() + c0;
+      for (int fc = 0; fc < ni; ++fc) lamf[fc] = 0.5 * (sc[fc - 1] + sc[fc]);
+      face_row(ni, c0, 1, Pi, fi_.sx.data() + at, fi_.sy.data() + at, fi_.sz.data() + at,
+               fi_.sg.data() + at, lamf, k2, k4, F0, F1, F2, F3, F4);
+      F0[ni] = F0[0], F1[ni] = F1[0], F2[ni] = F2[0], F3[ni] = F3[0], F4[ni] = F4[0];
+#pragma omp simd
+      for (int i = 0; i < ni; ++i) {
+        r0[out + i] = F0[i + 1] - F0[i];
+        r1[out + i] = F1[i + 1] - F1[i];
+        r2[out + i] = F2[i + 1] - F2[i];
+        r3[out + i] = F3[i + 1] - F3[i];
+        r4[out + i] = F4[i + 1] - F4[i];
+      }
+    }
+
+    // j faces: rows of constant (j, k) from the wall (or pole or cut) to the far field.
+    auto add_row = [&](long out, int n, double sign) {
+#pragma omp simd
+      for (int i = 0; i < n; ++i) {
+        r0[out + i] += sign * F0[i];
+        r1[out + i] += sign * F1[i];
+        r2[out + i] += sign * F2[i];
+        r3[out + i] += sign * F3[i];
+        r4[out + i] += sign * F4[i];
+      }
+    };
+#pragma omp for schedule(static)
+    for (int task = 0; task < nk * runs; ++task) {
+      const int k = task / runs, run = task % runs;
+      const int i0 = ni * run / runs, n = ni * (run + 1) / runs - i0;
+      const InnerBoundary inner = grid_.inner(k);
+      const long at0 = i0 + ni * (nj + 1L) * k;
+      const double* sc = scaled_j_.data();
+      if ((options_.far_field_wall && inner == InnerBoundary::wall) ||
+          inner == InnerBoundary::cut) {
+        // Verification mode: the wall face a far-field face like the outer one.  The
+        // wake's slit: an interior face between the cell and its partner across it
+        // (the ghosts hold the partner's cells), the same flux on both sides.
+        for (int l = 0; l < n; ++l) {
+          const int i = i0 + l;
+          lamf[l] = inner == InnerBoundary::cut
+                        ? 0.5 * (sc[idx(i, 0, k)] + sc[idx(grid_.partner(i, k), 0, k)])
+                        : sc[idx(i, 0, k)];
+        }
+        face_row(n, idx(i0, 0, k), sj, Pj, fj_.sx.data() + at0, fj_.sy.data() + at0,
+                 fj_.sz.data() + at0, fj_.sg.data() + at0, lamf, k2, k4, F0, F1, F2, F3, F4);
+        add_row(cell(i0, 0, k), n, -1.0);
+      } else if (inner == InnerBoundary::wall) {
+        // The slip wall's pressure flux (0, p_w S, p_w sg), p_w extrapolated from the
+        // first two cells.
+        for (int l = 0; l < n; ++l) {
+          const int i = i0 + l;
+          const double p0 = p[idx(i, 0, k)], p1 = p[idx(i, 1, k)];
+          const double pw0 = 1.5 * p0 - 0.5 * p1, pw = pw0 > 0.0 ? pw0 : p0;
+          const long c = cell(i, 0, k), a = at0 + l;
+          r0[c] -= 0.0;
+          r1[c] -= pw * fj_.sx[a];
+          r2[c] -= pw * fj_.sy[a];
+          r3[c] -= pw * fj_.sz[a];
+          r4[c] -= pw * fj_.sg[a];
+        }
+      }  // a pole's face has no area
+      for (int fc = 1; fc <= nj; ++fc) {
+        const long c0 = idx(i0, fc, k), at = at0 + static_cast<long>(ni) * fc;
+        if (fc < nj)
+          for (int l = 0; l < n; ++l) lamf[l] = 0.5 * (sc[c0 + l - sj] + sc[c0 + l]);
+        else
+          for (int l = 0; l < n; ++l) lamf[l] = sc[c0 + l - sj];
+        // Near the wall the 4th difference reaches the mirrored ghost; that is intended.
+        face_row(n, c0, sj, Pj, fj_.sx.data() + at, fj_.sy.data() + at, fj_.sz.data() + at,
+                 fj_.sg.data() + at, lamf, k2, k4, F0, F1, F2, F3, F4);
+        add_row(cell(i0, fc - 1, k), n, 1.0);
+        if (fc < nj) add_row(cell(i0, fc, k), n, -1.0);
+      }
+    }
+
+    if (three_d) {
+      // k faces: for each row j, plane by plane from the inflow (k = 0) to the exit.
+      const double* sc = scaled_k_.data();
 #pragma omp for schedule(static)
       for (int j = 0; j < nj; ++j)
-        for (int fc = 0; fc <= nk; ++fc)
-          for (int i = 0; i < ni; ++i) {
-            const long LL = idx(i, j, fc - 2), L = idx(i, j, fc - 1), Rr = idx(i, j, fc), RR = idx(i, j, fc + 1);
-            const double lamf = fc == 0 ? scaled_k_[Rr] : fc == nk ? scaled_k_[L] : 0.5 * (scaled_k_[L] + scaled_k_[Rr]);
-            const State F = face_flux(LL, L, Rr, RR, lamf, grid_.face_k(i, j, fc), gf.k(grid_, omega, i, j, fc),
-                                      fc > 0 ? nu_k(i, j, fc - 1) : 0.0, fc < nk ? nu_k(i, j, fc) : 0.0);
-            if (fc > 0) R[cell(i, j, fc - 1)] += F;
-            if (fc < nk) R[cell(i, j, fc)] -= F;
-          }
+        for (int fc = 0; fc <= nk; ++fc) {
+          const long c0 = idx(0, j, fc),
+                     at = static_cast<long>(ni) * (j + static_cast<long>(nj) * fc);
+          for (int i = 0; i < ni; ++i)
+            lamf[i] = fc == 0    ? sc[c0 + i]
+                      : fc == nk ? sc[c0 + i - sk]
+                                 : 0.5 * (sc[c0 + i - sk] + sc[c0 + i]);
+          face_row(ni, c0, sk, Pk, fk_.sx.data() + at, fk_.sy.data() + at, fk_.sz.data() + at,
+                   fk_.sg.data() + at, lamf, k2, k4, F0, F1, F2, F3, F4);
+          if (fc > 0) add_row(cell(0, j, fc - 1), ni, 1.0);
+          if (fc < nk) add_row(cell(0, j, fc), ni, -1.0);
+        }
+    }
+
+    // The cell-ordered residual.
+    const long cells = f.cells();
+#pragma omp for schedule(static)
+    for (long c = 0; c < cells; ++c) {
+      State& r = R[c];
+      r[0] = r0[c];
+      r[1] = r1[c];
+      r[2] = r2[c];
+      r[3] = r3[c];
+      r[4] = r4[c];
     }
     add_conical_faces_and_source(grid_, f, gf, omega, R);
   }

@@ -18,7 +18,8 @@ double wall_pressure(const FlowField& f, int i, int k, double gamma) {
 std::unique_ptr<Residual> Residual::make(const FlowField& layout, const SolverOptions& options,
                                          double gamma) {
   if (options.scheme == FluxScheme::upwind && layout.kpad() > 0)
-    throw InputError("solver.scheme", "the upwind scheme solves conical flows only; 3-D flows use \"central\"");
+    throw InputError("solver.scheme",
+                     "the upwind scheme solves conical flows only; 3-D flows use \"central\"");
   if (options.scheme == FluxScheme::upwind)
     return std::make_unique<UpwindResidual>(layout, options, gamma);
   return std::make_unique<CentralResidual>(layout, options, gamma);
@@ -28,7 +29,7 @@ Residual::Residual(const FlowField& layout, const SolverOptions& options, double
     : options_(options), gamma_(gamma) {
   const size_t padded = layout.data().size();
   p_.assign(padded, 0.0);
-  vel_.assign(padded, Vec3::Zero());
+  for (auto* v : {&ux_, &uy_, &uz_}) v->assign(padded, 0.0);
   for (auto* v : {&si_mean_, &sj_mean_, &mi_mean_, &mj_mean_}) v->assign(padded, Vec3::Zero());
   if (layout.kpad() > 0)
     for (auto* v : {&sk_mean_, &mk_mean_}) v->assign(padded, Vec3::Zero());
@@ -57,7 +58,8 @@ void Residual::cell_terms(const Grid& grid_, const FlowField& f, const GridFluxe
       for (int k = -kp; k < nk + kp; ++k)
         for (int i = -2; i < ni + 2; ++i) {
           const long c = f.idx(i, j, k);
-          const int jj = std::clamp(j, 0, nj - 1), ii = grid_.wrap(i), kk = std::clamp(k, 0, nk - 1);
+          const int jj = std::clamp(j, 0, nj - 1), ii = grid_.wrap(i),
+                    kk = std::clamp(k, 0, nk - 1);
           si_mean_[c] = 0.5 * (grid_.face_i(ii, jj, kk) + grid_.face_i(ii + 1, jj, kk));
           sj_mean_[c] = 0.5 * (grid_.face_j(ii, jj, kk) + grid_.face_j(ii, jj + 1, kk));
           mi_mean_[c] = 0.5 * (grid_.moment_i(ii, jj, kk) + grid_.moment_i(ii + 1, jj, kk));
@@ -72,6 +74,7 @@ void Residual::cell_terms(const Grid& grid_, const FlowField& f, const GridFluxe
   }
   const Vec3 zero = Vec3::Zero();
   const bool deforming = gf.moving && !(gf.gi.empty() && gf.gj.empty());
+  const bool planes = !q0_.empty();
 #pragma omp for schedule(static)
   for (int j = -2; j < nj + 2; ++j)
     for (int k = -kp; k < nk + kp; ++k)
@@ -82,12 +85,23 @@ void Residual::cell_terms(const Grid& grid_, const FlowField& f, const GridFluxe
         const Vec3 u = qc.segment<3>(1) * ir;
         const double p = gas::pressure(qc, g);
         p_[c] = p;
-        vel_[c] = u;
+        ux_[c] = u[0];
+        uy_[c] = u[1];
+        uz_[c] = u[2];
+        if (planes) {
+          q0_[c] = qc[0];
+          q1_[c] = qc[1];
+          q2_[c] = qc[2];
+          q3_[c] = qc[3];
+          q4_[c] = qc[4];
+          h_[c] = qc[4] + p;
+        }
         const Vec3 &Si = si_mean_[c], &Sj = sj_mean_[c];
         double sgi = omega.dot(mi_mean_[c]), sgj = omega.dot(mj_mean_[c]);
         if (deforming) {
           // The deformation's share of the faces' grid fluxes (gf with no rotation).
-          const int jj = std::clamp(j, 0, nj - 1), ii = grid_.wrap(i), kk = std::clamp(k, 0, nk - 1);
+          const int jj = std::clamp(j, 0, nj - 1), ii = grid_.wrap(i),
+                    kk = std::clamp(k, 0, nk - 1);
           sgi += 0.5 * (gf.i(grid_, zero, ii, jj, kk) + gf.i(grid_, zero, ii + 1, jj, kk));
           sgj += 0.5 * (gf.j(grid_, zero, ii, jj, kk) + gf.j(grid_, zero, ii, jj + 1, kk));
         }
@@ -104,7 +118,8 @@ void Residual::cell_terms(const Grid& grid_, const FlowField& f, const GridFluxe
           if (scaled) {
             if (sigma == 0.5) {
               // lambda_i (1 + sqrt(lambda_j / lambda_i) + sqrt(lambda_k / lambda_i))
-              //   = lambda_i + sqrt(lambda_i) (sqrt(lambda_j) + sqrt(lambda_k)): three roots, no division.
+              //   = lambda_i + sqrt(lambda_i) (sqrt(lambda_j) + sqrt(lambda_k)): three roots, no
+              //   division.
               const double si = std::sqrt(li), sj = std::sqrt(lj), sk = std::sqrt(lk);
               scaled_i_[c] = li + si * (sj + sk);
               scaled_j_[c] = lj + sj * (si + sk);
@@ -155,7 +170,8 @@ void Residual::add_conical_faces_and_source(const Grid& grid_, const FlowField& 
       for (int k = 0; k < nk; ++k)
         for (int i = 0; i < ni; ++i) {
           const State& qc = f.q(i, j, k);
-          R[f.cell(i, j, k)].segment<3>(1) += grid_.volume(i, j, k) * omega.cross(Vec3(qc.segment<3>(1)));
+          R[f.cell(i, j, k)].segment<3>(1) +=
+              grid_.volume(i, j, k) * omega.cross(Vec3(qc.segment<3>(1)));
         }
     return;
   }
@@ -165,7 +181,7 @@ void Residual::add_conical_faces_and_source(const Grid& grid_, const FlowField& 
       for (int i = 0; i < ni; ++i) {
         const long c = f.idx(i, j, k);
         const State& qc = f[c];
-        const Vec3& u = vel_[c];
+        const Vec3 u(ux_[c], uy_[c], uz_[c]);
         const double p = p_[c];
         const Vec3 dS = grid_.face_k(i, j, k + 1) - grid_.face_k(i, j, k);
         const double dsg = gf.k(grid_, omega, i, j, k + 1) - gf.k(grid_, omega, i, j, k);

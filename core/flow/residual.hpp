@@ -26,10 +26,11 @@ class Residual {
  public:
   virtual ~Residual() = default;
   /// The scheme of options.scheme, with work arrays sized for the layout.
-  static std::unique_ptr<Residual> make(const FlowField& layout, const SolverOptions& options, double gamma);
+  static std::unique_ptr<Residual> make(const FlowField& layout, const SolverOptions& options,
+                                        double gamma);
 
-  virtual void evaluate(const Grid& grid, const FlowField& field, const GridFluxes& gf, const Vec3& omega,
-                        std::vector<State>& R) = 0;
+  virtual void evaluate(const Grid& grid, const FlowField& field, const GridFluxes& gf,
+                        const Vec3& omega, std::vector<State>& R) = 0;
   /// The directional spectral radii of the last evaluate(), per padded cell.
   double lambda_i(long padded) const { return lam_i_[padded]; }
   double lambda_j(long padded) const { return lam_j_[padded]; }
@@ -44,19 +45,23 @@ class Residual {
 
   /// Pressure, velocity and spectral radii of every cell, ghosts included; with `scaled`,
   /// also the direction-scaled radii lambda_i (1 + (lambda_j / lambda_i)^sigma).
-  void cell_terms(const Grid& grid, const FlowField& f, const GridFluxes& gf, const Vec3& omega, bool scaled);
+  void cell_terms(const Grid& grid, const FlowField& f, const GridFluxes& gf, const Vec3& omega,
+                  bool scaled);
   /// The slip wall's pressure flux (0, p_w S, p_w sg) of face (i, 0, k), subtracted.
-  void add_wall_face(const Grid& grid, const FlowField& f, const GridFluxes& gf, const Vec3& omega, int i, int k,
-                     std::vector<State>& R) const;
+  void add_wall_face(const Grid& grid, const FlowField& f, const GridFluxes& gf, const Vec3& omega,
+                     int i, int k, std::vector<State>& R) const;
   /// The k faces of the conical layer and the frame source, added to R (after
   /// cell_terms()); also their spectral radius.  3-D: the frame source alone.
-  void add_conical_faces_and_source(const Grid& grid, const FlowField& f, const GridFluxes& gf, const Vec3& omega,
-                                    std::vector<State>& R);
+  void add_conical_faces_and_source(const Grid& grid, const FlowField& f, const GridFluxes& gf,
+                                    const Vec3& omega, std::vector<State>& R);
 
   SolverOptions options_;
   double gamma_;
   std::vector<double> p_, lam_i_, lam_j_, lam_k_;  // padded, per cell
-  std::vector<Vec3> vel_;                    // padded, per cell: the velocity
+  std::vector<double> ux_, uy_, uz_;               // padded, per cell: the velocity
+  // The central scheme's planes of the state (structure of arrays, padded, filled by
+  // cell_terms() when sized): rho, rho u, rho v, rho w, rho E and rho H = rho E + p.
+  std::vector<double> q0_, q1_, q2_, q3_, q4_, h_;
   // The cells' mean face vectors and moments in i and j (clamped into the grid for
   // the ghosts), per padded cell, for the grid of metrics `metrics_revision_`.
   std::vector<Vec3> si_mean_, sj_mean_, mi_mean_, mj_mean_;
