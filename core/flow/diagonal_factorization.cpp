@@ -17,8 +17,9 @@ constexpr int W = DiagonalFactorization::kLanes;
 
 void DiagonalFactorization::Bundle::resize(int n) {
   const size_t m = static_cast<size_t>(n) * W, m1 = m + W;
-  for (auto* arr : {&rho, &u,  &v,  &w,  &c,  &nx, &ny, &nz, &lam, &cs, &sigma, &a,  &w0,
-                    &w1,  &w2, &w3, &w4, &lo, &di, &up, &cp, &z,   &kx, &ky,    &kz, &ksg})
+  for (auto* arr :
+       {&rho, &u,  &v,  &w,  &c,  &nx, &ny, &nz, &lam, &cs, &sigma, &a,  &w0, &w1,  &w2,
+        &w3,  &w4, &lo, &di, &up, &cp, &z,  &kx, &ky,  &kz, &ksg,   &ar, &ia, &kar, &kia})
     arr->resize(m);
   lm.resize(m1);
   cell.resize(m);
@@ -29,6 +30,7 @@ void DiagonalFactorization::to_waves(Bundle& b, int p) const {
   // grid flux, w0..w4 the conservative rhs.  On exit: the frame, U, c|S|, sigma, waves.
   const double g = gamma_, g1 = g - 1.0;
   const int o = p * W;
+  const double* __restrict ar = &b.ar[o], * __restrict iar = &b.ia[o];
   double* __restrict rho = &b.rho[o], * __restrict u = &b.u[o], * __restrict v = &b.v[o], * __restrict w = &b.w[o], * __restrict c = &b.c[o], * __restrict nx = &b.nx[o], * __restrict ny = &b.ny[o], * __restrict nz = &b.nz[o], * __restrict lam = &b.lam[o], * __restrict cs = &b.cs[o], * __restrict sigma = &b.sigma[o], * __restrict w0 = &b.w0[o], * __restrict w1 = &b.w1[o], * __restrict w2 = &b.w2[o], * __restrict w3 = &b.w3[o], * __restrict w4 = &b.w4[o];
 #pragma omp simd
   for (int l = 0; l < W; ++l) {
@@ -37,7 +39,7 @@ void DiagonalFactorization::to_waves(Bundle& b, int p) const {
     const double pr = g1 * (c[l] - 0.5 * r * (uu * uu + vv * vv + ww * ww));
     const double cc = std::sqrt(g * pr * ir);
     const double Sx = nx[l], Sy = ny[l], Sz = nz[l];
-    const double area = std::sqrt(Sx * Sx + Sy * Sy + Sz * Sz), ia = 1.0 / area;
+    const double area = ar[l], ia = iar[l];
     const double ex = Sx * ia, ey = Sy * ia, ez = Sz * ia;
     const double U = uu * Sx + vv * Sy + ww * Sz - lam[l];
     u[l] = uu;
@@ -105,7 +107,8 @@ void DiagonalFactorization::solve_bundle(Bundle& b, int n, bool periodic, int la
     double* __restrict w0 = &b.w0[o], * __restrict w1 = &b.w1[o], * __restrict w2 = &b.w2[o], * __restrict w3 = &b.w3[o], * __restrict w4 = &b.w4[o];
     const double *rho = &b.rho[o], *u = &b.u[o], *v = &b.v[o], *w = &b.w[o], *c = &b.c[o],
                  *nx = &b.nx[o], *ny = &b.ny[o], *nz = &b.nz[o], *ap = &a[o];
-    const double *kx = &b.kx[o], *ky = &b.ky[o], *kz = &b.kz[o], *ksg = &b.ksg[o];
+    const double *kx = &b.kx[o], *ky = &b.ky[o], *kz = &b.kz[o], *ksg = &b.ksg[o], *kar = &b.kar[o],
+                 *kia = &b.kia[o];
     // rhs = a T w, then (conical) the layer's step; one lane loop each way, no branch
     // inside it.
     auto back = [&](auto conical_tag) {
@@ -118,8 +121,7 @@ void DiagonalFactorization::solve_bundle(Bundle& b, int n, bool periodic, int la
         const double al = ap[l];
         if constexpr (kConical) {
           // (aI + dF/dQ(dS_k)) dQ = a r, diagonalised in the normal of dS_k.
-          const double area = std::sqrt(kx[l] * kx[l] + ky[l] * ky[l] + kz[l] * kz[l]),
-                       ia = 1.0 / area;
+          const double area = kar[l], ia = kia[l];
           const double ex = kx[l] * ia, ey = ky[l] * ia, ez = kz[l] * ia;
           const double U = u[l] * kx[l] + v[l] * ky[l] + w[l] * kz[l] - ksg[l];
           const double ck = c[l] * area;
@@ -155,6 +157,42 @@ void DiagonalFactorization::solve_bundle(Bundle& b, int n, bool periodic, int la
   }
 }
 
+void DiagonalFactorization::cache_geometry(const Grid& grid) {
+  const int ni = grid.ni(), nj = grid.nj(), nk = grid.nk();
+  const bool conical = grid.is_conical();
+  const size_t cells = static_cast<size_t>(grid.cells());
+  auto size = [&](Direction& d, size_t faces) {
+    for (auto* a : {&d.sx, &d.sy, &d.sz, &d.area, &d.ia, &d.sg}) a->assign(cells, 0.0);
+    for (auto* a : {&d.mx, &d.my, &d.mz, &d.g}) a->assign(faces, 0.0);
+  };
+  auto moment = [](Direction& d, long f, const Vec3& m) {
+    d.mx[f] = m[0], d.my[f] = m[1], d.mz[f] = m[2];
+  };
+  auto mean = [](Direction& d, long c, const Vec3& S) {
+    const double area = std::sqrt(S[0] * S[0] + S[1] * S[1] + S[2] * S[2]);
+    d.sx[c] = S[0], d.sy[c] = S[1], d.sz[c] = S[2], d.area[c] = area, d.ia[c] = 1.0 / area;
+  };
+  size(di_, cells);
+  size(dj_, static_cast<size_t>(ni) * (nj + 1) * nk);
+  size(dk_, static_cast<size_t>(ni) * nj * (nk + 1));
+  for (int k = 0; k <= nk; ++k)
+    for (int j = 0; j <= nj; ++j)
+      for (int i = 0; i < ni; ++i) {
+        const long c = i + ni * (j + static_cast<long>(nj) * k);
+        if (j < nj) moment(dk_, c, grid.moment_k(i, j, k));
+        if (k == nk) continue;
+        moment(dj_, i + ni * (j + (nj + 1L) * k), grid.moment_j(i, j, k));
+        if (j == nj) continue;
+        moment(di_, c, grid.moment_i(i, j, k));
+        mean(di_, c, 0.5 * (grid.face_i(i, j, k) + grid.face_i(i + 1, j, k)));
+        mean(dj_, c, 0.5 * (grid.face_j(i, j, k) + grid.face_j(i, j + 1, k)));
+        mean(dk_, c,
+             conical ? Vec3(grid.face_k(i, j, k + 1) - grid.face_k(i, j, k))
+                     : Vec3(0.5 * (grid.face_k(i, j, k) + grid.face_k(i, j, k + 1))));
+      }
+  geometry_revision_ = grid.revision();
+}
+
 void DiagonalFactorization::solve(const Grid& grid, const FlowField& f, const GridFluxes& gf,
                                   const Vec3& omega, const std::vector<double>& a,
                                   std::vector<State>& rhs) {
@@ -166,13 +204,15 @@ void DiagonalFactorization::solve(const Grid& grid, const FlowField& f, const Gr
     bundles_.resize(std::max(threads, bundles_.size()));
     for (auto& b : bundles_) b.resize(nmax);
   }
+  if (geometry_revision_ != grid.revision()) cache_geometry(grid);
   // The conical layer is one cell in k: its step is pointwise and fuses with the
   // j sweep.  3-D: a third sweep of k lines, the frame source left explicit (no
   // wave basis diagonalises a rotation of the momentum).
   const bool fused_k = f.kpad() == 0;
+  const double wx = omega[0], wy = omega[1], wz = omega[2];
   // Gathers cell (i, j, k) into position p, lane l of a bundle: the state, the
-  // direction's mean face S and grid flux, a, and the rhs.
-  auto gather = [&](Bundle& b, int p, int l, int i, int j, int k, const Vec3& S, double sg) {
+  // direction's mean face S, |S|, 1 / |S| and grid flux, a, and the rhs.
+  auto gather = [&](Bundle& b, int p, int l, int i, int j, int k, const Direction& d) {
     const int e = p * W + l;
     const State& q = f.q(i, j, k);
     const long c = f.cell(i, j, k);
@@ -182,10 +222,12 @@ void DiagonalFactorization::solve(const Grid& grid, const FlowField& f, const Gr
     b.v[e] = q[2];
     b.w[e] = q[3];
     b.c[e] = q[4];
-    b.nx[e] = S[0];
-    b.ny[e] = S[1];
-    b.nz[e] = S[2];
-    b.lam[e] = sg;
+    b.nx[e] = d.sx[c];
+    b.ny[e] = d.sy[c];
+    b.nz[e] = d.sz[c];
+    b.ar[e] = d.area[c];
+    b.ia[e] = d.ia[c];
+    b.lam[e] = d.sg[c];
     b.a[e] = a[c];
     b.w0[e] = r[0];
     b.w1[e] = r[1];
@@ -198,18 +240,43 @@ void DiagonalFactorization::solve(const Grid& grid, const FlowField& f, const Gr
             bundles_k = (ni * nj + W - 1) / W;
 #pragma omp parallel
   {
+    // The faces' grid fluxes, omega . moment plus the deformation's share (as
+    // GridFluxes gives them), then the cells' means (conical k: the difference).
+    auto face_fluxes = [&](Direction& d, const std::vector<double>& deform) {
+      const long n = static_cast<long>(d.g.size());
+      const bool def = gf.moving && !deform.empty();
+#pragma omp for schedule(static)
+      for (long c = 0; c < n; ++c)
+        d.g[c] = wx * d.mx[c] + wy * d.my[c] + wz * d.mz[c] + (def ? deform[c] : 0.0);
+    };
+    face_fluxes(di_, gf.gi);
+    face_fluxes(dj_, gf.gj);
+    face_fluxes(dk_, gf.gk);
+#pragma omp for schedule(static)
+    for (int jk = 0; jk < nj * nk; ++jk) {
+      const int j = jk % nj, k = jk / nj;
+      const long c0 = static_cast<long>(ni) * jk, fj0 = ni * (j + (nj + 1L) * k);
+      const double *gi = di_.g.data() + c0, *gj = dj_.g.data() + fj0, *gk = dk_.g.data() + c0;
+      double *si = di_.sg.data() + c0, *sj = dj_.sg.data() + c0, *sk = dk_.sg.data() + c0;
+      const long up = static_cast<long>(ni) * nj;  // k face above
+      for (int i = 0; i < ni; ++i) {
+        si[i] = 0.5 * (gi[i] + gi[i + 1 < ni ? i + 1 : 0]);
+        sj[i] = 0.5 * (gj[i] + gj[i + ni]);
+        sk[i] = fused_k ? gk[i + up] - gk[i] : 0.5 * (gk[i] + gk[i + up]);
+      }
+    }
     Bundle& b = bundles_[static_cast<size_t>(omp_get_thread_num())];
     // Sweep i: periodic lines of constant (j, k), W of them a bundle.
 #pragma omp for schedule(static)
     for (int bi = 0; bi < bundles_i; ++bi) {
       const int first = bi * W, lanes = std::min(W, nj * nk - first);
+      int lj[W], lk[W];
+      for (int l = 0; l < W; ++l) {
+        const int line = first + std::min(l, lanes - 1);
+        lj[l] = line % nj, lk[l] = line / nj;
+      }
       for (int i = 0; i < ni; ++i) {
-        for (int l = 0; l < W; ++l) {
-          const int line = first + std::min(l, lanes - 1), j = line % nj, k = line / nj;
-          const Vec3 S = 0.5 * (grid.face_i(i, j, k) + grid.face_i(i + 1, j, k));
-          const double sg = 0.5 * (gf.i(grid, omega, i, j, k) + gf.i(grid, omega, i + 1, j, k));
-          gather(b, i, l, i, j, k, S, sg);
-        }
+        for (int l = 0; l < W; ++l) gather(b, i, l, i, lj[l], lk[l], di_);
         to_waves(b, i);
       }
       const double* sigma = b.sigma.data();
@@ -226,19 +293,23 @@ void DiagonalFactorization::solve(const Grid& grid, const FlowField& f, const Gr
 #pragma omp for schedule(static)
     for (int bj = 0; bj < bundles_j; ++bj) {
       const int first = bj * W, lanes = std::min(W, ni * nk - first);
+      int li[W], lk[W];
+      for (int l = 0; l < W; ++l) {
+        const int line = first + std::min(l, lanes - 1);
+        li[l] = line % ni, lk[l] = line / ni;
+      }
       for (int j = 0; j < nj; ++j) {
         for (int l = 0; l < W; ++l) {
-          const int line = first + std::min(l, lanes - 1), i = line % ni, k = line / ni;
-          const Vec3 S = 0.5 * (grid.face_j(i, j, k) + grid.face_j(i, j + 1, k));
-          const double sg = 0.5 * (gf.j(grid, omega, i, j, k) + gf.j(grid, omega, i, j + 1, k));
-          gather(b, j, l, i, j, k, S, sg);
+          gather(b, j, l, li[l], j, lk[l], dj_);
           if (fused_k) {
-            const Vec3 dS = grid.face_k(i, j, k + 1) - grid.face_k(i, j, k);
             const int e = j * W + l;
-            b.kx[e] = dS[0];
-            b.ky[e] = dS[1];
-            b.kz[e] = dS[2];
-            b.ksg[e] = gf.k(grid, omega, i, j, k + 1) - gf.k(grid, omega, i, j, k);
+            const long c = f.cell(li[l], j, lk[l]);
+            b.kx[e] = dk_.sx[c];
+            b.ky[e] = dk_.sy[c];
+            b.kz[e] = dk_.sz[c];
+            b.kar[e] = dk_.area[c];
+            b.kia[e] = dk_.ia[c];
+            b.ksg[e] = dk_.sg[c];
           }
         }
         to_waves(b, j);
@@ -262,13 +333,13 @@ void DiagonalFactorization::solve(const Grid& grid, const FlowField& f, const Gr
 #pragma omp for schedule(static)
       for (int bk = 0; bk < bundles_k; ++bk) {
         const int first = bk * W, lanes = std::min(W, ni * nj - first);
+        int li[W], lj[W];
+        for (int l = 0; l < W; ++l) {
+          const int line = first + std::min(l, lanes - 1);
+          li[l] = line % ni, lj[l] = line / ni;
+        }
         for (int k = 0; k < nk; ++k) {
-          for (int l = 0; l < W; ++l) {
-            const int line = first + std::min(l, lanes - 1), i = line % ni, j = line / ni;
-            const Vec3 S = 0.5 * (grid.face_k(i, j, k) + grid.face_k(i, j, k + 1));
-            const double sg = 0.5 * (gf.k(grid, omega, i, j, k) + gf.k(grid, omega, i, j, k + 1));
-            gather(b, k, l, i, j, k, S, sg);
-          }
+          for (int l = 0; l < W; ++l) gather(b, k, l, li[l], lj[l], k, dk_);
           to_waves(b, k);
         }
         const double* sigma = b.sigma.data();

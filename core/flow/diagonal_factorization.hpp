@@ -49,7 +49,8 @@ class DiagonalFactorization final : public Factorization {
     std::vector<double> w0, w1, w2, w3, w4;           // characteristic increments
     std::vector<double> lm;                           // face dissipation below p (n + 1)
     std::vector<double> lo, di, up, cp, z;            // one wave's matrix and scratch
-    std::vector<double> kx, ky, kz, ksg;              // conical layer: dS_k, its grid flux
+    std::vector<double> ar, ia;                       // |S| and 1 / |S|
+    std::vector<double> kx, ky, kz, ksg, kar, kia;    // conical layer: dS_k, its grid flux, |dS_k|
     std::vector<long> cell;                           // interior index per (p, lane)
     void resize(int n);
   };
@@ -61,7 +62,19 @@ class DiagonalFactorization final : public Factorization {
   void solve_bundle(Bundle& b, int n, bool periodic, int lanes, bool conical,
                     std::vector<State>& rhs, bool last_sweep = false) const;
 
+  /// A direction's cell-mean face vectors S, |S| and 1 / |S| per interior cell (for
+  /// the conical layer: the k faces' difference dS_k), the grid fluxes of its faces'
+  /// rotation (omega . face moment) and of the cells (per solve).
+  struct Direction {
+    std::vector<double> sx, sy, sz, area, ia;  // per cell
+    std::vector<double> mx, my, mz, g;         // per face: moment, grid flux
+    std::vector<double> sg;                    // per cell
+  };
+  void cache_geometry(const Grid& grid);
+
   std::vector<Bundle> bundles_;
+  Direction di_, dj_, dk_;  // i, j, k (3-D: the mean k face; conical: dS_k)
+  long geometry_revision_ = -1;
 };
 
 }  // namespace wr
