@@ -31,8 +31,12 @@ Residual::Residual(const FlowField& layout, const SolverOptions& options, double
   p_.assign(padded, 0.0);
   for (auto* v : {&ux_, &uy_, &uz_}) v->assign(padded, 0.0);
   for (auto* v : {&si_mean_, &sj_mean_, &mi_mean_, &mj_mean_}) v->assign(padded, Vec3::Zero());
-  if (layout.kpad() > 0)
+  si_norm_.assign(padded, 0.0);
+  sj_norm_.assign(padded, 0.0);
+  if (layout.kpad() > 0) {
     for (auto* v : {&sk_mean_, &mk_mean_}) v->assign(padded, Vec3::Zero());
+    sk_norm_.assign(padded, 0.0);
+  }
   lam_i_.assign(padded, 0.0);
   lam_j_.assign(padded, 0.0);
   lam_k_.assign(padded, 0.0);
@@ -64,9 +68,12 @@ void Residual::cell_terms(const Grid& grid_, const FlowField& f, const GridFluxe
           sj_mean_[c] = 0.5 * (grid_.face_j(ii, jj, kk) + grid_.face_j(ii, jj + 1, kk));
           mi_mean_[c] = 0.5 * (grid_.moment_i(ii, jj, kk) + grid_.moment_i(ii + 1, jj, kk));
           mj_mean_[c] = 0.5 * (grid_.moment_j(ii, jj, kk) + grid_.moment_j(ii, jj + 1, kk));
+          si_norm_[c] = si_mean_[c].norm();
+          sj_norm_[c] = sj_mean_[c].norm();
           if (three_d) {
             sk_mean_[c] = 0.5 * (grid_.face_k(ii, jj, kk) + grid_.face_k(ii, jj, kk + 1));
             mk_mean_[c] = 0.5 * (grid_.moment_k(ii, jj, kk) + grid_.moment_k(ii, jj, kk + 1));
+            sk_norm_[c] = sk_mean_[c].norm();
           }
         }
 #pragma omp single
@@ -106,14 +113,14 @@ void Residual::cell_terms(const Grid& grid_, const FlowField& f, const GridFluxe
           sgj += 0.5 * (gf.j(grid_, zero, ii, jj, kk) + gf.j(grid_, zero, ii, jj + 1, kk));
         }
         const double cs = std::sqrt(g * p * ir);
-        const double li = std::abs(u.dot(Si) - sgi) + cs * Si.norm();
-        const double lj = std::abs(u.dot(Sj) - sgj) + cs * Sj.norm();
+        const double li = std::abs(u.dot(Si) - sgi) + cs * si_norm_[c];
+        const double lj = std::abs(u.dot(Sj) - sgj) + cs * sj_norm_[c];
         lam_i_[c] = li;
         lam_j_[c] = lj;
         if (three_d) {
           // 3-D: the k direction is a real one; Martinelli's scaling of all three.
           const Vec3& Sk = sk_mean_[c];
-          const double lk = std::abs(u.dot(Sk) - omega.dot(mk_mean_[c])) + cs * Sk.norm();
+          const double lk = std::abs(u.dot(Sk) - omega.dot(mk_mean_[c])) + cs * sk_norm_[c];
           lam_k_[c] = lk;
           if (scaled) {
             if (sigma == 0.5) {
@@ -175,23 +182,60 @@ void Residual::add_conical_faces_and_source(const Grid& grid_, const FlowField& 
         }
     return;
   }
+  const bool stale = conical_revision_ != grid_.revision();
+  const long cells = grid_.cells();
+  if (stale) {
+#pragma omp single
+    for (auto* v : {&dkx_, &dky_, &dkz_, &dk2_, &mk0x_, &mk0y_, &mk0z_, &mk1x_, &mk1y_, &mk1z_})
+      v->resize(static_cast<size_t>(cells));
+#pragma omp for schedule(static)
+    for (int j = 0; j < nj; ++j)
+      for (int i = 0; i < ni; ++i) {
+        const long e = f.cell(i, j, 0);
+        const Vec3 dS = grid_.face_k(i, j, 1) - grid_.face_k(i, j, 0);
+        const Vec3 &m0 = grid_.moment_k(i, j, 0), &m1 = grid_.moment_k(i, j, 1);
+        dkx_[e] = dS[0], dky_[e] = dS[1], dkz_[e] = dS[2], dk2_[e] = dS.squaredNorm();
+        mk0x_[e] = m0[0], mk0y_[e] = m0[1], mk0z_[e] = m0[2];
+        mk1x_[e] = m1[0], mk1y_[e] = m1[1], mk1z_[e] = m1[2];
+      }
+#pragma omp single
+    conical_revision_ = grid_.revision();
+  }
+  // The grid fluxes of the k faces as GridFluxes::k gives them (omega . moment plus
+  // the deformation's share).
+  const bool deform = gf.moving && !gf.gk.empty();
+  const double wx = omega[0], wy = omega[1], wz = omega[2];
+  const long layer = static_cast<long>(ni) * nj;
 #pragma omp for schedule(static)
   for (int j = 0; j < nj; ++j)
-    for (int k = 0; k < nk; ++k)
-      for (int i = 0; i < ni; ++i) {
-        const long c = f.idx(i, j, k);
-        const State& qc = f[c];
-        const Vec3 u(ux_[c], uy_[c], uz_[c]);
-        const double p = p_[c];
-        const Vec3 dS = grid_.face_k(i, j, k + 1) - grid_.face_k(i, j, k);
-        const double dsg = gf.k(grid_, omega, i, j, k + 1) - gf.k(grid_, omega, i, j, k);
-        const double Un = u.dot(dS);
-        State& r = R[f.cell(i, j, k)];
-        r += (Un - dsg) * qc;
-        r.segment<3>(1) += p * dS + grid_.volume(i, j, k) * omega.cross(Vec3(qc.segment<3>(1)));
-        r[4] += p * Un;
-        lam_k_[c] = std::abs(Un - dsg) + std::sqrt(cg * p / qc[0] * dS.squaredNorm());
-      }
+    for (int i = 0; i < ni; ++i) {
+      const long c = f.idx(i, j, 0), e = f.cell(i, j, 0);
+      const State& qc = f[c];
+      const double g0 = wx * mk0x_[e] + wy * mk0y_[e] + wz * mk0z_[e] + (deform ? gf.gk[e] : 0.0);
+      const double g1 =
+          wx * mk1x_[e] + wy * mk1y_[e] + wz * mk1z_[e] + (deform ? gf.gk[e + layer] : 0.0);
+      const double dsg = g1 - g0;
+      const double ux = ux_[c], uy = uy_[c], uz = uz_[c];
+      const double p = p_[c];
+      const double Sx = dkx_[e], Sy = dky_[e], Sz = dkz_[e];
+      const double Un = ux * Sx + uy * Sy + uz * Sz;
+      const double vol = grid_.volume(i, j, 0);
+      // omega x (rho u)
+      const double mx = qc[1], my = qc[2], mz = qc[3];
+      const double cx = wy * mz - wz * my, cy = wz * mx - wx * mz, cz = wx * my - wy * mx;
+      State& r = R[e];
+      const double a = Un - dsg;
+      r[0] += a * qc[0];
+      r[1] += a * qc[1];
+      r[2] += a * qc[2];
+      r[3] += a * qc[3];
+      r[4] += a * qc[4];
+      r[1] += p * Sx + vol * cx;
+      r[2] += p * Sy + vol * cy;
+      r[3] += p * Sz + vol * cz;
+      r[4] += p * Un;
+      lam_k_[c] = std::abs(Un - dsg) + std::sqrt(cg * p / qc[0] * dk2_[e]);
+    }
 }
 
 }  // namespace wr

@@ -65,7 +65,12 @@ class Residual {
   // The cells' mean face vectors and moments in i and j (clamped into the grid for
   // the ghosts), per padded cell, for the grid of metrics `metrics_revision_`.
   std::vector<Vec3> si_mean_, sj_mean_, mi_mean_, mj_mean_;
-  std::vector<Vec3> sk_mean_, mk_mean_;  // 3-D only
+  std::vector<Vec3> sk_mean_, mk_mean_;              // 3-D only
+  std::vector<double> si_norm_, sj_norm_, sk_norm_;  // |S| of the mean face vectors
+  // Conical layer, per interior cell: dS_k = S_k+ - S_k-, |dS_k|^2 and the k faces'
+  // moments (for the grid of metrics `conical_revision_`).
+  std::vector<double> dkx_, dky_, dkz_, dk2_, mk0x_, mk0y_, mk0z_, mk1x_, mk1y_, mk1z_;
+  long conical_revision_ = -1;
   long metrics_revision_ = -1;
   std::vector<double> scaled_i_, scaled_j_;  // direction-scaled spectral radii (central scheme)
   std::vector<double> scaled_k_;             // 3-D only
