@@ -212,10 +212,9 @@ void DiagonalFactorization::solve(const Grid& grid, const FlowField& f, const Gr
   const double wx = omega[0], wy = omega[1], wz = omega[2];
   // Gathers cell (i, j, k) into position p, lane l of a bundle: the state, the
   // direction's mean face S, |S|, 1 / |S| and grid flux, a, and the rhs.
-  auto gather = [&](Bundle& b, int p, int l, int i, int j, int k, const Direction& d) {
+  auto gather = [&](Bundle& b, int p, int l, long padded, long c, const Direction& d) {
     const int e = p * W + l;
-    const State& q = f.q(i, j, k);
-    const long c = f.cell(i, j, k);
+    const State& q = f[padded];
     const State& r = rhs[c];
     b.rho[e] = q[0];
     b.u[e] = q[1];
@@ -236,6 +235,10 @@ void DiagonalFactorization::solve(const Grid& grid, const FlowField& f, const Gr
     b.w4[e] = r[4];
     b.cell[e] = c;
   };
+  // Padded and interior index steps in j and k.
+  const long pj = f.idx(0, 1, 0) - f.idx(0, 0, 0),
+             pk = nk > 1 ? f.idx(0, 0, 1) - f.idx(0, 0, 0) : 0;
+  const long cj = ni, ck = static_cast<long>(ni) * nj;
   const int bundles_i = (nj * nk + W - 1) / W, bundles_j = (ni * nk + W - 1) / W,
             bundles_k = (ni * nj + W - 1) / W;
 #pragma omp parallel
@@ -270,13 +273,13 @@ void DiagonalFactorization::solve(const Grid& grid, const FlowField& f, const Gr
 #pragma omp for schedule(static)
     for (int bi = 0; bi < bundles_i; ++bi) {
       const int first = bi * W, lanes = std::min(W, nj * nk - first);
-      int lj[W], lk[W];
+      long lp[W], lc[W];  // the lines' first cells, padded and interior
       for (int l = 0; l < W; ++l) {
-        const int line = first + std::min(l, lanes - 1);
-        lj[l] = line % nj, lk[l] = line / nj;
+        const int line = first + std::min(l, lanes - 1), j = line % nj, k = line / nj;
+        lp[l] = f.idx(0, j, k), lc[l] = f.cell(0, j, k);
       }
       for (int i = 0; i < ni; ++i) {
-        for (int l = 0; l < W; ++l) gather(b, i, l, i, lj[l], lk[l], di_);
+        for (int l = 0; l < W; ++l) gather(b, i, l, lp[l] + i, lc[l] + i, di_);
         to_waves(b, i);
       }
       const double* sigma = b.sigma.data();
@@ -293,17 +296,17 @@ void DiagonalFactorization::solve(const Grid& grid, const FlowField& f, const Gr
 #pragma omp for schedule(static)
     for (int bj = 0; bj < bundles_j; ++bj) {
       const int first = bj * W, lanes = std::min(W, ni * nk - first);
-      int li[W], lk[W];
+      long lp[W], lc[W];
       for (int l = 0; l < W; ++l) {
-        const int line = first + std::min(l, lanes - 1);
-        li[l] = line % ni, lk[l] = line / ni;
+        const int line = first + std::min(l, lanes - 1), i = line % ni, k = line / ni;
+        lp[l] = f.idx(i, 0, k), lc[l] = f.cell(i, 0, k);
       }
       for (int j = 0; j < nj; ++j) {
         for (int l = 0; l < W; ++l) {
-          gather(b, j, l, li[l], j, lk[l], dj_);
+          const long c = lc[l] + j * cj;
+          gather(b, j, l, lp[l] + j * pj, c, dj_);
           if (fused_k) {
             const int e = j * W + l;
-            const long c = f.cell(li[l], j, lk[l]);
             b.kx[e] = dk_.sx[c];
             b.ky[e] = dk_.sy[c];
             b.kz[e] = dk_.sz[c];
@@ -333,13 +336,13 @@ void DiagonalFactorization::solve(const Grid& grid, const FlowField& f, const Gr
 #pragma omp for schedule(static)
       for (int bk = 0; bk < bundles_k; ++bk) {
         const int first = bk * W, lanes = std::min(W, ni * nj - first);
-        int li[W], lj[W];
+        long lp[W], lc[W];
         for (int l = 0; l < W; ++l) {
-          const int line = first + std::min(l, lanes - 1);
-          li[l] = line % ni, lj[l] = line / ni;
+          const int line = first + std::min(l, lanes - 1), i = line % ni, j = line / ni;
+          lp[l] = f.idx(i, j, 0), lc[l] = f.cell(i, j, 0);
         }
         for (int k = 0; k < nk; ++k) {
-          for (int l = 0; l < W; ++l) gather(b, k, l, li[l], lj[l], k, dk_);
+          for (int l = 0; l < W; ++l) gather(b, k, l, lp[l] + k * pk, lc[l] + k * ck, dk_);
           to_waves(b, k);
         }
         const double* sigma = b.sigma.data();
