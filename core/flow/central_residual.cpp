@@ -74,6 +74,8 @@ CentralResidual::CentralResidual(const FlowField& layout, const SolverOptions& o
   for (auto* a : {&q0_, &q1_, &q2_, &q3_, &q4_, &h_, &nu_i_, &nu_j_}) a->assign(padded, 0.0);
   if (layout.kpad() > 0) nu_k_.assign(padded, 0.0);
   for (auto& r : rs_) r.assign(static_cast<size_t>(layout.cells()), 0.0);
+  if (layout.kpad() == 0)
+    for (auto& g : fs_) g.assign(static_cast<size_t>(layout.ni()) * (layout.nj() + 1), 0.0);
 }
 
 void CentralResidual::cache_faces(const Grid& g) {
@@ -120,11 +122,6 @@ void CentralResidual::evaluate(const Grid& grid_, const FlowField& f, const Grid
     for (auto& r : rows_)
       for (auto* a : {&r.lamf, &r.f0, &r.f1, &r.f2, &r.f3, &r.f4}) a->assign(line, 0.0);
   }
-  // The j faces are shared among the threads by layers k and, on the conical layer,
-  // by runs of i (every run owns whole columns of cells).
-  const int runs = nk >= 2 * static_cast<int>(threads)
-                       ? 1
-                       : std::min(static_cast<int>(threads), std::max(1, ni / 8));
   const double k2 = options_.k2, k4 = options_.k4;
   const double wx = omega[0], wy = omega[1], wz = omega[2];
   auto grid_fluxes = [&](FacePlanes& fp, const std::vector<double>& deform) {
@@ -200,82 +197,104 @@ void CentralResidual::evaluate(const Grid& grid_, const FlowField& f, const Grid
     }
 
     // j faces: rows of constant (j, k) from the wall (or pole or cut) to the far field.
-    auto add_row = [&](long out, int n, double sign) {
+    auto add_row = [&](long out, int n, double sign, const double* G0, const double* G1,
+                       const double* G2, const double* G3, const double* G4) {
 #pragma omp simd
       for (int i = 0; i < n; ++i) {
-        r0[out + i] += sign * F0[i];
-        r1[out + i] += sign * F1[i];
-        r2[out + i] += sign * F2[i];
-        r3[out + i] += sign * F3[i];
-        r4[out + i] += sign * F4[i];
+        r0[out + i] += sign * G0[i];
+        r1[out + i] += sign * G1[i];
+        r2[out + i] += sign * G2[i];
+        r3[out + i] += sign * G3[i];
+        r4[out + i] += sign * G4[i];
       }
     };
-#pragma omp for schedule(static)
-    for (int task = 0; task < nk * runs; ++task) {
-      const int k = task / runs, run = task % runs;
-      const int i0 = ni * run / runs, n = ni * (run + 1) / runs - i0;
-      const InnerBoundary inner = grid_.inner(k);
-      const long at0 = i0 + ni * (nj + 1L) * k;
-      const double* sc = scaled_j_.data();
-      if ((options_.far_field_wall && inner == InnerBoundary::wall) ||
-          inner == InnerBoundary::cut) {
+    // The fluxes of j faces (i0 .. i0 + n, fc, k) into G; false if the row has no
+    // faces (a pole's).
+    const double* sc = scaled_j_.data();
+    auto j_row = [&](int k, int fc, int i0, int n, double* G0, double* G1, double* G2, double* G3,
+                     double* G4) {
+      const long c0 = idx(i0, fc, k), at = i0 + ni * (fc + (nj + 1L) * k);
+      if (fc == 0) {
+        const InnerBoundary inner = grid_.inner(k);
+        if (inner == InnerBoundary::wall && !options_.far_field_wall) {
+          // The slip wall's pressure flux (0, p_w S, p_w sg), p_w extrapolated from
+          // the first two cells.
+          for (int l = 0; l < n; ++l) {
+            const double p0 = p[c0 + l], p1 = p[c0 + l + sj];
+            const double pw0 = 1.5 * p0 - 0.5 * p1, pw = pw0 > 0.0 ? pw0 : p0;
+            G0[l] = 0.0;
+            G1[l] = pw * fj_.sx[at + l];
+            G2[l] = pw * fj_.sy[at + l];
+            G3[l] = pw * fj_.sz[at + l];
+            G4[l] = pw * fj_.sg[at + l];
+          }
+          return true;
+        }
+        if (inner == InnerBoundary::pole) return false;  // a pole's face has no area
         // Verification mode: the wall face a far-field face like the outer one.  The
         // wake's slit: an interior face between the cell and its partner across it
         // (the ghosts hold the partner's cells), the same flux on both sides.
         for (int l = 0; l < n; ++l) {
           const int i = i0 + l;
           lamf[l] = inner == InnerBoundary::cut
-                        ? 0.5 * (sc[idx(i, 0, k)] + sc[idx(grid_.partner(i, k), 0, k)])
-                        : sc[idx(i, 0, k)];
+                        ? 0.5 * (sc[c0 + l] + sc[idx(grid_.partner(i, k), 0, k)])
+                        : sc[c0 + l];
         }
-        face_row(n, idx(i0, 0, k), sj, Pj, fj_.sx.data() + at0, fj_.sy.data() + at0,
-                 fj_.sz.data() + at0, fj_.sg.data() + at0, lamf, k2, k4, F0, F1, F2, F3, F4);
-        add_row(cell(i0, 0, k), n, -1.0);
-      } else if (inner == InnerBoundary::wall) {
-        // The slip wall's pressure flux (0, p_w S, p_w sg), p_w extrapolated from the
-        // first two cells.
-        for (int l = 0; l < n; ++l) {
-          const int i = i0 + l;
-          const double p0 = p[idx(i, 0, k)], p1 = p[idx(i, 1, k)];
-          const double pw0 = 1.5 * p0 - 0.5 * p1, pw = pw0 > 0.0 ? pw0 : p0;
-          const long c = cell(i, 0, k), a = at0 + l;
-          r0[c] -= 0.0;
-          r1[c] -= pw * fj_.sx[a];
-          r2[c] -= pw * fj_.sy[a];
-          r3[c] -= pw * fj_.sz[a];
-          r4[c] -= pw * fj_.sg[a];
+      } else if (fc < nj) {
+        for (int l = 0; l < n; ++l) lamf[l] = 0.5 * (sc[c0 + l - sj] + sc[c0 + l]);
+      } else {
+        for (int l = 0; l < n; ++l) lamf[l] = sc[c0 + l - sj];
+      }
+      // Near the wall the 4th difference reaches the mirrored ghost; that is intended.
+      face_row(n, c0, sj, Pj, fj_.sx.data() + at, fj_.sy.data() + at, fj_.sz.data() + at,
+               fj_.sg.data() + at, lamf, k2, k4, G0, G1, G2, G3, G4);
+      return true;
+    };
+    if (three_d) {
+      // By layers k: each thread owns whole layers, the rows summed as they come.
+#pragma omp for schedule(static)
+      for (int k = 0; k < nk; ++k)
+        for (int fc = 0; fc <= nj; ++fc) {
+          if (!j_row(k, fc, 0, ni, F0, F1, F2, F3, F4)) continue;
+          if (fc > 0) add_row(cell(0, fc - 1, k), ni, 1.0, F0, F1, F2, F3, F4);
+          if (fc < nj) add_row(cell(0, fc, k), ni, -1.0, F0, F1, F2, F3, F4);
         }
-      }  // a pole's face has no area
-      for (int fc = 1; fc <= nj; ++fc) {
-        const long c0 = idx(i0, fc, k), at = at0 + static_cast<long>(ni) * fc;
-        if (fc < nj)
-          for (int l = 0; l < n; ++l) lamf[l] = 0.5 * (sc[c0 + l - sj] + sc[c0 + l]);
-        else
-          for (int l = 0; l < n; ++l) lamf[l] = sc[c0 + l - sj];
-        // Near the wall the 4th difference reaches the mirrored ghost; that is intended.
-        face_row(n, c0, sj, Pj, fj_.sx.data() + at, fj_.sy.data() + at, fj_.sz.data() + at,
-                 fj_.sg.data() + at, lamf, k2, k4, F0, F1, F2, F3, F4);
-        add_row(cell(i0, fc - 1, k), n, 1.0);
-        if (fc < nj) add_row(cell(i0, fc, k), n, -1.0);
+    } else {
+      // The conical layer: the rows' fluxes first (shared by rows), then each row of
+      // cells takes its lower face's flux and its upper one's, in that order (threads
+      // that split a row of cells would share its cache lines).
+      double *g0 = fs_[0].data(), *g1 = fs_[1].data(), *g2 = fs_[2].data(), *g3 = fs_[3].data(),
+             *g4 = fs_[4].data();
+#pragma omp for schedule(static)
+      for (int fc = 0; fc <= nj; ++fc) {
+        const long o = static_cast<long>(ni) * fc;
+        if (!j_row(0, fc, 0, ni, g0 + o, g1 + o, g2 + o, g3 + o, g4 + o))
+          for (long c = o; c < o + ni; ++c) g0[c] = g1[c] = g2[c] = g3[c] = g4[c] = 0.0;
+      }
+#pragma omp for schedule(static)
+      for (int j = 0; j < nj; ++j) {
+        const long o = static_cast<long>(ni) * j, out = cell(0, j, 0);
+        add_row(out, ni, -1.0, g0 + o, g1 + o, g2 + o, g3 + o, g4 + o);
+        add_row(out, ni, 1.0, g0 + o + ni, g1 + o + ni, g2 + o + ni, g3 + o + ni, g4 + o + ni);
       }
     }
 
     if (three_d) {
       // k faces: for each row j, plane by plane from the inflow (k = 0) to the exit.
-      const double* sc = scaled_k_.data();
+      const double* sck = scaled_k_.data();
 #pragma omp for schedule(static)
       for (int j = 0; j < nj; ++j)
         for (int fc = 0; fc <= nk; ++fc) {
           const long c0 = idx(0, j, fc),
                      at = static_cast<long>(ni) * (j + static_cast<long>(nj) * fc);
           for (int i = 0; i < ni; ++i)
-            lamf[i] = fc == 0    ? sc[c0 + i]
-                      : fc == nk ? sc[c0 + i - sk]
-                                 : 0.5 * (sc[c0 + i - sk] + sc[c0 + i]);
+            lamf[i] = fc == 0    ? sck[c0 + i]
+                      : fc == nk ? sck[c0 + i - sk]
+                                 : 0.5 * (sck[c0 + i - sk] + sck[c0 + i]);
           face_row(ni, c0, sk, Pk, fk_.sx.data() + at, fk_.sy.data() + at, fk_.sz.data() + at,
                    fk_.sg.data() + at, lamf, k2, k4, F0, F1, F2, F3, F4);
-          if (fc > 0) add_row(cell(0, j, fc - 1), ni, 1.0);
-          if (fc < nk) add_row(cell(0, j, fc), ni, -1.0);
+          if (fc > 0) add_row(cell(0, j, fc - 1), ni, 1.0, F0, F1, F2, F3, F4);
+          if (fc < nk) add_row(cell(0, j, fc), ni, -1.0, F0, F1, F2, F3, F4);
         }
     }
 

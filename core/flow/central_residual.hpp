@@ -41,6 +41,7 @@ class CentralResidual : public Residual {
   long faces_revision_ = -1;
   std::vector<double> nu_i_, nu_j_, nu_k_;  // padded: the pressure sensor per direction
   std::array<std::vector<double>, 5> rs_;   // interior: the residual by component
+  std::array<std::vector<double>, 5> fs_;   // conical: the j faces' fluxes by component
   std::vector<Row> rows_;
 };
 
