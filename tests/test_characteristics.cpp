@@ -21,16 +21,14 @@ State apply_decomposition(const State& q, const Vec3& S, double sg, const State&
   const double c = gas::sound_speed(q, kGamma);
   const Vec3 n = S.normalized();
   double w[5];
-  characteristics::to_waves(rho, 1.0 / rho, u.x(), u.y(), u.z(), 1.0 / c, n.x(), n.y(), n.z(),
-                            kGamma - 1.0, r[0], r[1], r[2], r[3], r[4], w[0], w[1], w[2], w[3],
-                            w[4]);
+  characteristics::to_waves(rho, u.x(), u.y(), u.z(), c, n.x(), n.y(), n.z(), kGamma - 1.0, r[0], r[1], r[2],
+                            r[3], r[4], w[0], w[1], w[2], w[3], w[4]);
   const double U = u.dot(S) - sg, cs = c * S.norm();
   const double lam[5] = {U, U, U, U + cs, U - cs};
   for (int k = 0; k < 5; ++k) w[k] *= lam[k];
   State out;
-  characteristics::from_waves(rho, 1.0 / rho, u.x(), u.y(), u.z(), c, 1.0 / c, n.x(), n.y(), n.z(),
-                              1.0 / (kGamma - 1.0), w[0], w[1], w[2], w[3], w[4], out[0], out[1],
-                              out[2], out[3], out[4]);
+  characteristics::from_waves(rho, u.x(), u.y(), u.z(), c, n.x(), n.y(), n.z(), kGamma - 1.0, w[0], w[1], w[2],
+                              w[3], w[4], out[0], out[1], out[2], out[3], out[4]);
   return out;
 }
 
@@ -59,11 +57,10 @@ TEST(Characteristics, TransformsAreInverse) {
   const double c = gas::sound_speed(q, kGamma), g1 = kGamma - 1.0;
   const State r = (State() << 0.1, -0.4, 0.25, 0.7, -1.1).finished();
   double w[5], back[5];
-  characteristics::to_waves(q[0], 1.0 / q[0], uq.x(), uq.y(), uq.z(), 1.0 / c, n.x(), n.y(), n.z(),
-                            g1, r[0], r[1], r[2], r[3], r[4], w[0], w[1], w[2], w[3], w[4]);
-  characteristics::from_waves(q[0], 1.0 / q[0], uq.x(), uq.y(), uq.z(), c, 1.0 / c, n.x(), n.y(),
-                              n.z(), 1.0 / g1, w[0], w[1], w[2], w[3], w[4], back[0], back[1],
-                              back[2], back[3], back[4]);
+  characteristics::to_waves(q[0], uq.x(), uq.y(), uq.z(), c, n.x(), n.y(), n.z(), g1, r[0], r[1], r[2], r[3],
+                            r[4], w[0], w[1], w[2], w[3], w[4]);
+  characteristics::from_waves(q[0], uq.x(), uq.y(), uq.z(), c, n.x(), n.y(), n.z(), g1, w[0], w[1], w[2], w[3],
+                              w[4], back[0], back[1], back[2], back[3], back[4]);
   for (int k = 0; k < 5; ++k) EXPECT_NEAR(back[k], r[k], 1e-14);
 }
 

@@ -18,8 +18,8 @@ constexpr int W = DiagonalFactorization::kLanes;
 void DiagonalFactorization::Bundle::resize(int n) {
   const size_t m = static_cast<size_t>(n) * W, m1 = m + W;
   for (auto* arr :
-       {&rho, &u,  &v,  &w,  &c,  &nx, &ny, &nz, &lam, &cs,  &sigma, &a,  &w0,  &w1,  &w2, &w3,
-        &w4,  &lo, &di, &up, &cp, &z,  &kx, &ky, &kz,  &ksg, &ar,    &ia, &kar, &kia, &ir, &ic})
+       {&rho, &u,  &v,  &w,  &c,  &nx, &ny, &nz, &lam, &cs, &sigma, &a,  &w0, &w1,  &w2,
+        &w3,  &w4, &lo, &di, &up, &cp, &z,  &kx, &ky,  &kz, &ksg,   &ar, &ia, &kar, &kia})
     arr->resize(m);
   lm.resize(m1);
   cell.resize(m);
@@ -31,14 +31,13 @@ void DiagonalFactorization::to_waves(Bundle& b, int p) const {
   const double g = gamma_, g1 = g - 1.0;
   const int o = p * W;
   const double* __restrict ar = &b.ar[o], * __restrict iar = &b.ia[o];
-  double* __restrict irho = &b.ir[o], * __restrict ic = &b.ic[o];
   double* __restrict rho = &b.rho[o], * __restrict u = &b.u[o], * __restrict v = &b.v[o], * __restrict w = &b.w[o], * __restrict c = &b.c[o], * __restrict nx = &b.nx[o], * __restrict ny = &b.ny[o], * __restrict nz = &b.nz[o], * __restrict lam = &b.lam[o], * __restrict cs = &b.cs[o], * __restrict sigma = &b.sigma[o], * __restrict w0 = &b.w0[o], * __restrict w1 = &b.w1[o], * __restrict w2 = &b.w2[o], * __restrict w3 = &b.w3[o], * __restrict w4 = &b.w4[o];
 #pragma omp simd
   for (int l = 0; l < W; ++l) {
     const double r = rho[l], ir = 1.0 / r;
     const double uu = u[l] * ir, vv = v[l] * ir, ww = w[l] * ir;
     const double pr = g1 * (c[l] - 0.5 * r * (uu * uu + vv * vv + ww * ww));
-    const double cc = std::sqrt(g * pr * ir), icc = 1.0 / cc;
+    const double cc = std::sqrt(g * pr * ir);
     const double Sx = nx[l], Sy = ny[l], Sz = nz[l];
     const double area = ar[l], ia = iar[l];
     const double ex = Sx * ia, ey = Sy * ia, ez = Sz * ia;
@@ -47,16 +46,14 @@ void DiagonalFactorization::to_waves(Bundle& b, int p) const {
     v[l] = vv;
     w[l] = ww;
     c[l] = cc;
-    irho[l] = ir;
-    ic[l] = icc;
     nx[l] = ex;
     ny[l] = ey;
     nz[l] = ez;
     lam[l] = U;
     cs[l] = cc * area;
     sigma[l] = std::abs(U) + cc * area;
-    characteristics::to_waves(r, ir, uu, vv, ww, icc, ex, ey, ez, g1, w0[l], w1[l], w2[l], w3[l],
-                              w4[l], w0[l], w1[l], w2[l], w3[l], w4[l]);
+    characteristics::to_waves(r, uu, vv, ww, cc, ex, ey, ez, g1, w0[l], w1[l], w2[l], w3[l], w4[l],
+                              w0[l], w1[l], w2[l], w3[l], w4[l]);
   }
 }
 
@@ -104,14 +101,14 @@ void DiagonalFactorization::solve_bundle(Bundle& b, int n, bool periodic, int la
   else
     solve_tridiagonal<1, W>(n, lo, di, up, {b.w4.data()}, cp);
 
-  const double g1 = gamma_ - 1.0, ig1 = 1.0 / g1;
+  const double g1 = gamma_ - 1.0;
   for (int p = 0; p < n; ++p) {
     const int o = p * W;
     double* __restrict w0 = &b.w0[o], * __restrict w1 = &b.w1[o], * __restrict w2 = &b.w2[o], * __restrict w3 = &b.w3[o], * __restrict w4 = &b.w4[o];
     const double *rho = &b.rho[o], *u = &b.u[o], *v = &b.v[o], *w = &b.w[o], *c = &b.c[o],
                  *nx = &b.nx[o], *ny = &b.ny[o], *nz = &b.nz[o], *ap = &a[o];
     const double *kx = &b.kx[o], *ky = &b.ky[o], *kz = &b.kz[o], *ksg = &b.ksg[o], *kar = &b.kar[o],
-                 *kia = &b.kia[o], *ir = &b.ir[o], *ic = &b.ic[o];
+                 *kia = &b.kia[o];
     // rhs = a T w, then (conical) the layer's step; one lane loop each way, no branch
     // inside it.
     auto back = [&](auto conical_tag) {
@@ -119,9 +116,8 @@ void DiagonalFactorization::solve_bundle(Bundle& b, int n, bool periodic, int la
 #pragma omp simd
       for (int l = 0; l < W; ++l) {
         double r0, r1, r2, r3, r4;
-        characteristics::from_waves(rho[l], ir[l], u[l], v[l], w[l], c[l], ic[l], nx[l], ny[l],
-                                    nz[l], ig1, w0[l], w1[l], w2[l], w3[l], w4[l], r0, r1, r2, r3,
-                                    r4);
+        characteristics::from_waves(rho[l], u[l], v[l], w[l], c[l], nx[l], ny[l], nz[l], g1, w0[l],
+                                    w1[l], w2[l], w3[l], w4[l], r0, r1, r2, r3, r4);
         const double al = ap[l];
         if constexpr (kConical) {
           // (aI + dF/dQ(dS_k)) dQ = a r, diagonalised in the normal of dS_k.
@@ -130,12 +126,12 @@ void DiagonalFactorization::solve_bundle(Bundle& b, int n, bool periodic, int la
           const double U = u[l] * kx[l] + v[l] * ky[l] + w[l] * kz[l] - ksg[l];
           const double ck = c[l] * area;
           double k0, k1, k2, k3, k4;
-          characteristics::to_waves(rho[l], ir[l], u[l], v[l], w[l], ic[l], ex, ey, ez, g1, al * r0,
+          characteristics::to_waves(rho[l], u[l], v[l], w[l], c[l], ex, ey, ez, g1, al * r0,
                                     al * r1, al * r2, al * r3, al * r4, k0, k1, k2, k3, k4);
           const double d0 = 1.0 / (al + U);
-          characteristics::from_waves(rho[l], ir[l], u[l], v[l], w[l], c[l], ic[l], ex, ey, ez, ig1,
-                                      k0 * d0, k1 * d0, k2 * d0, k3 / (al + U + ck),
-                                      k4 / (al + U - ck), w0[l], w1[l], w2[l], w3[l], w4[l]);
+          characteristics::from_waves(rho[l], u[l], v[l], w[l], c[l], ex, ey, ez, g1, k0 * d0,
+                                      k1 * d0, k2 * d0, k3 / (al + U + ck), k4 / (al + U - ck),
+                                      w0[l], w1[l], w2[l], w3[l], w4[l]);
         } else {
           const double sc = last_sweep ? 1.0 : al;  // the last sweep gives dQ itself
           w0[l] = sc * r0;

@@ -50,7 +50,6 @@ class DiagonalFactorization final : public Factorization {
     std::vector<double> lm;                           // face dissipation below p (n + 1)
     std::vector<double> lo, di, up, cp, z;            // one wave's matrix and scratch
     std::vector<double> ar, ia;                       // |S| and 1 / |S|
-    std::vector<double> ir, ic;                       // 1 / rho, 1 / c
     std::vector<double> kx, ky, kz, ksg, kar, kia;    // conical layer: dS_k, its grid flux, |dS_k|
     std::vector<long> cell;                           // interior index per (p, lane)
     void resize(int n);
