@@ -1,14 +1,14 @@
 #include "core/flow/harmonic_balance.hpp"
 
+#include <kinsol/kinsol.h>
+#include <nvector/nvector_openmp.h>
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
 #include <complex>
 #include <limits>
 #include <sstream>
-
-#include <kinsol/kinsol.h>
-#include <nvector/nvector_openmp.h>
-#include <omp.h>
 
 #include "core/types.hpp"
 
@@ -16,12 +16,16 @@ namespace wr {
 
 void HarmonicBalanceOptions::validate() const {
   if (harmonics < 1 || harmonics > 50)
-    throw InputError("solver.harmonics", "must lie in [1, 50] (2K + 1 instances), got " + std::to_string(harmonics));
+    throw InputError("solver.harmonics",
+                     "must lie in [1, 50] (2K + 1 instances), got " + std::to_string(harmonics));
   if (max_iters < 1) throw InputError("solver.harmonic_balance_iters", "must be >= 1");
   if (!(residual_drop > 0.0 && residual_drop < 16.0))
     throw InputError("solver.harmonic_balance_drop", "must lie in (0, 16) orders");
-  if (!(cfl >= 0.0 && cfl <= 1000.0)) throw InputError("solver.harmonic_balance_cfl", "must lie in [0, 1000] (0: a quarter of the steady CFL)");
-  if (anderson < 0 || anderson > 50) throw InputError("solver.harmonic_balance_anderson", "must lie in [0, 50] (0: none)");
+  if (!(cfl >= 0.0 && cfl <= 1000.0))
+    throw InputError("solver.harmonic_balance_cfl",
+                     "must lie in [0, 1000] (0: a quarter of the steady CFL)");
+  if (anderson < 0 || anderson > 50)
+    throw InputError("solver.harmonic_balance_anderson", "must lie in [0, 50] (0: none)");
 }
 
 Eigen::MatrixXd spectral_derivative(int n, double omega) {
@@ -50,15 +54,19 @@ double trigonometric_interpolate(const std::vector<double>& f, double omega, dou
 }
 
 double HarmonicBalanceReport::drop() const {
-  return residual_first > 0.0 && residual_last > 0.0 ? std::log10(residual_first / residual_last) : 0.0;
+  return residual_first > 0.0 && residual_last > 0.0 ? std::log10(residual_first / residual_last)
+                                                     : 0.0;
 }
 
-HarmonicBalance::HarmonicBalance(const Grid& grid, const FlowConditions& flow, const SolverOptions& solver,
-                                 const FlowSolver& start, std::function<RollState(double)> motion, double omega,
+HarmonicBalance::HarmonicBalance(const Grid& grid, const FlowConditions& flow,
+                                 const SolverOptions& solver, const FlowSolver& start,
+                                 std::function<RollState(double)> motion, double omega,
                                  const HarmonicBalanceOptions& options)
     : omega_(omega), options_(options) {
   options_.validate();
-  if (!(omega > 0.0)) throw InputError("motion.frequency", "harmonic balance needs a periodic motion (frequency > 0)");
+  if (!(omega > 0.0))
+    throw InputError("motion.frequency",
+                     "harmonic balance needs a periodic motion (frequency > 0)");
   const int n = 2 * options_.harmonics + 1;
   D_ = spectral_derivative(n, omega);
   // e^{i 2 pi k m / N}: the instances' Fourier factors.
@@ -92,7 +100,8 @@ double HarmonicBalance::iterate(double cfl, int it) {
   const std::vector<double>& cs = cs_;
   const std::vector<double>& sn = sn_;
   std::vector<std::vector<State>>& q = q_;
-  for (int m = 0; m < n; ++m) solvers_[static_cast<size_t>(m)]->interior_state(q[static_cast<size_t>(m)]);
+  for (int m = 0; m < n; ++m)
+    solvers_[static_cast<size_t>(m)]->interior_state(q[static_cast<size_t>(m)]);
   const long cells = static_cast<long>(q.front().size());
   double r = 0.0;
   for (int i = 0; i < n; ++i) {
@@ -105,7 +114,8 @@ double HarmonicBalance::iterate(double cfl, int it) {
         if (m != i) acc += D_(i, m) * q[static_cast<size_t>(m)][static_cast<size_t>(c)];
       source[static_cast<size_t>(c)] = acc;
     }
-    r = std::max(r, solvers_[static_cast<size_t>(i)]->harmonic_balance_residual(frames_[static_cast<size_t>(i)], source, cfl));
+    r = std::max(r, solvers_[static_cast<size_t>(i)]->harmonic_balance_residual(
+                        frames_[static_cast<size_t>(i)], source, cfl));
   }
   if (!std::isfinite(r)) {
     std::ostringstream os;
@@ -117,10 +127,12 @@ double HarmonicBalance::iterate(double cfl, int it) {
   // (approximate factorisation; a = the largest V / dtau of the instances).
 #pragma omp parallel for schedule(static)
   for (long c = 0; c < cells; ++c) {
-    const int ci = static_cast<int>(c % ni), cj = static_cast<int>((c / ni) % nj), ck = static_cast<int>(c / (static_cast<long>(ni) * nj));
+    const int ci = static_cast<int>(c % ni), cj = static_cast<int>((c / ni) % nj),
+              ck = static_cast<int>(c / (static_cast<long>(ni) * nj));
     const double V = grid.volume(ci, cj, ck);
     double a = 0.0;
-    for (int m = 0; m < n; ++m) a = std::max(a, solvers_[static_cast<size_t>(m)]->diagonal()[static_cast<size_t>(c)]);
+    for (int m = 0; m < n; ++m)
+      a = std::max(a, solvers_[static_cast<size_t>(m)]->diagonal()[static_cast<size_t>(c)]);
     // The pseudo-time step held to dtau K omega <= 1/2: where the spectral term
     // dominates, the factorisation's error V D a^-1 A stalls the iteration.
     a = std::max(a, 2.0 * K * omega_ * V);
@@ -143,11 +155,13 @@ double HarmonicBalance::iterate(double cfl, int it) {
       for (int m = 0; m < n; ++m) {
         double y = re[0];
         for (int k = 1; k <= K; ++k)
-          y += 2.0 * (re[k] * cs[static_cast<size_t>(k * n + m)] - im[k] * sn[static_cast<size_t>(k * n + m)]);
+          y += 2.0 * (re[k] * cs[static_cast<size_t>(k * n + m)] -
+                      im[k] * sn[static_cast<size_t>(k * n + m)]);
         solvers_[static_cast<size_t>(m)]->increment()[static_cast<size_t>(c)][e] = a * y;
       }
     }
-    for (int m = 0; m < n; ++m) solvers_[static_cast<size_t>(m)]->diagonal()[static_cast<size_t>(c)] = a;
+    for (int m = 0; m < n; ++m)
+      solvers_[static_cast<size_t>(m)]->diagonal()[static_cast<size_t>(c)] = a;
   }
   for (int i = 0; i < n; ++i) {
     FlowSolver& s = *solvers_[static_cast<size_t>(i)];
@@ -199,7 +213,8 @@ HarmonicBalanceReport HarmonicBalance::solve(const std::function<void(int, doubl
   // A quarter of the steady CFL by default: the spectral factor is factored apart from
   // the flow's, and that error grows with dtau (at the central scheme's 20 the
   // iteration diverges; 10 stalls on 64 x 64 at some frequencies; 5 converges at 1-8).
-  const double cap = options_.cfl > 0.0 ? options_.cfl : 0.25 * solvers_.front()->options().effective_cfl();
+  const double cap =
+      options_.cfl > 0.0 ? options_.cfl : 0.25 * solvers_.front()->options().effective_cfl();
   auto cfl_at = [&](int it) {
     return options_.cfl_ramp > 0 && it < options_.cfl_ramp
                ? std::min(cap, std::pow(cap, static_cast<double>(it) / options_.cfl_ramp))
@@ -222,7 +237,9 @@ HarmonicBalanceReport HarmonicBalance::solve(const std::function<void(int, doubl
     return it + 1 < options_.max_iters;
   };
   // The plain iteration through the CFL ramp (and throughout without acceleration).
-  const int plain = options_.anderson > 0 ? std::min(options_.max_iters, std::max(options_.cfl_ramp, 1)) : options_.max_iters;
+  const int plain = options_.anderson > 0
+                        ? std::min(options_.max_iters, std::max(options_.cfl_ramp, 1))
+                        : options_.max_iters;
   int it = 0;
   bool more = true;
   while (more && it < plain) more = step(it++);
@@ -237,22 +254,17 @@ HarmonicBalanceReport HarmonicBalance::solve(const std::function<void(int, doubl
     const int threads = omp_get_max_threads();
     N_Vector u = N_VNew_OpenMP(size, threads, ctx), scale = N_VNew_OpenMP(size, threads, ctx);
     N_VConst(1.0, scale);
-    std::vector<State> buf;
     AndersonData data;
     data.it = it;
     data.step = [&](int k) { return step(k) ? 1.0 : 0.0; };
+    // The instances' interior states straight into (and out of) KINSOL's vectors.
     data.store = [&](double* out) {
-      for (int m = 0; m < n; ++m) {
-        solvers_[static_cast<size_t>(m)]->interior_state(buf);
-        std::copy(buf.front().data(), buf.front().data() + cells * 5, out + static_cast<long>(m) * cells * 5);
-      }
+      for (int m = 0; m < n; ++m)
+        solvers_[static_cast<size_t>(m)]->interior_state(out + static_cast<long>(m) * cells * 5);
     };
     data.load = [&](const double* in) {
-      buf.resize(static_cast<size_t>(cells));
-      for (int m = 0; m < n; ++m) {
-        std::copy(in + static_cast<long>(m) * cells * 5, in + static_cast<long>(m + 1) * cells * 5, buf.front().data());
-        solvers_[static_cast<size_t>(m)]->set_interior_state(buf);
-      }
+      for (int m = 0; m < n; ++m)
+        solvers_[static_cast<size_t>(m)]->set_interior_state(in + static_cast<long>(m) * cells * 5);
     };
     data.store(N_VGetArrayPointer_OpenMP(u));
     void* kmem = KINCreate(ctx);
@@ -280,9 +292,9 @@ HarmonicBalanceReport HarmonicBalance::solve(const std::function<void(int, doubl
 
 namespace wr {
 
-FreeCycle free_cycle_at_amplitude(const std::function<std::pair<double, double>(double, double)>& derivatives,
-                                  double inertia, double stiffness, double amplitude, double w0, double tolerance,
-                                  int max_evaluations) {
+FreeCycle free_cycle_at_amplitude(
+    const std::function<std::pair<double, double>(double, double)>& derivatives, double inertia,
+    double stiffness, double amplitude, double w0, double tolerance, int max_evaluations) {
   FreeCycle fc;
   fc.amplitude = amplitude;
   auto g = [&](double w, double& cr_theta, double& cr_thetadot) {
@@ -322,9 +334,9 @@ FreeCycle free_cycle_at_amplitude(const std::function<std::pair<double, double>(
   return fc;
 }
 
-FreeCycle free_cycle_at_damping(const std::function<std::pair<double, double>(double, double)>& derivatives,
-                                double inertia, double stiffness, double damping, double A0, double w0,
-                                double tolerance, int max_evaluations) {
+FreeCycle free_cycle_at_damping(
+    const std::function<std::pair<double, double>(double, double)>& derivatives, double inertia,
+    double stiffness, double damping, double A0, double w0, double tolerance, int max_evaluations) {
   FreeCycle fc;
   const double A_max = 0.5 * kPi;
   std::vector<double> seen;  // Cr_thetadot of every flow solve
@@ -340,8 +352,9 @@ FreeCycle free_cycle_at_damping(const std::function<std::pair<double, double>(do
   };
   auto refuse = [&](const Eigen::Vector2d& x, const char* why) {
     std::ostringstream os;
-    os << "no limit cycle of damping " << damping << " found from amplitude " << A0 * 180.0 / kPi << " deg: " << why
-       << " (amplitude " << x(0) * 180.0 / kPi << " deg, frequency " << x(1) << ")";
+    os << "no limit cycle of damping " << damping << " found from amplitude " << A0 * 180.0 / kPi
+       << " deg: " << why << " (amplitude " << x(0) * 180.0 / kPi << " deg, frequency " << x(1)
+       << ")";
     throw InputError("dynamics.damping", os.str());
   };
   Eigen::Vector2d x(A0, w0);
@@ -357,7 +370,8 @@ FreeCycle free_cycle_at_damping(const std::function<std::pair<double, double>(do
     J.col(c) = (F(xp, tp, dp) - f) / h;
   }
   while (fc.evaluations < max_evaluations) {
-    if (std::abs(J.determinant()) < 1e-300) refuse(x, "the balance does not depend on the amplitude");
+    if (std::abs(J.determinant()) < 1e-300)
+      refuse(x, "the balance does not depend on the amplitude");
     Eigen::Vector2d dx = -J.partialPivLu().solve(f);
     // A step at most half the amplitude and a fifth of the frequency.
     const double scale = std::min({1.0, 0.5 * x(0) / std::max(std::abs(dx(0)), 1e-300),
@@ -365,8 +379,10 @@ FreeCycle free_cycle_at_damping(const std::function<std::pair<double, double>(do
     dx *= scale;
     const Eigen::Vector2d xn = x + dx;
     if (!(xn(0) > 1e-2 * A0) || xn(0) > A_max)
-      refuse(xn, xn(0) > A_max ? "the amplitude grows past 90 deg"
-                               : "the amplitude falls to zero (a damping above the onset value has no cycle)");
+      refuse(xn,
+             xn(0) > A_max
+                 ? "the amplitude grows past 90 deg"
+                 : "the amplitude falls to zero (a damping above the onset value has no cycle)");
     double tn = 0.0, dn = 0.0;
     const Eigen::Vector2d fn = F(xn, tn, dn);
     // Broyden's rank-one update.
@@ -395,8 +411,8 @@ FreeCycle free_cycle_at_damping(const std::function<std::pair<double, double>(do
   return fc;
 }
 
-void add_roll_harmonics(FreeCycle& c, const std::vector<double>& moment, double inertia, double damping,
-                        double stiffness, bool odd_only) {
+void add_roll_harmonics(FreeCycle& c, const std::vector<double>& moment, double inertia,
+                        double damping, double stiffness, bool odd_only) {
   const int N = static_cast<int>(moment.size()), K = (N - 1) / 2;
   const double w = c.frequency;
   c.harmonic_cos.assign(static_cast<size_t>(K + 1), 0.0);
@@ -412,7 +428,8 @@ void add_roll_harmonics(FreeCycle& c, const std::vector<double>& moment, double 
       b += 2.0 * moment[static_cast<size_t>(m)] * std::sin(ph) / N;
     }
     const std::complex<double> Theta =
-        std::complex<double>(a, -b) / std::complex<double>(stiffness - inertia * n * n * w * w, damping * n * w);
+        std::complex<double>(a, -b) /
+        std::complex<double>(stiffness - inertia * n * n * w * w, damping * n * w);
     c.harmonic_cos[static_cast<size_t>(n)] = Theta.real();
     c.harmonic_sin[static_cast<size_t>(n)] = -Theta.imag();
     c.harmonic_amplitudes[static_cast<size_t>(n)] = std::abs(Theta);

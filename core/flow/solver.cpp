@@ -80,7 +80,8 @@ State FlowSolver::mirror(const State& qc, const Vec3& S, double sg) const {
   return gas::conservative(qc[0], ug, gas::pressure(qc, flow_.gamma), flow_.gamma);
 }
 
-State FlowSolver::far_field_state(const State& qi, const Vec3& S, double sg, const State& qinf) const {
+State FlowSolver::far_field_state(const State& qi, const Vec3& S, double sg,
+                                  const State& qinf) const {
   const double g = flow_.gamma;
   const double area = S.norm();
   const Vec3 n = S / area;
@@ -90,7 +91,7 @@ State FlowSolver::far_field_state(const State& qi, const Vec3& S, double sg, con
   const double uni = ui.dot(n) - vgn, uninf = uinf.dot(n) - vgn;
   // Supersonic normal flow: everything from one side.
   if (uninf <= -cinf && uni <= -ci) return qinf;  // supersonic inflow
-  if (uni >= ci && uninf >= cinf) return qi;       // supersonic outflow
+  if (uni >= ci && uninf >= cinf) return qi;      // supersonic outflow
   const double Rp = uni + 2.0 * ci / (g - 1.0);
   const double Rm = uninf - 2.0 * cinf / (g - 1.0);
   const double unb = 0.5 * (Rp + Rm);
@@ -139,15 +140,16 @@ void FlowSolver::fill_ghosts(const RollState& s) {
     }
   }
   if (field_.kpad() == 0) return;
-  // 3-D: the upstream face (the hemisphere's nose, no area; or an inflow plane) and
-  // the exit plane, characteristic.
+    // 3-D: the upstream face (the hemisphere's nose, no area; or an inflow plane) and
+    // the exit plane, characteristic.
 #pragma omp parallel for schedule(static)
   for (int j = 0; j < nj; ++j)
     for (int i = 0; i < ni; ++i) {
       const Vec3& S0 = grid_.face_k(i, j, 0);
       const Vec3& S1 = grid_.face_k(i, j, nk);
-      q(i, j, -1) = S0.squaredNorm() > 0.0 ? far_field_state(q(i, j, 0), -S0, -gf_.k(grid_, omega, i, j, 0), qinf)
-                                           : qinf;
+      q(i, j, -1) = S0.squaredNorm() > 0.0
+                        ? far_field_state(q(i, j, 0), -S0, -gf_.k(grid_, omega, i, j, 0), qinf)
+                        : qinf;
       q(i, j, -2) = q(i, j, -1);
       q(i, j, nk) = S1.squaredNorm() > 0.0
                         ? far_field_state(q(i, j, nk - 1), S1, gf_.k(grid_, omega, i, j, nk), qinf)
@@ -191,7 +193,8 @@ double FlowSolver::steady_iteration(const RollState& s) {
   return r;
 }
 
-double FlowSolver::harmonic_balance_residual(const RollState& s, const std::vector<State>& source, double cfl) {
+double FlowSolver::harmonic_balance_residual(const RollState& s, const std::vector<State>& source,
+                                             double cfl) {
   cfl_now_ = cfl;
   return assemble_pseudo_time(s, &source);
 }
@@ -221,6 +224,32 @@ void FlowSolver::set_interior_state(const std::vector<State>& in) {
   }
 }
 
+void FlowSolver::interior_state(double* out) const {
+  const int ni = grid_.ni(), nj = grid_.nj(), nk = grid_.nk();
+#pragma omp parallel for schedule(static)
+  for (int row = 0; row < nj * nk; ++row) {
+    const int j = row % nj, k = row / nj;
+    for (int i = 0; i < ni; ++i) {
+      const State& x = q(i, j, k);
+      double* o = out + 5 * cell(i, j, k);
+      for (int c = 0; c < 5; ++c) o[c] = x[c];
+    }
+  }
+}
+
+void FlowSolver::set_interior_state(const double* in) {
+  const int ni = grid_.ni(), nj = grid_.nj(), nk = grid_.nk();
+#pragma omp parallel for schedule(static)
+  for (int row = 0; row < nj * nk; ++row) {
+    const int j = row % nj, k = row / nj;
+    for (int i = 0; i < ni; ++i) {
+      State& x = q(i, j, k);
+      const double* v = in + 5 * cell(i, j, k);
+      for (int c = 0; c < 5; ++c) x[c] = v[c];
+    }
+  }
+}
+
 void FlowSolver::update_state() {
   const int ni = grid_.ni(), nj = grid_.nj(), nk = grid_.nk();
 #pragma omp parallel for schedule(static)
@@ -235,14 +264,16 @@ void FlowSolver::factored_solve(const RollState& s, std::vector<State>& rhs) {
 #pragma omp parallel for schedule(static)
   for (int j = 0; j < grid_.nj(); ++j)
     for (int k = 0; k < grid_.nk(); ++k)
-      for (int i = 0; i < grid_.ni(); ++i) diag_[cell(i, j, k)] = grid_.volume(i, j, k) / dtau_[cell(i, j, k)];
+      for (int i = 0; i < grid_.ni(); ++i)
+        diag_[cell(i, j, k)] = grid_.volume(i, j, k) / dtau_[cell(i, j, k)];
   factorization_->solve(grid_, field_, gf_, s.omega(), diag_, rhs);
 }
 
-SteadyReport FlowSolver::solve_steady(const RollState& s, const std::function<void(int, double)>& progress) {
+SteadyReport FlowSolver::solve_steady(const RollState& s,
+                                      const std::function<void(int, double)>& progress) {
   SteadyReport rep;
-  double cap = options_.effective_cfl();                                // the CFL ramped to
-  double ramp = options_.cfl_ramp;                          // iterations of the ramp
+  double cap = options_.effective_cfl();  // the CFL ramped to
+  double ramp = options_.cfl_ramp;        // iterations of the ramp
   int ramp_start = 0;
   std::vector<State> good = field_.data();  // the last good state and its iteration
   int good_it = 0;
@@ -250,7 +281,8 @@ SteadyReport FlowSolver::solve_steady(const RollState& s, const std::function<vo
   for (int it = 0; it < options_.max_iters; ++it) {
     // Impulsive starts: ramp the CFL geometrically from 1 over the first iterations.
     const int k = it - ramp_start;
-    cfl_now_ = ramp > 0 && k < ramp ? std::min(cap, std::pow(cap, static_cast<double>(k) / ramp)) : cap;
+    cfl_now_ =
+        ramp > 0 && k < ramp ? std::min(cap, std::pow(cap, static_cast<double>(k) / ramp)) : cap;
     const double r = steady_iteration(s);
     if (options_.impose_symmetry) symmetrize();
     std::string bad = non_physical_cell();
@@ -263,8 +295,8 @@ SteadyReport FlowSolver::solve_steady(const RollState& s, const std::function<vo
     if (!bad.empty()) {
       if (static_cast<int>(rep.backoffs.size()) == max_backoffs) {
         std::ostringstream os;
-        os << "flow diverged at step " << it << ": " << bad << " (residual " << r << ") after " << max_backoffs
-           << " back-offs of the CFL (to " << cap << ", ramp " << ramp << ")";
+        os << "flow diverged at step " << it << ": " << bad << " (residual " << r << ") after "
+           << max_backoffs << " back-offs of the CFL (to " << cap << ", ramp " << ramp << ")";
         throw DivergenceError(os.str(), it, r);
       }
       field_.data() = good;
@@ -307,7 +339,8 @@ void FlowSolver::move_grid(std::vector<Vec3> points) {
 
 void FlowSolver::restore(const Snapshot& s) {
   const size_t n = static_cast<size_t>(grid_.cells());
-  if (s.q.size() != field_.data().size() || (s.have_history && (s.qn.size() != n || s.qnm1.size() != n)))
+  if (s.q.size() != field_.data().size() ||
+      (s.have_history && (s.qn.size() != n || s.qnm1.size() != n)))
     throw std::invalid_argument("snapshot does not fit the grid");
   field_.data() = s.q;
   time_.qn = s.qn;

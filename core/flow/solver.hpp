@@ -28,11 +28,11 @@
 #include <vector>
 
 #include "core/flow/factorization.hpp"
-#include "core/flow/residual.hpp"
 #include "core/flow/field.hpp"
+#include "core/flow/freestream.hpp"
+#include "core/flow/residual.hpp"
 #include "core/flow/solver_options.hpp"
 #include "core/flow/time_levels.hpp"
-#include "core/flow/freestream.hpp"
 #include "core/grid/deformation.hpp"
 #include "core/grid/grid.hpp"
 
@@ -62,12 +62,12 @@ struct WallPoint {
 struct SteadyReport {
   int iterations = 0;
   double residual_first = 0.0, residual_last = 0.0;
-  double drop() const;  // orders of magnitude
+  double drop() const;          // orders of magnitude
   std::vector<double> history;  // residual of every accepted iteration
   struct Backoff {
-    int iteration;        // where the bad iterate came
-    int restart_from;     // the iteration of the good state restored
-    double cfl, ramp;     // the CFL and ramp length from then on
+    int iteration;     // where the bad iterate came
+    int restart_from;  // the iteration of the good state restored
+    double cfl, ramp;  // the CFL and ramp length from then on
     std::string reason;
   };
   std::vector<Backoff> backoffs;
@@ -108,7 +108,8 @@ class FlowSolver {
   double steady_iteration(const RollState& s);
   /// Iterates to options.residual_drop orders or max_iters.  The callback gets
   /// (iteration, residual) and may be empty.
-  SteadyReport solve_steady(const RollState& s, const std::function<void(int, double)>& progress = {});
+  SteadyReport solve_steady(const RollState& s,
+                            const std::function<void(int, double)>& progress = {});
 
   /// A harmonic-balance instance's pseudo-time iteration (core/flow/harmonic_balance.hpp)
   /// in two halves.  The first: the right-hand side -(R(Q) + V S) into increment(), S
@@ -117,7 +118,8 @@ class FlowSolver {
   /// RMS density residual (R + V S) / V.  The caller then solves the instances' coupled
   /// spectral factor in increment() (and may set a common diagonal); the second half
   /// solves the factored flow operator with diagonal() and adds the increment.
-  double harmonic_balance_residual(const RollState& s, const std::vector<State>& source, double cfl);
+  double harmonic_balance_residual(const RollState& s, const std::vector<State>& source,
+                                   double cfl);
   void harmonic_balance_update(const RollState& s);
   std::vector<State>& increment() { return dq_; }
   std::vector<double>& diagonal() { return diag_; }
@@ -125,6 +127,10 @@ class FlowSolver {
   void interior_state(std::vector<State>& out) const;
   /// Sets the interior cells from `in` (cell order, as interior_state gives them).
   void set_interior_state(const std::vector<State>& in);
+  /// The same as flat arrays of 5 doubles a cell (cell order): straight into and out of
+  /// an outer solver's vector, with no copy between.
+  void interior_state(double* out) const;
+  void set_interior_state(const double* in);
 
   /// Advances one physical step of size dt to time level n+1 with the frame at s_new.
   /// Returns the final subiteration residual relative to the first.
@@ -156,8 +162,9 @@ class FlowSolver {
     std::vector<double> vol_pending, vol_n, vol_nm1, sweep_i, sweep_j, sweep_k;
   };
   Snapshot snapshot() const {
-    return {field_.data(), time_.qn, time_.qnm1, time_.have_history, steps_, time_.moving(), time_.vol_pending,
-            time_.vol_n, time_.vol_nm1, time_.sweep_prev.i, time_.sweep_prev.j, time_.sweep_prev.k};
+    return {field_.data(), time_.qn,           time_.qnm1,         time_.have_history,
+            steps_,        time_.moving(),     time_.vol_pending,  time_.vol_n,
+            time_.vol_nm1, time_.sweep_prev.i, time_.sweep_prev.j, time_.sweep_prev.k};
   }
   /// Throws std::invalid_argument when the sizes do not fit this grid.
   void restore(const Snapshot& s);
