@@ -123,13 +123,9 @@ void CentralResidual::evaluate(const Grid& grid_, const FlowField& f, const Grid
       for (auto* a : {&r.lamf, &r.f0, &r.f1, &r.f2, &r.f3, &r.f4}) a->assign(line, 0.0);
   }
   const double k2 = options_.k2, k4 = options_.k4;
-  const double wx = omega[0], wy = omega[1], wz = omega[2];
   auto grid_fluxes = [&](FacePlanes& fp, const std::vector<double>& deform) {
-    const long n = static_cast<long>(fp.sg.size());
-    const bool def = gf.moving && !deform.empty();
-#pragma omp for schedule(static)
-    for (long c = 0; c < n; ++c)
-      fp.sg[c] = wx * fp.mx[c] + wy * fp.my[c] + wz * fp.mz[c] + (def ? deform[c] : 0.0);
+    grid_flux_planes(omega, fp.mx.data(), fp.my.data(), fp.mz.data(), deform, gf.moving,
+                     static_cast<long>(fp.sg.size()), fp.sg.data());
   };
   const StatePlanes Pi{q0_.data(), q1_.data(), q2_.data(), q3_.data(), q4_.data(),  h_.data(),
                        p_.data(),  ux_.data(), uy_.data(), uz_.data(), nu_i_.data()};

@@ -209,7 +209,6 @@ void DiagonalFactorization::solve(const Grid& grid, const FlowField& f, const Gr
   // j sweep.  3-D: a third sweep of k lines, the frame source left explicit (no
   // wave basis diagonalises a rotation of the momentum).
   const bool fused_k = f.kpad() == 0;
-  const double wx = omega[0], wy = omega[1], wz = omega[2];
   // Gathers cell (i, j, k) into position p, lane l of a bundle: the state, the
   // direction's mean face S, |S|, 1 / |S| and grid flux, a, and the rhs.
   auto gather = [&](Bundle& b, int p, int l, long padded, long c, const Direction& d) {
@@ -246,11 +245,8 @@ void DiagonalFactorization::solve(const Grid& grid, const FlowField& f, const Gr
     // The faces' grid fluxes, omega . moment plus the deformation's share (as
     // GridFluxes gives them), then the cells' means (conical k: the difference).
     auto face_fluxes = [&](Direction& d, const std::vector<double>& deform) {
-      const long n = static_cast<long>(d.g.size());
-      const bool def = gf.moving && !deform.empty();
-#pragma omp for schedule(static)
-      for (long c = 0; c < n; ++c)
-        d.g[c] = wx * d.mx[c] + wy * d.my[c] + wz * d.mz[c] + (def ? deform[c] : 0.0);
+      grid_flux_planes(omega, d.mx.data(), d.my.data(), d.mz.data(), deform, gf.moving,
+                       static_cast<long>(d.g.size()), d.g.data());
     };
     face_fluxes(di_, gf.gi);
     face_fluxes(dj_, gf.gj);

@@ -35,7 +35,9 @@ class FlowField {
   /// Ghost layers in k: 2 on 3-D grids, 0 on the conical layer.
   int kpad() const { return kpad_; }
   /// Padded index of cell (i, j, k), i in [-2, ni + 2), j in [-2, nj + 2), k in [-kpad, nk + kpad).
-  long idx(int i, int j, int k) const { return (i + 2) + NI_ * ((j + 2) + NJ_ * static_cast<long>(k + kpad_)); }
+  long idx(int i, int j, int k) const {
+    return (i + 2) + NI_ * ((j + 2) + NJ_ * static_cast<long>(k + kpad_));
+  }
   /// Interior index of cell (i, j, k).
   long cell(int i, int j, int k) const { return i + ni_ * (j + static_cast<long>(nj_) * k); }
   State& q(int i, int j, int k) { return q_[idx(i, j, k)]; }
@@ -55,14 +57,33 @@ struct GridFluxes {
   std::vector<double> gi, gj, gk;  // deformation fluxes per face (empty: none this step)
 
   double i(const Grid& g, const Vec3& w, int i, int j, int k) const {
-    return w.dot(g.moment_i(i, j, k)) + (moving && !gi.empty() ? gi[g.wrap(i) + g.ni() * (j + static_cast<long>(g.nj()) * k)] : 0.0);
+    return w.dot(g.moment_i(i, j, k)) +
+           (moving && !gi.empty() ? gi[g.wrap(i) + g.ni() * (j + static_cast<long>(g.nj()) * k)]
+                                  : 0.0);
   }
   double j(const Grid& g, const Vec3& w, int i, int j, int k) const {
-    return w.dot(g.moment_j(i, j, k)) + (moving && !gj.empty() ? gj[g.wrap(i) + g.ni() * (j + (g.nj() + 1L) * k)] : 0.0);
+    return w.dot(g.moment_j(i, j, k)) +
+           (moving && !gj.empty() ? gj[g.wrap(i) + g.ni() * (j + (g.nj() + 1L) * k)] : 0.0);
   }
   double k(const Grid& g, const Vec3& w, int i, int j, int k) const {
-    return w.dot(g.moment_k(i, j, k)) + (moving && !gk.empty() ? gk[g.wrap(i) + g.ni() * (j + static_cast<long>(g.nj()) * k)] : 0.0);
+    return w.dot(g.moment_k(i, j, k)) +
+           (moving && !gk.empty() ? gk[g.wrap(i) + g.ni() * (j + static_cast<long>(g.nj()) * k)]
+                                  : 0.0);
   }
 };
+
+/// The grid fluxes of n faces from planes of their moments M, as GridFluxes gives them:
+/// omega . M plus the deformation's share (`deform`, per face, when `moving` and not
+/// empty).  A work-shared loop (omp for): called inside a parallel region, its faces are
+/// shared among the threads.
+inline void grid_flux_planes(const Vec3& omega, const double* mx, const double* my,
+                             const double* mz, const std::vector<double>& deform, bool moving,
+                             long n, double* sg) {
+  const double wx = omega[0], wy = omega[1], wz = omega[2];
+  const bool def = moving && !deform.empty();
+#pragma omp for schedule(static)
+  for (long c = 0; c < n; ++c)
+    sg[c] = wx * mx[c] + wy * my[c] + wz * mz[c] + (def ? deform[c] : 0.0);
+}
 
 }  // namespace wr
