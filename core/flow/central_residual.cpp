@@ -216,8 +216,7 @@ void CentralResidual::evaluate(const Grid& grid_, const FlowField& f, const Grid
           // The slip wall's pressure flux (0, p_w S, p_w sg), p_w extrapolated from
           // the first two cells.
           for (int l = 0; l < n; ++l) {
-            const double p0 = p[c0 + l], p1 = p[c0 + l + sj];
-            const double pw0 = 1.5 * p0 - 0.5 * p1, pw = pw0 > 0.0 ? pw0 : p0;
+            const double pw = extrapolated_wall_pressure(p[c0 + l], p[c0 + l + sj]);
             G0[l] = 0.0;
             G1[l] = pw * fj_.sx[at + l];
             G2[l] = pw * fj_.sy[at + l];

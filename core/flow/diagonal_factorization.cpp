@@ -211,6 +211,13 @@ void DiagonalFactorization::solve(const Grid& grid, const FlowField& f, const Gr
   const bool fused_k = f.kpad() == 0;
   // Gathers cell (i, j, k) into position p, lane l of a bundle: the state, the
   // direction's mean face S, |S|, 1 / |S| and grid flux, a, and the rhs.
+  // A direction's S, |S|, 1 / |S| and grid flux of cell c into element e of a bundle.
+  auto put = [](std::vector<double>& x, std::vector<double>& y, std::vector<double>& z,
+                std::vector<double>& area, std::vector<double>& ia, std::vector<double>& sg, int e,
+                long c, const Direction& d) {
+    x[e] = d.sx[c], y[e] = d.sy[c], z[e] = d.sz[c];
+    area[e] = d.area[c], ia[e] = d.ia[c], sg[e] = d.sg[c];
+  };
   auto gather = [&](Bundle& b, int p, int l, long padded, long c, const Direction& d) {
     const int e = p * W + l;
     const State& q = f[padded];
@@ -220,12 +227,7 @@ void DiagonalFactorization::solve(const Grid& grid, const FlowField& f, const Gr
     b.v[e] = q[2];
     b.w[e] = q[3];
     b.c[e] = q[4];
-    b.nx[e] = d.sx[c];
-    b.ny[e] = d.sy[c];
-    b.nz[e] = d.sz[c];
-    b.ar[e] = d.area[c];
-    b.ia[e] = d.ia[c];
-    b.lam[e] = d.sg[c];
+    put(b.nx, b.ny, b.nz, b.ar, b.ia, b.lam, e, c, d);
     b.a[e] = a[c];
     b.w0[e] = r[0];
     b.w1[e] = r[1];
@@ -301,15 +303,7 @@ void DiagonalFactorization::solve(const Grid& grid, const FlowField& f, const Gr
         for (int l = 0; l < W; ++l) {
           const long c = lc[l] + j * cj;
           gather(b, j, l, lp[l] + j * pj, c, dj_);
-          if (fused_k) {
-            const int e = j * W + l;
-            b.kx[e] = dk_.sx[c];
-            b.ky[e] = dk_.sy[c];
-            b.kz[e] = dk_.sz[c];
-            b.kar[e] = dk_.area[c];
-            b.kia[e] = dk_.ia[c];
-            b.ksg[e] = dk_.sg[c];
-          }
+          if (fused_k) put(b.kx, b.ky, b.kz, b.kar, b.kia, b.ksg, j * W + l, c, dk_);
         }
         to_waves(b, j);
       }

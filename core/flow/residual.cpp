@@ -10,9 +10,8 @@
 namespace wr {
 
 double wall_pressure(const FlowField& f, int i, int k, double gamma) {
-  const double p0 = gas::pressure(f.q(i, 0, k), gamma), p1 = gas::pressure(f.q(i, 1, k), gamma);
-  const double pw = 1.5 * p0 - 0.5 * p1;
-  return pw > 0.0 ? pw : p0;
+  return extrapolated_wall_pressure(gas::pressure(f.q(i, 0, k), gamma),
+                                    gas::pressure(f.q(i, 1, k), gamma));
 }
 
 std::unique_ptr<Residual> Residual::make(const FlowField& layout, const SolverOptions& options,

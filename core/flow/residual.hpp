@@ -76,6 +76,13 @@ class Residual {
   std::vector<double> scaled_k_;             // 3-D only
 };
 
+/// The wall's pressure extrapolated from the first two cells' p0 and p1 (p0 where the
+/// extrapolation is not positive).
+inline double extrapolated_wall_pressure(double p0, double p1) {
+  const double pw = 1.5 * p0 - 0.5 * p1;
+  return pw > 0.0 ? pw : p0;
+}
+
 /// Wall pressure of the wall face (i, 0, k): extrapolated from the first two cells.
 double wall_pressure(const FlowField& field, int i, int k, double gamma);
 
