@@ -1,38 +1,37 @@
 #include "studies/run.hpp"
 
 #include <signal.h>
-
-#include <cerrno>
-#include <cmath>
-#include <cstring>
-#include <cstdlib>
-#include <atomic>
-#include <chrono>
-#include <csignal>
-#include <ctime>
-#include <cstdio>
-#include <iomanip>
-#include <nlohmann/json.hpp>
 #include <toml++/toml.h>
-#include <map>
-#include <sstream>
 
-#include <memory>
-#include <optional>
+#include <atomic>
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <ctime>
 #include <functional>
+#include <iomanip>
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
 #include <set>
+#include <sstream>
 
 #include "core/coupling/checkpoint.hpp"
 #include "core/coupling/march.hpp"
 #include "core/coupling/simulation.hpp"
-#include "core/io/history.hpp"
 #include "core/dynamics/limit_cycle.hpp"
 #include "core/flow/analysis.hpp"
+#include "core/io/history.hpp"
 #include "core/io/output.hpp"
 #include "core/theory/theory.hpp"
 #include "studies/plots.hpp"
-#include "studies/provenance.hpp"
 #include "studies/progress.hpp"
+#include "studies/provenance.hpp"
 #include "studies/result_folder.hpp"
 
 namespace fs = std::filesystem;
@@ -63,7 +62,8 @@ void carry_earlier_outputs(const fs::path& out, const fs::path& ckdir, double t,
   }
   for (const auto& e : fs::directory_iterator(out, ec)) {
     const double ts = time_of(e.path().filename().string(), "snapshot_t");
-    if (ts >= 0.0 && ts <= t + 0.5 * dt && e.is_regular_file()) carry(e.path(), ckdir.parent_path() / e.path().filename());
+    if (ts >= 0.0 && ts <= t + 0.5 * dt && e.is_regular_file())
+      carry(e.path(), ckdir.parent_path() / e.path().filename());
   }
 }
 
@@ -88,15 +88,17 @@ std::string station_tag(double x) {
   return os.str();
 }
 
-void write_field_outputs(const Study& st, const FlowSolver& solver, const RollState& rs, const fs::path& dir,
-                         const std::string& prefix) {
+void write_field_outputs(const Study& st, const FlowSolver& solver, const RollState& rs,
+                         const fs::path& dir, const std::string& prefix) {
   const double w = 1.6 * st.geometry.semi_span() + 0.02;
   const double vs = 0.15 * w / st.flow.mach;
   std::string title = st.name;
-  if (!prefix.empty()) title.append(" ").append(prefix.back() == '_' ? prefix.substr(0, prefix.size() - 1) : prefix);
+  if (!prefix.empty())
+    title.append(" ").append(prefix.back() == '_' ? prefix.substr(0, prefix.size() - 1) : prefix);
   if (solver.grid().is_conical()) {
     io::write_atomic(dir / (prefix + "surface_cp.csv"), io::surface_cp_csv(solver.surface_cp()));
-    if (st.output.vtk) io::write_atomic(dir / (prefix + "crossflow.vtk"), io::vtk_crossflow(solver, rs));
+    if (st.output.vtk)
+      io::write_atomic(dir / (prefix + "crossflow.vtk"), io::vtk_crossflow(solver, rs));
     io::write_atomic(dir / (prefix + "crossflow.dat"), io::crossflow_table(solver, rs));
     if (st.output.plots) {
       gnuplot(dir, surface_cp_script(title, prefix));
@@ -111,10 +113,12 @@ void write_field_outputs(const Study& st, const FlowSolver& solver, const RollSt
     const int k = solver.grid().layer_at(x);
     const std::string px = prefix + station_tag(x);
     std::ostringstream where;
-    where << "x = " << std::setprecision(3) << 0.5 * (solver.grid().point(0, 0, k).x() + solver.grid().point(0, 0, k + 1).x());
+    where << "x = " << std::setprecision(3)
+          << 0.5 * (solver.grid().point(0, 0, k).x() + solver.grid().point(0, 0, k + 1).x());
     io::write_atomic(dir / (px + "surface_cp.csv"), io::surface_cp_csv(solver.surface_cp(k)));
     io::write_atomic(dir / (px + "crossflow.dat"), io::crossflow_table(solver, rs, k));
-    if (st.output.vtk) io::write_atomic(dir / (px + "crossflow.vtk"), io::vtk_crossflow(solver, rs, k));
+    if (st.output.vtk)
+      io::write_atomic(dir / (px + "crossflow.vtk"), io::vtk_crossflow(solver, rs, k));
     if (st.output.plots) {
       gnuplot(dir, surface_cp_script(title, px, where.str()));
       // The crossflow speeds scale with the section: the vectors with 1 / x.
@@ -125,19 +129,21 @@ void write_field_outputs(const Study& st, const FlowSolver& solver, const RollSt
 
 // The stability analysis's modes: mode<N>_crossflow.dat (and .png) at the wing's
 // section (conical) or at each station (3-D).
-void write_mode_outputs(const Study& st, const FlowSolver& solver, const FlowStability& fs, const fs::path& dir) {
+void write_mode_outputs(const Study& st, const FlowSolver& solver, const FlowStability& fs,
+                        const fs::path& dir) {
   const double w = 1.6 * st.geometry.semi_span() + 0.02;
   for (size_t m = 0; m < fs.modes.size(); ++m) {
     const FlowEigenmode& e = fs.modes[m];
     std::ostringstream what;
-    what << "mode " << m + 1 << ", growth rate " << std::setprecision(4) << e.growth_rate << ", frequency "
-         << e.frequency;
+    what << "mode " << m + 1 << ", growth rate " << std::setprecision(4) << e.growth_rate
+         << ", frequency " << e.frequency;
     std::vector<std::pair<int, std::string>> layers;
     if (solver.grid().is_conical())
       layers.emplace_back(0, "mode" + std::to_string(m + 1) + "_crossflow");
     else
       for (double x : st.output.stations)
-        layers.emplace_back(solver.grid().layer_at(x), station_tag(x) + "mode" + std::to_string(m + 1) + "_crossflow");
+        layers.emplace_back(solver.grid().layer_at(x),
+                            station_tag(x) + "mode" + std::to_string(m + 1) + "_crossflow");
     for (const auto& [k, file] : layers) {
       io::write_atomic(dir / (file + ".dat"), io::mode_crossflow_table(solver, e.shape, k));
       if (st.output.plots) gnuplot(dir, mode_script(st.name, w, file, what.str()));
@@ -164,7 +170,9 @@ void put_limit_cycle(json& sum, const LimitCycle& lc) {
   sum["growth_rate"] = lc.growth_rate;
 }
 
-const char* coupling_name(Coupling c) { return c == Coupling::paper ? "paper" : "subiterated"; }
+const char* coupling_name(Coupling c) {
+  return c == Coupling::paper ? "paper" : "subiterated";
+}
 
 // The case as run: what decides the flow and the motion (the whole resolved study is
 // study.toml beside the summary).
@@ -173,17 +181,26 @@ json case_record(const Study& st) {
   const char* kinds[] = {"fixed", "roll-rate", "forced-roll", "free-roll"};
   json c;
   c["flow"] = {{"mach", st.flow.mach}, {"alpha_deg", st.flow.alpha_deg}, {"gamma", st.flow.gamma}};
-  c["geometry"] = {{"body", body}, {"sweep_deg", st.geometry.sweep_deg},
-                   {"thickness_ratio", st.geometry.thickness_ratio},
-                   {"section", st.geometry.section == Section::bevelled_plate ? "bevelled-plate" : "sharpened-ellipse"},
-                   {"bevel_width", st.geometry.bevel_width},
-                   {"cone_half_angle_deg", st.geometry.cone_half_angle_deg}};
-  c["motion"] = {{"kind", kinds[static_cast<int>(st.motion.kind)]}, {"theta_deg", st.motion.theta_deg},
-                 {"roll_rate_deg", rad2deg(st.motion.roll_rate)}, {"amplitude_deg", st.motion.amplitude_deg},
+  c["geometry"] = {
+      {"body", body},
+      {"sweep_deg", st.geometry.sweep_deg},
+      {"thickness_ratio", st.geometry.thickness_ratio},
+      {"section",
+       st.geometry.section == Section::bevelled_plate ? "bevelled-plate" : "sharpened-ellipse"},
+      {"bevel_width", st.geometry.bevel_width},
+      {"cone_half_angle_deg", st.geometry.cone_half_angle_deg}};
+  c["motion"] = {{"kind", kinds[static_cast<int>(st.motion.kind)]},
+                 {"theta_deg", st.motion.theta_deg},
+                 {"roll_rate_deg", rad2deg(st.motion.roll_rate)},
+                 {"amplitude_deg", st.motion.amplitude_deg},
                  {"frequency", st.motion.frequency}};
-  c["time"] = {{"dt", st.time.dt}, {"t_end", st.solver.steady ? 0.0 : st.time.t_end},
-               {"method", st.time_method == SimulationOptions::TimeMethod::harmonic_balance ? "harmonic-balance" : "bdf2"}};
-  if (st.time_method == SimulationOptions::TimeMethod::harmonic_balance) c["time"]["harmonics"] = st.harmonic_balance.harmonics;
+  c["time"] = {{"dt", st.time.dt},
+               {"t_end", st.solver.steady ? 0.0 : st.time.t_end},
+               {"method", st.time_method == SimulationOptions::TimeMethod::harmonic_balance
+                              ? "harmonic-balance"
+                              : "bdf2"}};
+  if (st.time_method == SimulationOptions::TimeMethod::harmonic_balance)
+    c["time"]["harmonics"] = st.harmonic_balance.harmonics;
   if (!st.continuation_alpha_deg.empty()) c["continuation_alpha_deg"] = st.continuation_alpha_deg;
   return c;
 }
@@ -208,7 +225,10 @@ json summary_object(const Study& st, const RunSummary& r) {
   if (r.residual_drop) {
     json b = json::array();
     for (const auto& e : r.steady_backoffs)
-      b.push_back({{"iteration", e.iteration}, {"restart_from", e.restart_from}, {"cfl", e.cfl}, {"ramp", e.ramp},
+      b.push_back({{"iteration", e.iteration},
+                   {"restart_from", e.restart_from},
+                   {"cfl", e.cfl},
+                   {"ramp", e.ramp},
                    {"reason", e.reason}});
     sum["steady_backoffs"] = b;
     sum["steady_final_cfl"] = r.steady_final_cfl;
@@ -216,15 +236,19 @@ json summary_object(const Study& st, const RunSummary& r) {
   put(sum, "steady_start_symmetric", r.steady_start_symmetric);
   put(sum, "steady_start_Cr", r.steady_start_Cr);
   if (st.motion.kind == MotionKind::free_roll)
-    sum["dynamics"] = {{"inertia", st.dynamics.roll.inertia}, {"damping", st.dynamics.roll.damping},
-                       {"stiffness", st.dynamics.roll.stiffness}, {"coupling", coupling_name(st.dynamics.coupling)}};
+    sum["dynamics"] = {{"inertia", st.dynamics.roll.inertia},
+                       {"damping", st.dynamics.roll.damping},
+                       {"stiffness", st.dynamics.roll.stiffness},
+                       {"coupling", coupling_name(st.dynamics.coupling)}};
   if (st.flaps.enabled && !st.solver.steady) {
     const WingFlapProperties m = st.flap_mass();
-    sum["flap_mass"] = {{"ixx1", m.ixx1}, {"ixx2", m.ixx2}, {"m2", m.m2}, {"l1", m.l1}, {"l2", m.l2}};
+    sum["flap_mass"] = {
+        {"ixx1", m.ixx1}, {"ixx2", m.ixx2}, {"m2", m.m2}, {"l1", m.l1}, {"l2", m.l2}};
   }
   // What the flow solver did, so that runs of a sweep or a comparison can be told apart.
   sum["solver"] = {{"scheme", st.solver.scheme == FluxScheme::upwind ? "upwind" : "central"},
-                   {"factorization", st.solver.factorization == FactorizationKind::diagonal ? "diagonal" : "block"},
+                   {"factorization",
+                    st.solver.factorization == FactorizationKind::diagonal ? "diagonal" : "block"},
                    {"cfl", st.solver.effective_cfl()},
                    {"subiterations", st.solver.steady ? 0 : st.solver.subiterations}};
   put(sum, "march_wall_s", r.march_wall_s);
@@ -269,16 +293,22 @@ json summary_object(const Study& st, const RunSummary& r) {
     const FlowStability& fs = *r.stability;
     json modes = json::array();
     for (const FlowEigenmode& m : fs.modes)
-      modes.push_back({{"growth_rate", m.growth_rate}, {"frequency", m.frequency},
-                       {"multiplier", {m.multiplier.real(), m.multiplier.imag()}}, {"residual", m.residual},
+      modes.push_back({{"growth_rate", m.growth_rate},
+                       {"frequency", m.frequency},
+                       {"multiplier", {m.multiplier.real(), m.multiplier.imag()}},
+                       {"residual", m.residual},
                        {"antisymmetry", m.antisymmetry}});
     const char* sym = st.stability.symmetry == ModeSymmetry::antisymmetric ? "antisymmetric"
-                      : st.stability.symmetry == ModeSymmetry::symmetric ? "symmetric"
-                                                                         : "all";
-    sum["stability"] = {{"symmetry", sym}, {"horizon", st.stability.horizon},
+                      : st.stability.symmetry == ModeSymmetry::symmetric   ? "symmetric"
+                                                                           : "all";
+    sum["stability"] = {{"symmetry", sym},
+                        {"horizon", st.stability.horizon},
                         {"dt", st.stability.horizon / fs.steps_per_operation},
-                        {"steps_per_operation", fs.steps_per_operation}, {"operations", fs.operations},
-                        {"restarts", fs.restarts}, {"converged", fs.converged}, {"base_drift", fs.base_drift},
+                        {"steps_per_operation", fs.steps_per_operation},
+                        {"operations", fs.operations},
+                        {"restarts", fs.restarts},
+                        {"converged", fs.converged},
+                        {"base_drift", fs.base_drift},
                         {"modes", modes}};
     if (!fs.modes.empty()) {
       sum["stability_growth_rate"] = fs.modes.front().growth_rate;
@@ -299,6 +329,17 @@ json summary_object(const Study& st, const RunSummary& r) {
     }
     sum["cycles_used"] = d.cycles_used;
   }
+  if (r.flap_derivatives && r.flap_derivatives->ok) {
+    // The held wing's flaps: the moment against theta21 = A sin(k (t - t0)).
+    const ForcedRollDerivatives& d = *r.flap_derivatives;
+    sum["flap_derivatives"] = {
+        {"Cr_delta", d.Cr_theta},
+        {"Cr_deltadot", d.Cr_thetadot},
+        {"Cr_mean", d.Cr_mean},
+        {"cycles_used", d.cycles_used},
+        {"cycle_change", std::isfinite(d.cycle_change) ? json(d.cycle_change) : json(nullptr)},
+        {"window", {d.t_start, d.t_end}}};
+  }
   put(sum, "flap_effort", r.flap_effort);
   put(sum, "flap_t0", r.flap_t0);
   put(sum, "flap_max_deg", r.flap_max_deg);
@@ -308,9 +349,13 @@ json summary_object(const Study& st, const RunSummary& r) {
     const ThreadStats& t = r.threads;
     double load[3] = {0.0, 0.0, 0.0};
     const bool have_load = ::getloadavg(load, 3) == 3;
-    sum["threads"] = {{"max", t.max_threads}, {"adaptive", t.adaptive}, {"steps_on_one", t.units_single},
-                      {"steps_on_max", t.units_team}, {"switches", t.switches},
-                      {"median_step_s_one", t.median_single_s}, {"median_step_s_max", t.median_team_s}};
+    sum["threads"] = {{"max", t.max_threads},
+                      {"adaptive", t.adaptive},
+                      {"steps_on_one", t.units_single},
+                      {"steps_on_max", t.units_team},
+                      {"switches", t.switches},
+                      {"median_step_s_one", t.median_single_s},
+                      {"median_step_s_max", t.median_team_s}};
     if (have_load) sum["load_average"] = {load[0], load[1], load[2]};
   }
   sum["steps"] = r.steps;
@@ -325,13 +370,17 @@ json summary_object(const Study& st, const RunSummary& r) {
   if (r.vortices) {
     // The primary vortices: the cell of least pressure above the wing on each side
     // (y / x, z / x) and its suction -Cp (the core's strength as the pressure shows it).
-    auto core = [](const analysis::VortexCore& c) { return json{{"y", c.y}, {"z", c.z}, {"suction", -c.cp}}; };
+    auto core = [](const analysis::VortexCore& c) {
+      return json{{"y", c.y}, {"z", c.z}, {"suction", -c.cp}};
+    };
     sum["vortex_left"] = core(r.vortices->left);
     sum["vortex_right"] = core(r.vortices->right);
   }
   put(sum, "cone_surface_cp", r.cone_surface_cp);
   put(sum, "shock_angle_deg", r.shock_angle_deg);
-  if (r.tm_surface_cp) sum["taylor_maccoll"] = {{"surface_cp", *r.tm_surface_cp}, {"shock_angle_deg", *r.tm_shock_angle_deg}};
+  if (r.tm_surface_cp)
+    sum["taylor_maccoll"] = {{"surface_cp", *r.tm_surface_cp},
+                             {"shock_angle_deg", *r.tm_shock_angle_deg}};
   sum["outer_pressure_deviation"] = r.outer_pressure_deviation;
   sum["shock_at_far_field"] = r.shock_at_far_field;
   sum["warnings"] = r.warnings;
@@ -340,13 +389,16 @@ json summary_object(const Study& st, const RunSummary& r) {
 
 }  // namespace
 
-std::string summary_json(const Study& st, const RunSummary& r) { return summary_object(st, r).dump(2) + "\n"; }
+std::string summary_json(const Study& st, const RunSummary& r) {
+  return summary_object(st, r).dump(2) + "\n";
+}
 
 std::string run(const Study& st, const RunOptions& ro) {
   st.validate();
   // The simulation, and a restart's checkpoint, are checked before anything is written.
   std::unique_ptr<CoupledSimulation> sim =
-      ro.restart.empty() ? std::make_unique<CoupledSimulation>(st) : std::make_unique<CoupledSimulation>(st, ro.restart);
+      ro.restart.empty() ? std::make_unique<CoupledSimulation>(st)
+                         : std::make_unique<CoupledSimulation>(st, ro.restart);
   const auto wall0 = std::chrono::steady_clock::now();
   // The run's pieces: those before the checkpoint it continues, then this one.
   std::vector<RunPiece> pieces = ro.pieces;
@@ -363,16 +415,18 @@ std::string run(const Study& st, const RunOptions& ro) {
   // Results go to a work folder, DIR.partial, that replaces DIR whole when the run
   // has finished; a run restarted from a checkpoint in DIR.partial works on in it.
   const fs::path out_abs = fs::absolute(ro.out_dir).lexically_normal();
-  const bool in_partial = !ro.restart.empty() && ResultFolder::run_folder_of_checkpoint(ro.restart) == out_abs &&
+  const bool in_partial = !ro.restart.empty() &&
+                          ResultFolder::run_folder_of_checkpoint(ro.restart) == out_abs &&
                           fs::absolute(ro.restart).lexically_normal().parent_path().parent_path() ==
                               ResultFolder::partial_of(out_abs);
   ResultFolder stage(ro.out_dir, ResultFolder::Kind::run, in_partial, ro.replace_partial);
   const fs::path ckdir = stage.dir() / "checkpoints";
-  if (!ro.restart.empty() && !in_partial && ResultFolder::run_folder_of_checkpoint(ro.restart) == out_abs)
+  if (!ro.restart.empty() && !in_partial &&
+      ResultFolder::run_folder_of_checkpoint(ro.restart) == out_abs)
     carry_earlier_outputs(out_abs, ckdir, sim->time(), st.time.dt);
   io::write_atomic(stage.dir() / "study.toml", "# the resolved study of this run (wingrock run " +
-                                                   (stage.out() / "study.toml").string() + " runs it again)\n" +
-                                                   st.resolved);
+                                                   (stage.out() / "study.toml").string() +
+                                                   " runs it again)\n" + st.resolved);
   // SIGINT or SIGTERM in a time-accurate run (steady start included) stops at the
   // next step with a checkpoint and the history so far.
   std::optional<InterruptGuard> guard;
@@ -393,14 +447,17 @@ std::string run(const Study& st, const RunOptions& ro) {
     if (solve != bar_solve) {
       bar.reset();
       bar_solve = solve;
-      bar.emplace(st.name + " harmonic balance, flow solve " + std::to_string(solve), 1000, st.output.progress_every_s);
+      bar.emplace(st.name + " harmonic balance, flow solve " + std::to_string(solve), 1000,
+                  st.output.progress_every_s);
     }
-    bar->update(std::lround(1000.0 * reached), "iteration " + std::to_string(it) + " res " + fmt(r));
+    bar->update(std::lround(1000.0 * reached),
+                "iteration " + std::to_string(it) + " res " + fmt(r));
   };
   bool marching = false;
   // 3-D time-accurate runs: the primary vortices' cores at the stations, every
   // output.vortex_every steps (vortex.csv; Fig. 14's loops against the roll angle).
-  const bool track_vortices = st.grid.mode == GridMode::three_d && !st.solver.steady && st.output.vortex_every > 0;
+  const bool track_vortices =
+      st.grid.mode == GridMode::three_d && !st.solver.steady && st.output.vortex_every > 0;
   std::ostringstream vortex_rows;
   vortex_rows.precision(9);
   std::vector<int> vortex_layers;
@@ -410,7 +467,8 @@ std::string run(const Study& st, const RunOptions& ro) {
       vortex_layers.push_back(sim->solver().grid().layer_at(x));
       const std::string tag = station_tag(x);
       for (const char* side : {"left", "right"})
-        for (const char* what : {"cp_min", "y", "z"}) vortex_rows << ',' << tag << side << '_' << what;
+        for (const char* what : {"cp_min", "y", "z"})
+          vortex_rows << ',' << tag << side << '_' << what;
     }
     vortex_rows << '\n';
   }
@@ -439,7 +497,8 @@ std::string run(const Study& st, const RunOptions& ro) {
       vortex_rows << ms.t << ',' << rad2deg(ms.body.theta);
       for (int k : vortex_layers) {
         const analysis::VortexPair v = analysis::vortex_cores(sim->solver(), k);
-        for (const analysis::VortexCore& c : {v.left, v.right}) vortex_rows << ',' << c.cp << ',' << c.y << ',' << c.z;
+        for (const analysis::VortexCore& c : {v.left, v.right})
+          vortex_rows << ',' << c.cp << ',' << c.y << ',' << c.z;
       }
       vortex_rows << '\n';
     }
@@ -467,7 +526,9 @@ std::string run(const Study& st, const RunOptions& ro) {
     if (!ro.quiet) std::fprintf(stderr, "wingrock: note: %s\n", line.c_str());
     printed.insert(line);
   };
-  obs.snapshot = [&](const CoupledSimulation& s, double t) { field_snapshot(s, t, time_tag("snapshot_t", t, "_")); };
+  obs.snapshot = [&](const CoupledSimulation& s, double t) {
+    field_snapshot(s, t, time_tag("snapshot_t", t, "_"));
+  };
   obs.checkpoint = [&](const CoupledSimulation& s, CheckpointReason why, double t) {
     // Each checkpoint carries its study, its run folder and the run's pieces so far.
     Checkpoint c = s.checkpoint();
@@ -477,10 +538,18 @@ std::string run(const Study& st, const RunOptions& ro) {
     c.provenance.pieces = pieces;
     c.provenance.pieces.push_back(this_piece());
     switch (why) {
-      case CheckpointReason::scheduled: write_checkpoint(ckdir / time_tag("t", t, ".ckpt"), c); break;
-      case CheckpointReason::periodic: write_checkpoint(ckdir / "periodic.ckpt", c); break;
-      case CheckpointReason::interrupted: write_checkpoint(ckdir / "interrupted.ckpt", c); break;
-      case CheckpointReason::final: write_checkpoint(ckdir / "final.ckpt", c); break;
+      case CheckpointReason::scheduled:
+        write_checkpoint(ckdir / time_tag("t", t, ".ckpt"), c);
+        break;
+      case CheckpointReason::periodic:
+        write_checkpoint(ckdir / "periodic.ckpt", c);
+        break;
+      case CheckpointReason::interrupted:
+        write_checkpoint(ckdir / "interrupted.ckpt", c);
+        break;
+      case CheckpointReason::final:
+        write_checkpoint(ckdir / "final.ckpt", c);
+        break;
     }
   };
   sim->set_observers(obs);
@@ -493,8 +562,11 @@ std::string run(const Study& st, const RunOptions& ro) {
     bar.reset();
     const bool history = !st.solver.steady && sim->history().size() > 1;
     if (history) io::write_atomic(stage.dir() / "history.csv", history_csv(sim->history()));
-    std::string where = history ? "; the history to there is in " + stage.dir().string() : std::string();
-    if (fs::exists(ro.out_dir)) where += (history ? " (" : "; ") + ro.out_dir.string() + " is untouched" + (history ? ")" : "");
+    std::string where =
+        history ? "; the history to there is in " + stage.dir().string() : std::string();
+    if (fs::exists(ro.out_dir))
+      where +=
+          (history ? " (" : "; ") + ro.out_dir.string() + " is untouched" + (history ? ")" : "");
     throw DivergenceError(std::string(e.what()) + where, e.step(), e.residual());
   }
   if (status == RunStatus::interrupted) {
@@ -502,19 +574,21 @@ std::string run(const Study& st, const RunOptions& ro) {
     io::write_atomic(stage.dir() / "history.csv", history_csv(sim->history()));
     if (track_vortices) io::write_atomic(stage.dir() / "vortex.csv", vortex_rows.str());
     const fs::path ck = fs::absolute(ckdir / "interrupted.ckpt");
-    throw Interrupted(std::string(InterruptGuard::signal_number() == SIGTERM ? "terminated" : "interrupted") +
-                      " at t = " + std::to_string(sim->time()) + " (step " + std::to_string(sim->step()) +
-                      "); the partial history and the checkpoint are in " + stage.dir().string() +
-                      (fs::exists(ro.out_dir) ? " (" + ro.out_dir.string() + " is untouched)" : "") +
-                      "; continue with: " + command_name() + " run --restart " + ck.string());
+    throw Interrupted(
+        std::string(InterruptGuard::signal_number() == SIGTERM ? "terminated" : "interrupted") +
+        " at t = " + std::to_string(sim->time()) + " (step " + std::to_string(sim->step()) +
+        "); the partial history and the checkpoint are in " + stage.dir().string() +
+        (fs::exists(ro.out_dir) ? " (" + ro.out_dir.string() + " is untouched)" : "") +
+        "; continue with: " + command_name() + " run --restart " + ck.string());
   }
   bar.reset();
   const RunSummary r = sim->summary();
   for (const std::string& w : r.warnings)
     if (!printed.count(w) && !ro.quiet) std::fprintf(stderr, "wingrock: warning: %s\n", w.c_str());
   if (st.solver.steady)
-    io::write_atomic(stage.dir() / "history.csv",
-                     convergence_csv(sim->steady_report().history, sim->steady_cn(), sim->steady_cr()));
+    io::write_atomic(
+        stage.dir() / "history.csv",
+        convergence_csv(sim->steady_report().history, sim->steady_cn(), sim->steady_cr()));
   else
     io::write_atomic(stage.dir() / "history.csv", history_csv(sim->history()));
   write_field_outputs(st, sim->solver(), sim->frame(), stage.dir(), "");
@@ -522,13 +596,16 @@ std::string run(const Study& st, const RunOptions& ro) {
   // and their plots), at t_n = n T / N; the plain files are the steady start's.
   if (const HarmonicBalance* hb = sim->harmonic_balance())
     for (int n = 0; n < hb->instances(); ++n)
-      write_field_outputs(st, hb->solver(n), hb->frame(n), stage.dir(), "instance" + std::to_string(n) + "_");
+      write_field_outputs(st, hb->solver(n), hb->frame(n), stage.dir(),
+                          "instance" + std::to_string(n) + "_");
   if (r.stability) write_mode_outputs(st, sim->solver(), *r.stability, stage.dir());
   if (track_vortices) {
     io::write_atomic(stage.dir() / "vortex.csv", vortex_rows.str());
     if (st.output.plots) {
       // The loops over the last cycle (of the limit cycle, if one was found).
-      const double span = r.limit_cycle && r.limit_cycle->limit_cycle && r.limit_cycle->period > 0.0 ? 1.05 * r.limit_cycle->period : 4.0;
+      const double span = r.limit_cycle && r.limit_cycle->limit_cycle && r.limit_cycle->period > 0.0
+                              ? 1.05 * r.limit_cycle->period
+                              : 4.0;
       std::vector<std::string> tags;
       for (double x : st.output.stations) tags.push_back(station_tag(x));
       gnuplot(stage.dir(), vortex_script(st.name, tags, sim->time() - span));
@@ -562,7 +639,8 @@ std::string run(const Study& st, const RunOptions& ro) {
   if (!sim->continuation().empty()) {
     json stages = json::array();
     for (const auto& [a, rep] : sim->continuation())
-      stages.push_back({{"alpha_deg", a}, {"iterations", rep.iterations}, {"residual_drop", rep.drop()}});
+      stages.push_back(
+          {{"alpha_deg", a}, {"iterations", rep.iterations}, {"residual_drop", rep.drop()}});
     sum["continuation"] = stages;
   }
   // A restarted run summarises the whole run: the steps and wall time of all pieces.
@@ -574,7 +652,8 @@ std::string run(const Study& st, const RunOptions& ro) {
     for (const RunPiece& p : pieces) {
       steps += p.steps;
       wall += p.wall_s;
-      list.push_back({{"t_start", p.t_start}, {"t_end", p.t_end}, {"steps", p.steps}, {"wall_s", p.wall_s}});
+      list.push_back(
+          {{"t_start", p.t_start}, {"t_end", p.t_end}, {"steps", p.steps}, {"wall_s", p.wall_s}});
     }
     sum["steps"] = steps;
     sum["wall_s"] = wall;
@@ -596,7 +675,8 @@ namespace {
 std::map<std::string, std::string> flatten(const std::string& resolved) {
   std::map<std::string, std::string> out;
   const toml::table root = toml::parse(resolved);
-  std::function<void(const toml::table&, const std::string&)> walk = [&](const toml::table& t, const std::string& at) {
+  std::function<void(const toml::table&, const std::string&)> walk = [&](const toml::table& t,
+                                                                         const std::string& at) {
     for (auto&& [k, v] : t) {
       const std::string key = at.empty() ? std::string(k.str()) : at + "." + std::string(k.str());
       if (const toml::table* sub = v.as_table()) {
@@ -614,7 +694,9 @@ std::map<std::string, std::string> flatten(const std::string& resolved) {
   return out;
 }
 
-bool starts_with(const std::string& s, const char* head) { return s.rfind(head, 0) == 0; }
+bool starts_with(const std::string& s, const char* head) {
+  return s.rfind(head, 0) == 0;
+}
 
 }  // namespace
 
@@ -622,9 +704,12 @@ void check_restart_compatible(const Study& before, const Study& now, double t) {
   const double eps = 0.5 * before.time.dt;
   // Flaps and kicks that act only after t leave the solution to t as it is.
   auto flaps_later = [&](const Study& s) {
-    return !s.flaps.enabled || (s.flaps.law.t0 >= t - eps && (s.flaps.trigger_after < 0.0 || s.flaps.trigger_after >= t - eps));
+    return !s.flaps.enabled || (s.flaps.law.t0 >= t - eps &&
+                                (s.flaps.trigger_after < 0.0 || s.flaps.trigger_after >= t - eps));
   };
-  auto kick_later = [&](const Study& s) { return s.disturbance.t < 0.0 || s.disturbance.t >= t - eps; };
+  auto kick_later = [&](const Study& s) {
+    return s.disturbance.t < 0.0 || s.disturbance.t >= t - eps;
+  };
   const auto a = flatten(before.resolved), b = flatten(now.resolved);
   std::set<std::string> keys;
   for (const auto& [k, v] : a) keys.insert(k);
@@ -633,41 +718,50 @@ void check_restart_compatible(const Study& before, const Study& now, double t) {
   when << t;
   for (const std::string& k : keys) {
     const auto ia = a.find(k), ib = b.find(k);
-    const std::string va = ia == a.end() ? "(none)" : ia->second, vb = ib == b.end() ? "(none)" : ib->second;
+    const std::string va = ia == a.end() ? "(none)" : ia->second,
+                      vb = ib == b.end() ? "(none)" : ib->second;
     if (va == vb) continue;
     if (starts_with(k, "output.") || k == "time.t_end" || k == "time.cycles") continue;
     if (starts_with(k, "flaps.") && flaps_later(before) && flaps_later(now)) continue;
     if (starts_with(k, "disturbance.") && kick_later(before) && kick_later(now)) continue;
-    throw InputError(k, "the checkpoint's study has " + va + ", this one " + vb + ": a restart continues the solution computed to t = " +
-                            when.str() + ", so only time.t_end, output.* and flaps or a disturbance acting after it may change; "
-                            "start a new run for this study");
+    throw InputError(
+        k,
+        "the checkpoint's study has " + va + ", this one " + vb +
+            ": a restart continues the solution computed to t = " + when.str() +
+            ", so only time.t_end, output.* and flaps or a disturbance acting after it may change; "
+            "start a new run for this study");
   }
   if (!(now.time.t_end > t - eps))
     throw InputError("time.t_end", "the run would end at " + std::to_string(now.time.t_end) +
                                        ", before the checkpoint's t = " + when.str());
 }
 
-RestartPlan plan_restart(const fs::path& checkpoint, const fs::path& study_file, const std::vector<std::string>& overrides) {
+RestartPlan plan_restart(const fs::path& checkpoint, const fs::path& study_file,
+                         const std::vector<std::string>& overrides) {
   const CheckpointInfo info = read_checkpoint_info(checkpoint);
   const CheckpointProvenance& pv = info.provenance;
   RestartPlan plan;
   if (pv.study.empty()) {
     if (study_file.empty())
-      throw InputError("--restart", checkpoint.string() + " is an older checkpoint (format " + std::to_string(info.version) +
-                                        ") that does not carry its study: give the study file, " + command_name() +
-                                        " run STUDY.toml --restart " + checkpoint.string());
+      throw InputError("--restart", checkpoint.string() + " is an older checkpoint (format " +
+                                        std::to_string(info.version) +
+                                        ") that does not carry its study: give the study file, " +
+                                        command_name() + " run STUDY.toml --restart " +
+                                        checkpoint.string());
     plan.study = load(study_file, overrides);
     plan.out_dir = fs::path("runs") / plan.study.name;
     return plan;
   }
   const Study before = parse(pv.study, pv.study_name, {});
-  plan.study = study_file.empty() ? parse(pv.study, pv.study_name, overrides) : load(study_file, overrides);
+  plan.study =
+      study_file.empty() ? parse(pv.study, pv.study_name, overrides) : load(study_file, overrides);
   check_restart_compatible(before, plan.study, info.t);
   if (study_file.empty() || plan.study.name == before.name) {
     const fs::path here = ResultFolder::run_folder_of_checkpoint(checkpoint);
     plan.out_dir = !here.empty() ? here : fs::path(pv.run_folder);
   } else {
-    plan.out_dir = fs::path("runs") / plan.study.name;  // another study continued from this one's state
+    plan.out_dir =
+        fs::path("runs") / plan.study.name;  // another study continued from this one's state
   }
   plan.pieces = pv.pieces;
   return plan;
@@ -676,33 +770,42 @@ RestartPlan plan_restart(const fs::path& checkpoint, const fs::path& study_file,
 std::string result_line(const std::string& summary) {
   const json s = json::parse(summary);
   char line[400];
-  auto num = [&](const char* k) { return s.contains(k) && s[k].is_number() ? s[k].get<double>() : 0.0; };
+  auto num = [&](const char* k) {
+    return s.contains(k) && s[k].is_number() ? s[k].get<double>() : 0.0;
+  };
   if (s.contains("cycle_damping")) {
     // A free wing's cycle by harmonic balance.
     const int solves = static_cast<int>(num("cycle_evaluations"));
     if (s.value("limit_cycle", false))
-      std::snprintf(line, sizeof line, "limit cycle %.2f deg, period %.4g, damping %.4g (harmonic balance, %d flow solves)",
-                    num("amplitude_deg"), num("period"), num("cycle_damping"), solves);
+      std::snprintf(
+          line, sizeof line,
+          "limit cycle %.2f deg, period %.4g, damping %.4g (harmonic balance, %d flow solves)",
+          num("amplitude_deg"), num("period"), num("cycle_damping"), solves);
     else
       std::snprintf(line, sizeof line,
-                    "no limit cycle converged in %d flow solves of harmonic balance (last: %.3g deg, frequency %.4g, "
+                    "no limit cycle converged in %d flow solves of harmonic balance (last: %.3g "
+                    "deg, frequency %.4g, "
                     "damping %.4g)",
                     solves, num("amplitude_deg"), num("frequency"), num("cycle_damping"));
   } else if (s.value("limit_cycle", false)) {
-    std::snprintf(line, sizeof line, "limit cycle %.2f deg, period %.4g, from t = %.3g", num("amplitude_deg"),
-                  num("period"), num("t_limit_cycle"));
+    std::snprintf(line, sizeof line, "limit cycle %.2f deg, period %.4g, from t = %.3g",
+                  num("amplitude_deg"), num("period"), num("t_limit_cycle"));
   } else if (s.contains("Cr_thetadot")) {
-    std::snprintf(line, sizeof line, "forced roll: Cr_theta %.4g, Cr_thetadot %.4g, energy per cycle %.4g",
+    std::snprintf(line, sizeof line,
+                  "forced roll: Cr_theta %.4g, Cr_thetadot %.4g, energy per cycle %.4g",
                   num("Cr_theta"), num("Cr_thetadot"), num("energy_per_cycle"));
   } else if (s.contains("theta_final_deg")) {
     if (s.contains("growth_rate") && s["growth_rate"].is_number())
-      std::snprintf(line, sizeof line, "no limit cycle; theta %.3g deg at the end, growth rate %.3g of the last cycles",
-                    num("theta_final_deg"), num("growth_rate"));
+      std::snprintf(
+          line, sizeof line,
+          "no limit cycle; theta %.3g deg at the end, growth rate %.3g of the last cycles",
+          num("theta_final_deg"), num("growth_rate"));
     else
-      std::snprintf(line, sizeof line, "theta %.3g deg at the end; C_N %.4f, C_r %.3e", num("theta_final_deg"), num("CN"),
-                    num("Cr"));
+      std::snprintf(line, sizeof line, "theta %.3g deg at the end; C_N %.4f, C_r %.3e",
+                    num("theta_final_deg"), num("CN"), num("Cr"));
   } else if (s.contains("residual_drop")) {
-    std::snprintf(line, sizeof line, "steady flow: residual down %.2f orders in %d iterations; C_N %.4f, C_r %.3e",
+    std::snprintf(line, sizeof line,
+                  "steady flow: residual down %.2f orders in %d iterations; C_N %.4f, C_r %.3e",
                   num("residual_drop"), static_cast<int>(num("iterations")), num("CN"), num("Cr"));
   } else {
     std::snprintf(line, sizeof line, "C_N %.4f, C_r %.3e", num("CN"), num("Cr"));

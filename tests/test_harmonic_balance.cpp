@@ -7,6 +7,8 @@
 
 #include "core/coupling/simulation.hpp"
 #include "core/flow/harmonic_balance.hpp"
+#include "core/grid/deformation.hpp"
+#include "tests/helpers.hpp"
 
 namespace wr {
 namespace {
@@ -15,8 +17,12 @@ namespace {
 // and the trigonometric interpolant reproduces such a signal between the instances.
 TEST(HarmonicBalance, TheSpectralDerivativeIsExactForResolvedHarmonics) {
   const double w = 1.7;
-  auto f = [w](double t) { return 0.3 + std::sin(w * t) - 0.5 * std::cos(2 * w * t) + 0.2 * std::sin(2 * w * t); };
-  auto df = [w](double t) { return w * std::cos(w * t) + w * std::sin(2 * w * t) + 0.4 * w * std::cos(2 * w * t); };
+  auto f = [w](double t) {
+    return 0.3 + std::sin(w * t) - 0.5 * std::cos(2 * w * t) + 0.2 * std::sin(2 * w * t);
+  };
+  auto df = [w](double t) {
+    return w * std::cos(w * t) + w * std::sin(2 * w * t) + 0.4 * w * std::cos(2 * w * t);
+  };
   for (int K : {2, 3, 6}) {
     const int n = 2 * K + 1;
     const Eigen::MatrixXd D = spectral_derivative(n, w);
@@ -25,8 +31,10 @@ TEST(HarmonicBalance, TheSpectralDerivativeIsExactForResolvedHarmonics) {
     for (int m = 0; m < n; ++m) samples[static_cast<size_t>(m)] = v(m) = f(m * 2 * kPi / w / n);
     const Eigen::VectorXd d = D * v;
     for (int m = 0; m < n; ++m) EXPECT_NEAR(d(m), df(m * 2 * kPi / w / n), 1e-12) << "K " << K;
-    for (double t : {0.1, 1.3, 2.9}) EXPECT_NEAR(trigonometric_interpolate(samples, w, t), f(t), 1e-12);
-    EXPECT_NEAR(D.rowwise().sum().cwiseAbs().maxCoeff(), 0.0, 1e-12);  // a constant has no derivative
+    for (double t : {0.1, 1.3, 2.9})
+      EXPECT_NEAR(trigonometric_interpolate(samples, w, t), f(t), 1e-12);
+    EXPECT_NEAR(D.rowwise().sum().cwiseAbs().maxCoeff(), 0.0,
+                1e-12);  // a constant has no derivative
   }
   // K = 1 cannot hold the second harmonic: its derivative there is wrong by O(1).
   const Eigen::MatrixXd D1 = spectral_derivative(3, w);
@@ -42,7 +50,8 @@ TEST(HarmonicBalance, ALinearProblemIsExactOnceItsHarmonicsAreResolved) {
   auto exact = [&](double t) {
     // Each harmonic k: amplitude / (a + i k w).
     const std::complex<double> h1 = 1.0 / std::complex<double>(a, w);
-    const std::complex<double> h2 = std::complex<double>(0.0, -0.4) / std::complex<double>(a, 2 * w);
+    const std::complex<double> h2 =
+        std::complex<double>(0.0, -0.4) / std::complex<double>(a, 2 * w);
     return (h1 * std::exp(std::complex<double>(0.0, w * t))).real() +
            (h2 * std::exp(std::complex<double>(0.0, 2 * w * t))).real();
   };
@@ -58,8 +67,10 @@ TEST(HarmonicBalance, ALinearProblemIsExactOnceItsHarmonicsAreResolved) {
     const Eigen::VectorXd q = M.partialPivLu().solve(rhs);
     double err = 0.0;
     for (int m = 0; m < n; ++m) err = std::max(err, std::abs(q(m) - exact(m * 2 * kPi / w / n)));
-    if (K == 1) err_k1 = err;
-    else EXPECT_LT(err, 1e-13) << "K " << K;
+    if (K == 1)
+      err_k1 = err;
+    else
+      EXPECT_LT(err, 1e-13) << "K " << K;
   }
   EXPECT_GT(err_k1, 1e-2);  // the second harmonic aliased onto K = 1
 }
@@ -70,7 +81,9 @@ TEST(HarmonicBalance, ALinearProblemIsExactOnceItsHarmonicsAreResolved) {
 // cycle of amplitude A has w = sqrt((k - a1) / (I + m)) and lambda = a2 + a4 A^2 / 4.
 TEST(HarmonicBalance, TheFreeCycleOfAReducedModelHasItsKnownFrequencyAndDamping) {
   const double I = 0.02, k = 0.0, a1 = -0.05, a2 = 0.03, a4 = -0.2, m = 0.018;
-  auto derivatives = [&](double A, double w) { return std::make_pair(a1 + m * w * w, a2 + a4 * A * A / 4.0); };
+  auto derivatives = [&](double A, double w) {
+    return std::make_pair(a1 + m * w * w, a2 + a4 * A * A / 4.0);
+  };
   for (double A_deg : {5.0, 15.0, 22.0}) {
     const double A = deg2rad(A_deg);
     const FreeCycle c = free_cycle_at_amplitude(derivatives, I, k, A, 1.5, 1e-10);
@@ -87,7 +100,8 @@ TEST(HarmonicBalance, TheFreeCycleOfAReducedModelHasItsKnownFrequencyAndDamping)
   // a2) / a4), by Broyden's method from a guess 2-3 times off.
   for (double lambda : {0.0, 0.01, 0.025}) {
     const double A = 2.0 * std::sqrt((lambda - a2) / a4);
-    const FreeCycle c = free_cycle_at_damping(derivatives, I, k, lambda, deg2rad(10.0), 1.0, 1e-10, 40);
+    const FreeCycle c =
+        free_cycle_at_damping(derivatives, I, k, lambda, deg2rad(10.0), 1.0, 1e-10, 40);
     ASSERT_TRUE(c.converged) << lambda;
     EXPECT_NEAR(c.amplitude, A, 1e-9) << lambda;
     EXPECT_NEAR(c.frequency, std::sqrt((k - a1) / (I + m)), 1e-9) << lambda;
@@ -120,8 +134,8 @@ TEST(HarmonicBalance, TheRollsHigherHarmonicsAnswerTheMomentsHarmonics) {
   // First harmonic balanced: (k - I w^2) A = c1, lambda w A = c2.
   const double c1 = (k - I * w * w) * A, c2 = lambda * w * A;
   auto moment = [&](double t) {
-    return 0.0 + c1 * std::sin(w * t) + c2 * std::cos(w * t) + 0.004 * std::cos(2 * w * t) - 0.003 * std::sin(2 * w * t) +
-           0.002 * std::cos(3 * w * t) + 0.0015 * std::sin(3 * w * t);
+    return 0.0 + c1 * std::sin(w * t) + c2 * std::cos(w * t) + 0.004 * std::cos(2 * w * t) -
+           0.003 * std::sin(2 * w * t) + 0.002 * std::cos(3 * w * t) + 0.0015 * std::sin(3 * w * t);
   };
   FreeCycle c;
   c.amplitude = A;
@@ -168,7 +182,8 @@ SimulationOptions forced(double frequency, double amplitude_deg) {
   return o;
 }
 
-ForcedRollDerivatives harmonic_balance(SimulationOptions o, int K, int anderson = 0, int* iterations = nullptr) {
+ForcedRollDerivatives harmonic_balance(SimulationOptions o, int K, int anderson = 0,
+                                       int* iterations = nullptr) {
   o.time_method = SimulationOptions::TimeMethod::harmonic_balance;
   o.harmonic_balance.harmonics = K;
   o.harmonic_balance.residual_drop = 9.0;
@@ -200,11 +215,12 @@ TEST(HarmonicBalance, ForcedRollMatchesTheTimeMarchOnACoarseGrid) {
   const ForcedRollDerivatives m1 = march(o, 200), m2 = march(o, 400);
   ASSERT_TRUE(m1.ok && m2.ok);
   auto extrapolate = [](double a, double b) { return b + (b - a) / 3.0; };
-  const double ref_theta = extrapolate(m1.Cr_theta, m2.Cr_theta), ref_dot = extrapolate(m1.Cr_thetadot, m2.Cr_thetadot);
+  const double ref_theta = extrapolate(m1.Cr_theta, m2.Cr_theta),
+               ref_dot = extrapolate(m1.Cr_thetadot, m2.Cr_thetadot);
   const double ref_energy = extrapolate(m1.energy_per_cycle, m2.energy_per_cycle);
   const ForcedRollDerivatives k1 = harmonic_balance(o, 1), k4 = harmonic_balance(o, 4);
-  std::printf("march (dt -> 0): Cr_theta %.6f Cr_thetadot %.6f; K 1: %.6f %.6f; K 4: %.6f %.6f\n", ref_theta, ref_dot,
-              k1.Cr_theta, k1.Cr_thetadot, k4.Cr_theta, k4.Cr_thetadot);
+  std::printf("march (dt -> 0): Cr_theta %.6f Cr_thetadot %.6f; K 1: %.6f %.6f; K 4: %.6f %.6f\n",
+              ref_theta, ref_dot, k1.Cr_theta, k1.Cr_thetadot, k4.Cr_theta, k4.Cr_thetadot);
   EXPECT_NEAR(k4.Cr_theta, ref_theta, 0.01 * std::abs(ref_theta));
   EXPECT_NEAR(k4.Cr_thetadot, ref_dot, 0.01 * std::abs(ref_dot));
   EXPECT_NEAR(k4.energy_per_cycle, ref_energy, 0.01 * std::abs(ref_energy));
@@ -218,8 +234,8 @@ TEST(HarmonicBalance, TheUpwindSchemeWithTheDiagonalFormConvergesToItsMarch) {
   o.solver.scheme = FluxScheme::upwind;
   o.solver.factorization = FactorizationKind::diagonal;
   const ForcedRollDerivatives m = march(o, 400), k3 = harmonic_balance(o, 3);
-  std::printf("upwind, diagonal: march Cr_theta %.6f Cr_thetadot %.6f; K 3: %.6f %.6f\n", m.Cr_theta, m.Cr_thetadot,
-              k3.Cr_theta, k3.Cr_thetadot);
+  std::printf("upwind, diagonal: march Cr_theta %.6f Cr_thetadot %.6f; K 3: %.6f %.6f\n",
+              m.Cr_theta, m.Cr_thetadot, k3.Cr_theta, k3.Cr_thetadot);
   EXPECT_NEAR(k3.Cr_theta, m.Cr_theta, 0.01 * std::abs(m.Cr_theta));
   EXPECT_NEAR(k3.Cr_thetadot, m.Cr_thetadot, 0.01 * std::abs(m.Cr_thetadot));
 }
@@ -229,12 +245,126 @@ TEST(HarmonicBalance, TheUpwindSchemeWithTheDiagonalFormConvergesToItsMarch) {
 TEST(HarmonicBalance, AndersonAccelerationReachesTheSameFlowInFewerIterations) {
   const SimulationOptions o = forced(2.0, 2.0);
   int plain = 0, accelerated = 0;
-  const ForcedRollDerivatives a = harmonic_balance(o, 2, 0, &plain), b = harmonic_balance(o, 2, 5, &accelerated);
-  std::printf("K 2: %d iterations plain, %d with Anderson (depth 5); Cr_thetadot %.8f %.8f\n", plain, accelerated,
-              a.Cr_thetadot, b.Cr_thetadot);
+  const ForcedRollDerivatives a = harmonic_balance(o, 2, 0, &plain),
+                              b = harmonic_balance(o, 2, 5, &accelerated);
+  std::printf("K 2: %d iterations plain, %d with Anderson (depth 5); Cr_thetadot %.8f %.8f\n",
+              plain, accelerated, a.Cr_thetadot, b.Cr_thetadot);
   EXPECT_NEAR(b.Cr_theta, a.Cr_theta, 1e-6 * std::abs(a.Cr_theta));
   EXPECT_NEAR(b.Cr_thetadot, a.Cr_thetadot, 1e-6 * std::abs(a.Cr_thetadot));
   EXPECT_LT(accelerated, plain / 2);
+}
+
+// The flaps' deforming instances keep the geometric conservation law.  Instances of a
+// single-harmonic deflection X(t) = X0 + sin(w t) (X5 - X0) (X5 the grid at 5 degrees):
+// a conical cell's volume is quadratic in its in-plane corners, so at K = 3 the cells'
+// dV/dt from the faces' swept-volume rates equals the spectral derivative of the
+// instances' volumes to round-off; and a uniform flow (the wall replaced by far field)
+// stays uniform to round-off through the iteration.
+TEST(HarmonicBalance, AUniformFlowStaysUniformOnTheFlapsDeformingInstances) {
+  const auto geo = testing::delta();
+  const Grid grid = Grid::conical(geo, testing::grid(48, 40, 1.5));
+  FlapDeformer def(grid, geo.semi_span(), 1.4, DeformationOptions{});
+  for (int n = 1; n <= 50; ++n) def.advance(deg2rad(5.0), 0.01);
+  const std::vector<Vec3> X5 = def.points(), X0 = grid.points();
+  const double w = 6.7;
+  auto deform = [&](double t) {
+    std::vector<Vec3> X = X0;
+    for (size_t p = 0; p < X.size(); ++p) X[p] += std::sin(w * t) * (X5[p] - X0[p]);
+    return X;
+  };
+  SolverOptions o;
+  o.far_field_wall = true;
+  FlowSolver start(grid, testing::flow(1.4, 35.0), o);
+  const State ref = start.flow().state(0.0);
+  start.set_uniform(ref);
+  HarmonicBalanceOptions h;
+  h.harmonics = 3;
+  h.max_iters = 30;
+  h.residual_drop = 15.0;
+  HarmonicBalance hb(
+      grid, start.flow(), o, start, [](double) { return RollState{}; }, w, h, deform);
+  const int N = hb.instances();
+  const Eigen::MatrixXd D = spectral_derivative(N, w);
+  double rate_max = 0.0, gcl_worst = 0.0;
+  for (int m = 0; m < N; ++m) {
+    const std::vector<double>& dvdt = hb.solver(m).instance_volume_rate();
+    ASSERT_EQ(dvdt.size(), static_cast<size_t>(grid.cells()));
+    for (int j = 0; j < grid.nj(); ++j)
+      for (int i = 0; i < grid.ni(); ++i) {
+        double dV = 0.0;
+        for (int l = 0; l < N; ++l) dV += D(m, l) * hb.solver(l).grid().volume(i, j, 0);
+        const double V = hb.solver(m).grid().volume(i, j, 0),
+                     r = dvdt[static_cast<size_t>(grid.ni() * j + i)];
+        rate_max = std::max(rate_max, std::abs(r) / V);
+        gcl_worst = std::max(gcl_worst, std::abs(r - dV) / V);
+      }
+  }
+  EXPECT_GT(rate_max, 1e-2);  // the cells really change their volume
+  EXPECT_LT(gcl_worst, 1e-9 * rate_max);
+  hb.solve();
+  double worst = 0.0;
+  for (int m = 0; m < N; ++m)
+    for (int j = 0; j < grid.nj(); ++j)
+      for (int i = 0; i < grid.ni(); ++i)
+        worst = std::max(worst, (hb.solver(m).q(i, j, 0) - ref).norm() / ref.norm());
+  std::printf(
+      "largest |dV/dt| / V %.3e; its departure from D V %.3e; after 30 iterations the largest "
+      "deviation "
+      "from the uniform state %.3e\n",
+      rate_max, gcl_worst, worst);
+  EXPECT_LT(worst, 1e-12);
+}
+
+SimulationOptions flapped(double frequency, double amplitude_deg) {
+  SimulationOptions o = forced(frequency, 0.0);
+  o.grid.ni = 48;  // a few cells on each flap (24 x 20 has three)
+  o.grid.nj = 40;
+  o.motion = MotionOptions{};
+  o.motion.kind = MotionKind::fixed;
+  o.motion.analysis.skip_cycles = 1;
+  o.flaps.enabled = true;
+  o.flaps.law.amplitude = deg2rad(amplitude_deg);
+  o.flaps.law.frequency = frequency;
+  o.time.t_end = 3 * 2 * kPi / frequency;
+  return o;
+}
+
+// The held wing's flaps (2 degrees at frequency 2, 48 x 40): harmonic balance at K = 2,
+// each instance on its own deformed grid, against the march of the same grid at 200 and
+// 400 steps a cycle extrapolated in dt: the flap derivatives to 1 %.
+TEST(HarmonicBalance, TheFlapsPeriodicFlowMatchesTheTimeMarchOnACoarseGrid) {
+  const SimulationOptions o = flapped(2.0, 2.0);
+  auto march_at = [&](int steps) {
+    SimulationOptions m = o;
+    m.time.dt = 2 * kPi / o.flaps.law.frequency / steps;
+    CoupledSimulation sim(m);
+    EXPECT_EQ(sim.run(), RunStatus::finished);
+    const RunSummary s = sim.summary();
+    EXPECT_TRUE(s.flap_derivatives && s.flap_derivatives->ok);
+    return s.flap_derivatives.value_or(ForcedRollDerivatives{});
+  };
+  const ForcedRollDerivatives m1 = march_at(200), m2 = march_at(400);
+  auto extrapolate = [](double a, double b) { return b + (b - a) / 3.0; };
+  const double ref_delta = extrapolate(m1.Cr_theta, m2.Cr_theta),
+               ref_dot = extrapolate(m1.Cr_thetadot, m2.Cr_thetadot);
+  SimulationOptions h = o;
+  h.time_method = SimulationOptions::TimeMethod::harmonic_balance;
+  h.harmonic_balance.harmonics = 2;
+  h.harmonic_balance.residual_drop = 9.0;
+  h.harmonic_balance.max_iters = 6000;
+  h.harmonic_balance.anderson = 5;
+  CoupledSimulation sim(h);
+  ASSERT_EQ(sim.run(), RunStatus::finished);
+  const RunSummary s = sim.summary();
+  ASSERT_TRUE(s.flap_derivatives && s.flap_derivatives->ok);
+  EXPECT_FALSE(s.forced_roll);
+  EXPECT_TRUE(s.harmonic_balance_drop && *s.harmonic_balance_drop > 8.9);
+  const ForcedRollDerivatives& k2 = *s.flap_derivatives;
+  std::printf("flaps: march (dt -> 0) Cr_delta %.6f Cr_deltadot %.6f; K 2: %.6f %.6f\n", ref_delta,
+              ref_dot, k2.Cr_theta, k2.Cr_thetadot);
+  EXPECT_GT(std::abs(ref_delta), 1e-3);
+  EXPECT_NEAR(k2.Cr_theta, ref_delta, 0.01 * std::abs(ref_delta));
+  EXPECT_NEAR(k2.Cr_thetadot, ref_dot, 0.01 * std::abs(ref_dot));
 }
 
 TEST(HarmonicBalance, BadInputIsRefusedNamingTheKey) {
@@ -270,6 +400,23 @@ TEST(HarmonicBalance, BadInputIsRefusedNamingTheKey) {
   EXPECT_EQ(key_of(free), "");
   free.cycle_amplitude_deg = -1.0;
   EXPECT_EQ(key_of(free), "dynamics.cycle_amplitude_deg");
+  // Flaps: the held wing's sine only.
+  SimulationOptions flaps = flapped(2.0, 2.0);
+  flaps.time_method = SimulationOptions::TimeMethod::harmonic_balance;
+  EXPECT_EQ(key_of(flaps), "");
+  SimulationOptions decaying = flaps;
+  decaying.flaps.law.decay = FlapDecay::decaying;
+  EXPECT_EQ(key_of(decaying), "flaps.law");
+  SimulationOptions feedback = flaps;
+  feedback.flaps.feedback = true;
+  feedback.motion.kind = MotionKind::free_roll;
+  EXPECT_EQ(key_of(feedback), "flaps.enabled");
+  SimulationOptions triggered = flaps;
+  triggered.flaps.trigger_after = 0.5;
+  EXPECT_EQ(key_of(triggered), "flaps.trigger_after");
+  SimulationOptions still = flaps;
+  still.flaps.law.frequency = 0.0;
+  EXPECT_EQ(key_of(still), "flaps.frequency");
 }
 
 }  // namespace

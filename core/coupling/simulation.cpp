@@ -17,19 +17,25 @@ namespace wr {
 void MotionOptions::validate() const {
   if (kind == MotionKind::forced_roll) {
     if (!(std::abs(amplitude_deg) <= 90.0))
-      throw InputError("motion.amplitude_deg", "must lie in [-90, 90], got " + std::to_string(amplitude_deg));
+      throw InputError("motion.amplitude_deg",
+                       "must lie in [-90, 90], got " + std::to_string(amplitude_deg));
     if (!(frequency > 0.0 && frequency < 100.0))
-      throw InputError("motion.frequency", "must lie in (0, 100), got " + std::to_string(frequency));
+      throw InputError("motion.frequency",
+                       "must lie in (0, 100), got " + std::to_string(frequency));
   }
   if (!(std::abs(roll_rate) < 10.0))
-    throw InputError("motion.roll_rate_deg", "must lie in (-573, 573) degrees per unit time (10 rad), got " +
-                                                 std::to_string(rad2deg(roll_rate)));
+    throw InputError("motion.roll_rate_deg",
+                     "must lie in (-573, 573) degrees per unit time (10 rad), got " +
+                         std::to_string(rad2deg(roll_rate)));
   if (!(std::abs(theta_deg) <= 180.0))
-    throw InputError("motion.theta_deg", "must lie in [-180, 180], got " + std::to_string(theta_deg));
+    throw InputError("motion.theta_deg",
+                     "must lie in [-180, 180], got " + std::to_string(theta_deg));
   if (analysis.skip_cycles < 0 || analysis.skip_cycles > 10000)
-    throw InputError("motion.skip_cycles", "must lie in [0, 10000], got " + std::to_string(analysis.skip_cycles));
+    throw InputError("motion.skip_cycles",
+                     "must lie in [0, 10000], got " + std::to_string(analysis.skip_cycles));
   if (analysis.use_cycles < 0 || analysis.use_cycles > 10000)
-    throw InputError("motion.fit_cycles", "must lie in [0, 10000] (0: all), got " + std::to_string(analysis.use_cycles));
+    throw InputError("motion.fit_cycles",
+                     "must lie in [0, 10000] (0: all), got " + std::to_string(analysis.use_cycles));
 }
 
 RollState MotionOptions::at(double t, double* acc) const {
@@ -60,15 +66,19 @@ RollState MotionOptions::at(double t, double* acc) const {
 void DynamicsOptions::validate() const {
   roll.validate();
   if (!(std::abs(theta0_deg) <= 90.0))
-    throw InputError("dynamics.theta0_deg", "must lie in [-90, 90], got " + std::to_string(theta0_deg));
+    throw InputError("dynamics.theta0_deg",
+                     "must lie in [-90, 90], got " + std::to_string(theta0_deg));
   if (!(std::abs(theta_dot0_deg) <= 1000.0))
-    throw InputError("dynamics.theta_dot0_deg", "must lie in [-1000, 1000], got " + std::to_string(theta_dot0_deg));
+    throw InputError("dynamics.theta_dot0_deg",
+                     "must lie in [-1000, 1000], got " + std::to_string(theta_dot0_deg));
 }
 
 void TimeOptions::validate(bool steady) const {
   if (steady) return;
-  if (!(dt > 0.0 && dt < 1.0)) throw InputError("time.dt", "must lie in (0, 1), got " + std::to_string(dt));
-  if (!(t_end > 0.0 && t_end < 1e5)) throw InputError("time.t_end", "must lie in (0, 1e5), got " + std::to_string(t_end));
+  if (!(dt > 0.0 && dt < 1.0))
+    throw InputError("time.dt", "must lie in (0, 1), got " + std::to_string(dt));
+  if (!(t_end > 0.0 && t_end < 1e5))
+    throw InputError("time.t_end", "must lie in (0, 1e5), got " + std::to_string(t_end));
   if (t_end < dt) throw InputError("time.t_end", "is shorter than one step dt");
 }
 
@@ -76,23 +86,29 @@ void FlapOptions::validate(double t_end) const {
   if (!enabled) return;
   deformation.validate();
   if (!(std::abs(law.amplitude) <= deg2rad(30.0)))
-    throw InputError("flaps.amplitude_deg", "must lie in [-30, 30], got " + std::to_string(rad2deg(law.amplitude)));
+    throw InputError("flaps.amplitude_deg",
+                     "must lie in [-30, 30], got " + std::to_string(rad2deg(law.amplitude)));
   if (!(law.frequency >= 0.0 && law.frequency < 200.0))
-    throw InputError("flaps.frequency", "must lie in [0, 200), got " + std::to_string(law.frequency));
+    throw InputError("flaps.frequency",
+                     "must lie in [0, 200), got " + std::to_string(law.frequency));
   if (!(law.t0 >= 0.0)) throw InputError("flaps.t0", "must be >= 0, got " + std::to_string(law.t0));
   if (trigger_after >= t_end)
     throw InputError("flaps.trigger_after", "lies past time.t_end = " + std::to_string(t_end));
   if (trigger_after < 0.0 && law.t0 >= t_end)
-    throw InputError("flaps.t0", "t0 = " + std::to_string(law.t0) + " lies past time.t_end = " + std::to_string(t_end));
+    throw InputError("flaps.t0", "t0 = " + std::to_string(law.t0) +
+                                     " lies past time.t_end = " + std::to_string(t_end));
   if (law.decay == FlapDecay::exponential && !(law.tau > 0.0))
-    throw InputError("flaps.tau", "must be positive for the exponential law, got " + std::to_string(law.tau));
+    throw InputError("flaps.tau",
+                     "must be positive for the exponential law, got " + std::to_string(law.tau));
   if (!(law.rate >= 0.0 && law.rate < 1e3))
     throw InputError("flaps.decay_rate", "must lie in [0, 1000), got " + std::to_string(law.rate));
   if (mass_set) mass.validate();
   if (feedback) {
     gains.validate();
     if (trigger_after >= 0.0)
-      throw InputError("flaps.trigger_after", "the C_r trigger starts the open-loop laws; the feedback law starts at flaps.t0");
+      throw InputError(
+          "flaps.trigger_after",
+          "the C_r trigger starts the open-loop laws; the feedback law starts at flaps.t0");
   }
 }
 
@@ -104,44 +120,77 @@ void SimulationOptions::validate() const {
   motion.validate();
   if (motion.kind == MotionKind::free_roll) {
     dynamics.validate();
-    if (solver.steady) throw InputError("solver.steady", "must be false for motion.kind = \"free-roll\"");
+    if (solver.steady)
+      throw InputError("solver.steady", "must be false for motion.kind = \"free-roll\"");
   }
   time.validate(solver.steady);
   stability.validate();
   for (double a : continuation_alpha_deg)
     if (!(a > -60.0 && a < 60.0))
-      throw InputError("solver.continuation_alpha_deg", "incidence " + std::to_string(a) + " lies outside (-60, 60)");
+      throw InputError("solver.continuation_alpha_deg",
+                       "incidence " + std::to_string(a) + " lies outside (-60, 60)");
   if (continuation_alpha_deg.size() > 50)
-    throw InputError("solver.continuation_alpha_deg", "at most 50 stages, got " + std::to_string(continuation_alpha_deg.size()));
+    throw InputError("solver.continuation_alpha_deg",
+                     "at most 50 stages, got " + std::to_string(continuation_alpha_deg.size()));
   if (solver.impose_symmetry && perturbation != 0.0)
-    throw InputError("solver.impose_symmetry", "cannot hold a flow seeded by solver.perturbation symmetric");
+    throw InputError("solver.impose_symmetry",
+                     "cannot hold a flow seeded by solver.perturbation symmetric");
   if (time_method == TimeMethod::harmonic_balance) {
     harmonic_balance.validate();
     if (solver.steady)
-      throw InputError("solver.time_method", "harmonic balance solves a periodic motion: it needs solver.steady = false");
+      throw InputError("solver.time_method",
+                       "harmonic balance solves a periodic motion: it needs solver.steady = false");
     if (motion.kind == MotionKind::free_roll) {
+      if (flaps.enabled)
+        throw InputError("flaps.enabled",
+                         "harmonic balance of a free wing with flaps is not built (the flaps' law "
+                         "has a frequency "
+                         "of its own, so the response is not periodic in the cycle's)");
       if (!(cycle_amplitude_deg >= 0.0 && cycle_amplitude_deg < 90.0))
         throw InputError("dynamics.cycle_amplitude_deg",
-                         "harmonic balance of a free wing: the cycle's amplitude in (0, 90) degrees, or 0 for the cycle "
+                         "harmonic balance of a free wing: the cycle's amplitude in (0, 90) "
+                         "degrees, or 0 for the cycle "
                          "of the study's dynamics.damping");
       if (!(cycle_amplitude_guess_deg > 0.0 && cycle_amplitude_guess_deg < 90.0))
         throw InputError("dynamics.cycle_amplitude_guess_deg", "must lie in (0, 90) degrees");
       if (!(cycle_frequency_guess >= 0.0 && cycle_frequency_guess < 1000.0))
         throw InputError("dynamics.cycle_frequency_guess", "must lie in [0, 1000)");
+    } else if (flaps.enabled) {
+      // The flaps' sine is the periodic motion, on the held wing.
+      if (motion.kind != MotionKind::fixed)
+        throw InputError(
+            "motion.kind",
+            "harmonic balance with flaps: the wing held (\"fixed\"), the flaps' sine the motion");
+      if (flaps.feedback)
+        throw InputError(
+            "flaps.law",
+            "harmonic balance needs a prescribed periodic flap motion, not the feedback law");
+      if (flaps.law.decay != FlapDecay::none)
+        throw InputError("flaps.law",
+                         "harmonic balance needs a periodic flap motion: law = \"sine\" (a "
+                         "decaying law is not periodic)");
+      if (!(flaps.law.frequency > 0.0))
+        throw InputError("flaps.frequency", "harmonic balance needs a flap frequency > 0");
+      if (flaps.trigger_after >= 0.0)
+        throw InputError(
+            "flaps.trigger_after",
+            "harmonic balance has no start to trigger: the flaps move throughout the period");
     } else if (motion.kind != MotionKind::forced_roll) {
       throw InputError("solver.time_method",
-                       "harmonic balance needs a periodic motion: motion.kind = \"forced-roll\", or \"free-roll\" "
+                       "harmonic balance needs a periodic motion: motion.kind = \"forced-roll\", "
+                       "or \"free-roll\" "
                        "with dynamics.cycle_amplitude_deg");
     } else if (!(motion.frequency > 0.0)) {
       throw InputError("motion.frequency", "harmonic balance needs a frequency > 0");
     }
-    if (flaps.enabled) throw InputError("solver.time_method", "harmonic balance with flaps is not built yet");
   }
   if (stability.modes > 0 && !solver.steady)
     throw InputError("stability.modes", "analyses a steady flow: it needs solver.steady = true");
-  if (!(reference.area > 0.0)) throw InputError("reference.area", "must be positive, got " + std::to_string(reference.area));
+  if (!(reference.area > 0.0))
+    throw InputError("reference.area", "must be positive, got " + std::to_string(reference.area));
   if (!(reference.length > 0.0))
-    throw InputError("reference.length", "must be positive, got " + std::to_string(reference.length));
+    throw InputError("reference.length",
+                     "must be positive, got " + std::to_string(reference.length));
   const double t_end = solver.steady ? 0.0 : time.t_end;
   if (disturbance.t >= 0.0) {
     if (motion.kind != MotionKind::free_roll)
@@ -150,35 +199,45 @@ void SimulationOptions::validate() const {
   }
   if (flaps.enabled) {
     if (grid.mode == GridMode::three_d)
-      throw InputError("flaps.enabled", "flaps are not supported in 3-D (case.mode = \"3d\"); they move conical grids only");
-    if (solver.steady) throw InputError("flaps.enabled", "flaps need a time-accurate study (solver.steady = false)");
+      throw InputError(
+          "flaps.enabled",
+          "flaps are not supported in 3-D (case.mode = \"3d\"); they move conical grids only");
+    if (solver.steady)
+      throw InputError("flaps.enabled", "flaps need a time-accurate study (solver.steady = false)");
     if (motion.kind != MotionKind::free_roll && motion.kind != MotionKind::fixed)
       throw InputError("flaps.enabled", "flaps go with motion.kind = \"free-roll\" or \"fixed\"");
-    if (geometry.body != Body::delta) throw InputError("flaps.enabled", "flaps need geometry.body = \"delta\"");
+    if (geometry.body != Body::delta)
+      throw InputError("flaps.enabled", "flaps need geometry.body = \"delta\"");
     if (flaps.feedback && motion.kind != MotionKind::free_roll)
-      throw InputError("flaps.law", "the feedback law measures the roll: it needs motion.kind = \"free-roll\"");
+      throw InputError("flaps.law",
+                       "the feedback law measures the roll: it needs motion.kind = \"free-roll\"");
     flaps.validate(time.t_end);
     if (flaps.mass_set && motion.kind == MotionKind::free_roll) {
       // Eq. 15 with the flaps still must be Eq. 16: its composite inertia is the wing's.
       const double composite = flaps.mass.composite_inertia();
       if (!(std::abs(composite - dynamics.roll.inertia) <= 1e-6 * dynamics.roll.inertia))
-        throw InputError("flaps.ixx1", "the flaps' mass gives Eq. 15 a composite inertia of " + std::to_string(composite) +
-                                           ", not dynamics.inertia = " + std::to_string(dynamics.roll.inertia) +
-                                           " (ixx1 + 2 ixx2 - m2 l2^2 / 2 - m2 l1 l2 must equal it)");
+        throw InputError("flaps.ixx1",
+                         "the flaps' mass gives Eq. 15 a composite inertia of " +
+                             std::to_string(composite) +
+                             ", not dynamics.inertia = " + std::to_string(dynamics.roll.inertia) +
+                             " (ixx1 + 2 ixx2 - m2 l2^2 / 2 - m2 l1 l2 must equal it)");
     }
   }
   if (!(std::abs(perturbation) < 0.1))
-    throw InputError("solver.perturbation", "must lie in (-0.1, 0.1), got " + std::to_string(perturbation));
+    throw InputError("solver.perturbation",
+                     "must lie in (-0.1, 0.1), got " + std::to_string(perturbation));
   if (!(std::abs(march_seed) < 0.1))
-    throw InputError("solver.march_seed", "must lie in (-0.1, 0.1), got " + std::to_string(march_seed));
+    throw InputError("solver.march_seed",
+                     "must lie in (-0.1, 0.1), got " + std::to_string(march_seed));
   if (march_seed != 0.0 && solver.steady)
     throw InputError("solver.march_seed", "seeds a time-accurate run: needs solver.steady = false");
 }
 
 WingFlapProperties SimulationOptions::flap_mass() const {
-  return flaps.mass_set ? flaps.mass
-                        : WingFlapProperties::uniform_plate(dynamics.roll.inertia, geometry.semi_span(),
-                                                            flaps.deformation.hinge_fraction);
+  return flaps.mass_set
+             ? flaps.mass
+             : WingFlapProperties::uniform_plate(dynamics.roll.inertia, geometry.semi_span(),
+                                                 flaps.deformation.hinge_fraction);
 }
 
 // ---------------------------------------------------------------------------
@@ -206,17 +265,21 @@ std::vector<double> point_pressure(const FlowSolver& solver) {
   return p;
 }
 
-long step_of(double t, double dt) { return std::lround(t / dt); }
+long step_of(double t, double dt) {
+  return std::lround(t / dt);
+}
 
 // The flaps join the march after its start (a fresh run's first row is that of
 // the wing alone: with the flaps at rest Eq. 15 is Eq. 16).
-void attach_flaps(CoupledMarch& march, const SimulationOptions& o, const WingFlapProperties& mass, FlowSolver& solver,
-                  FlapDeformer& deformer, DeformationReport& last) {
-  march.set_flaps(o.flaps.law, mass, o.flaps.model, [&o, &solver, &deformer, &last](double, const FlapMotion& f) {
-    if (o.flaps.deformation.pressure_coefficient > 0.0) deformer.set_pressure(point_pressure(solver));
-    last = deformer.advance(f.angle, o.time.dt);
-    solver.move_grid(deformer.points());
-  });
+void attach_flaps(CoupledMarch& march, const SimulationOptions& o, const WingFlapProperties& mass,
+                  FlowSolver& solver, FlapDeformer& deformer, DeformationReport& last) {
+  march.set_flaps(o.flaps.law, mass, o.flaps.model,
+                  [&o, &solver, &deformer, &last](double, const FlapMotion& f) {
+                    if (o.flaps.deformation.pressure_coefficient > 0.0)
+                      deformer.set_pressure(point_pressure(solver));
+                    last = deformer.advance(f.angle, o.time.dt);
+                    solver.move_grid(deformer.points());
+                  });
   if (o.flaps.feedback) march.set_flap_feedback(FlapFeedback(o.flaps.gains, o.time.dt));
   if (o.flaps.trigger_after >= 0.0) march.set_flap_trigger(o.flaps.trigger_after);
 }
@@ -228,16 +291,19 @@ CoupledSimulation::CoupledSimulation(const SimulationOptions& options)
   build();
 }
 
-CoupledSimulation::CoupledSimulation(const SimulationOptions& options, const std::filesystem::path& checkpoint)
+CoupledSimulation::CoupledSimulation(const SimulationOptions& options,
+                                     const std::filesystem::path& checkpoint)
     : options_(options), base_(Grid::make(options.geometry, options.grid)) {
-  if (options.solver.steady) throw InputError("--restart", "needs a time-accurate study (solver.steady = false)");
+  if (options.solver.steady)
+    throw InputError("--restart", "needs a time-accurate study (solver.steady = false)");
   build();
   restore(read_checkpoint(checkpoint, base_));
 }
 
 CoupledSimulation::CoupledSimulation(const SimulationOptions& options, const Checkpoint& checkpoint)
     : options_(options), base_(Grid::make(options.geometry, options.grid)) {
-  if (options.solver.steady) throw InputError("--restart", "needs a time-accurate study (solver.steady = false)");
+  if (options.solver.steady)
+    throw InputError("--restart", "needs a time-accurate study (solver.steady = false)");
   build();
   if (checkpoint.ni != base_.ni() || checkpoint.nj != base_.nj() || checkpoint.nk != base_.nk() ||
       checkpoint.grid_signature != base_signature_)
@@ -247,7 +313,8 @@ CoupledSimulation::CoupledSimulation(const SimulationOptions& options, const Che
 
 void CoupledSimulation::restore(const Checkpoint& c) {
   if (c.flaps && !options_.flaps.enabled)
-    throw InputError("--restart", "the checkpoint has moving flaps; the study has none (flaps.enabled)");
+    throw InputError("--restart",
+                     "the checkpoint has moving flaps; the study has none (flaps.enabled)");
   solver_->restore(c.flow);
   march_->restore(c.march);
   history_ = c.history;
@@ -285,16 +352,18 @@ void CoupledSimulation::build() {
     const int ramp = 200;
     const double probe_angle =
         o.flaps.feedback ? std::min(o.flaps.gains.max_angle, deg2rad(30.0)) : o.flaps.law.amplitude;
-    for (int n = 1; n <= ramp; ++n) probe.advance(probe_angle * std::sin(0.5 * kPi * n / ramp), o.time.dt);
+    for (int n = 1; n <= ramp; ++n)
+      probe.advance(probe_angle * std::sin(0.5 * kPi * n / ramp), o.time.dt);
     Grid trial = base_;
     try {
       trial.move_points(probe.points());
     } catch (const std::runtime_error& e) {
       throw InputError(o.flaps.feedback ? "flaps.max_angle_deg" : "flaps.amplitude_deg",
                        "a deflection of " + std::to_string(rad2deg(probe_angle)) +
-                                                  " degrees folds the grid (" + e.what() + ")");
+                           " degrees folds the grid (" + e.what() + ")");
     }
-    deformer_ = std::make_unique<FlapDeformer>(base_, o.geometry.semi_span(), o.flow.mach, o.flaps.deformation);
+    deformer_ = std::make_unique<FlapDeformer>(base_, o.geometry.semi_span(), o.flow.mach,
+                                               o.flaps.deformation);
     history_.enable_flaps();
   }
   if (o.solver.steady) return;
@@ -355,10 +424,12 @@ const SteadyReport& CoupledSimulation::start() {
   governor_->end();
   if (!steady_.backoffs.empty()) {
     std::ostringstream os;
-    os << "the steady iteration backed off " << steady_.backoffs.size() << " time(s) (first at iteration "
-       << steady_.backoffs.front().iteration << ": " << steady_.backoffs.front().reason << "); it ramped to CFL "
-       << steady_.final_cfl << " over " << steady_.backoffs.back().ramp << " iterations and went on";
-    warnings_.push_back(os.str());  // reported with the summary (a failing run ends on its error alone)
+    os << "the steady iteration backed off " << steady_.backoffs.size()
+       << " time(s) (first at iteration " << steady_.backoffs.front().iteration << ": "
+       << steady_.backoffs.front().reason << "); it ramped to CFL " << steady_.final_cfl << " over "
+       << steady_.backoffs.back().ramp << " iterations and went on";
+    warnings_.push_back(
+        os.str());  // reported with the summary (a failing run ends on its error alone)
   }
   const double asym0 = analysis::wall_asymmetry(*solver_);
   start_symmetric_ = asym0 < 1e-6;
@@ -368,7 +439,8 @@ const SteadyReport& CoupledSimulation::start() {
     if (asym0 < 1e-6 && body0.theta == 0.0 && body0.rate == 0.0) {
       char line[300];
       std::snprintf(line, sizeof line,
-                    "the steady flow at theta = 0 is symmetric (C_r = %.2e) and the wing starts at rest: nothing "
+                    "the steady flow at theta = 0 is symmetric (C_r = %.2e) and the wing starts at "
+                    "rest: nothing "
                     "will set it rolling; set dynamics.theta0_deg or theta_dot0_deg",
                     L0.Cr);
       warnings_.emplace_back(line);
@@ -378,7 +450,8 @@ const SteadyReport& CoupledSimulation::start() {
   if (o.solver.steady) {
     if (o.stability.modes > 0) {
       // The least-stable modes of the converged flow (each operation a linearised march).
-      const int expected = o.stability.krylov_size() + 2 * o.stability.modes;  // and the pairs' residuals
+      const int expected =
+          o.stability.krylov_size() + 2 * o.stability.modes;  // and the pairs' residuals
       governor_->begin();
       stability_ = flow_stability(*solver_, s0, o.stability, [&](int n) {
         governor_->end();
@@ -389,7 +462,8 @@ const SteadyReport& CoupledSimulation::start() {
       if (!stability_->converged) {
         std::ostringstream os;
         os << "the stability analysis did not converge in " << stability_->restarts << " restarts ("
-           << stability_->operations << " linearised marches): the modes given are the last Ritz estimates";
+           << stability_->operations
+           << " linearised marches): the modes given are the last Ritz estimates";
         warnings_.push_back(os.str());
       }
     }
@@ -409,8 +483,8 @@ const SteadyReport& CoupledSimulation::start() {
 
 void CoupledSimulation::record_row() {
   const MarchState& m = march_->state();
-  history_.append({m.t, m.body.theta, m.body.rate, m.body.acceleration, m.cr, m.cn, m.last_drop, m.flap.angle,
-                   m.flap.rate, m.flap.acceleration});
+  history_.append({m.t, m.body.theta, m.body.rate, m.body.acceleration, m.cr, m.cn, m.last_drop,
+                   m.flap.angle, m.flap.rate, m.flap.acceleration});
 }
 
 void CoupledSimulation::advance() {
@@ -441,6 +515,37 @@ RunStatus CoupledSimulation::run_harmonic_balance(const std::atomic<bool>* stop)
   int total_iterations = 0, solves = 0;
   std::vector<double> cr, cn;
   MotionOptions motion = o.motion;
+  // Flaps: the periodic motion is theirs, theta21 = A sin(k (t - t0)) over the whole
+  // period (no start).  Each instance's grid is the march's own: the ND equations
+  // marched at about the study's dt (a whole number of steps between instances) from
+  // the undeformed grid through three periods of the sine, the last one sampled at the
+  // instances (the deformation lags the wall by its diffusion; its transient has gone
+  // where the displacement is not negligible: docs/validation.md section 32).
+  std::function<std::vector<Vec3>(double)> flap_points;
+  std::vector<std::vector<Vec3>> instance_points;
+  if (o.flaps.enabled) {
+    const FlapLaw& law = o.flaps.law;
+    const int N = 2 * o.harmonic_balance.harmonics + 1;
+    const double T = 2.0 * kPi / law.frequency;
+    const int per = std::max(1, static_cast<int>(std::ceil(T / N / o.time.dt)));
+    const double h = T / (N * per);
+    FlapDeformer deformer(base_, o.geometry.semi_span(), o.flow.mach, o.flaps.deformation);
+    const int periods = 3;
+    instance_points.resize(static_cast<size_t>(N));
+    for (long s = 1; s <= static_cast<long>(periods) * N * per; ++s) {
+      const double t = static_cast<double>(s) * h;
+      deformer.advance(law.amplitude * std::sin(law.frequency * (t - law.t0)), h);
+      const long in_last = s - static_cast<long>(periods - 1) * N * per;  // the last period's step
+      if (in_last >= 0 && in_last % per == 0 && in_last / per < N)
+        instance_points[static_cast<size_t>(in_last / per)] = deformer.points();
+      if (s == static_cast<long>(periods) * N * per)
+        instance_points[0] = deformer.points();  // t = 3T is t = 0
+    }
+    flap_points = [&instance_points, T, N](double t) {
+      const long m = std::lround(t / T * N);
+      return instance_points[static_cast<size_t>(((m % N) + N) % N)];
+    };
+  }
   // The periodic flow of the roll theta = A sin(w t) (the forced motion, or the free
   // wing's cycle being sought): its instances, loads and first harmonics.
   auto periodic = [&](double A, double w) {
@@ -448,8 +553,9 @@ RunStatus CoupledSimulation::run_harmonic_balance(const std::atomic<bool>* stop)
     motion.amplitude_deg = rad2deg(A);
     motion.frequency = w;
     if (free) motion.theta_deg = 0.0;
-    hb_ = std::make_unique<HarmonicBalance>(solver_->grid(), o.flow, o.solver, *solver_,
-                                            [&motion](double t) { return motion.at(t); }, w, o.harmonic_balance);
+    hb_ = std::make_unique<HarmonicBalance>(
+        solver_->grid(), o.flow, o.solver, *solver_, [&motion](double t) { return motion.at(t); },
+        w, o.harmonic_balance, flap_points);
     governor_->begin();
     ++solves;
     double r0 = 0.0;
@@ -457,7 +563,8 @@ RunStatus CoupledSimulation::run_harmonic_balance(const std::atomic<bool>* stop)
         [&](int it, double r) {
           if (it == 0) r0 = r;
           if (!observers_.harmonic_balance_iteration) return;
-          const double reached = r0 > 0.0 && r > 0.0 ? std::log10(r0 / r) / o.harmonic_balance.residual_drop : 0.0;
+          const double reached =
+              r0 > 0.0 && r > 0.0 ? std::log10(r0 / r) / o.harmonic_balance.residual_drop : 0.0;
           observers_.harmonic_balance_iteration(solves, it + 1, std::clamp(reached, 0.0, 1.0), r);
         },
         stop, &interrupted);
@@ -495,11 +602,48 @@ RunStatus CoupledSimulation::run_harmonic_balance(const std::atomic<bool>* stop)
   try {
     if (free) {
       const double I = o.dynamics.roll.inertia, k = o.dynamics.roll.stiffness;
-      const double w0 = o.cycle_frequency_guess > 0.0 ? o.cycle_frequency_guess : k > 0.0 ? std::sqrt(k / I) : 1.5;
+      const double w0 = o.cycle_frequency_guess > 0.0 ? o.cycle_frequency_guess
+                        : k > 0.0                     ? std::sqrt(k / I)
+                                                      : 1.5;
       hb_cycle_ = o.cycle_amplitude_deg > 0.0
                       ? free_cycle_at_amplitude(periodic, I, k, deg2rad(o.cycle_amplitude_deg), w0)
                       : free_cycle_at_damping(periodic, I, k, o.dynamics.roll.damping,
                                               deg2rad(o.cycle_amplitude_guess_deg), w0);
+    } else if (o.flaps.enabled) {
+      try {
+        periodic(0.0, o.flaps.law.frequency);
+      } catch (const Interrupted&) {
+        throw;
+      } catch (const DivergenceError&) {
+        throw;
+      } catch (const InputError&) {
+        throw;
+      } catch (const std::runtime_error& e) {
+        throw InputError("flaps.amplitude_deg", std::string("a deflection of ") +
+                                                    std::to_string(rad2deg(o.flaps.law.amplitude)) +
+                                                    " degrees folds the grid (" + e.what() + ")");
+      }
+      // The flaps' derivatives from the instances' moment against theta21.
+      const int n = hb_->instances();
+      const double A = o.flaps.law.amplitude, k = o.flaps.law.frequency;
+      double c0 = 0.0, c1 = 0.0, c2 = 0.0;
+      for (int m = 0; m < n; ++m) {
+        const double ph = k * (hb_->time(m) - o.flaps.law.t0), c = cr[static_cast<size_t>(m)];
+        c0 += c / n;
+        c1 += 2.0 * c * std::sin(ph) / n;
+        c2 += 2.0 * c * std::cos(ph) / n;
+      }
+      ForcedRollDerivatives d;
+      d.ok = !interrupted;
+      d.cycles_used = 1;
+      d.t_end = 2.0 * kPi / k;
+      d.Cr_mean = c0;
+      d.Cr_theta = A != 0.0 ? c1 / A : 0.0;
+      d.Cr_thetadot = A != 0.0 ? c2 / (A * k) : 0.0;
+      d.energy_per_cycle = kPi * A * c2;
+      d.cycle_thetadot = {d.Cr_thetadot};
+      hb_flap_derivatives_ = d;
+      hb_derivatives_.reset();
     } else {
       periodic(deg2rad(o.motion.amplitude_deg), o.motion.frequency);
     }
@@ -515,10 +659,11 @@ RunStatus CoupledSimulation::run_harmonic_balance(const std::atomic<bool>* stop)
   // A mirror-symmetric steady start (and no flaps: refused) makes the cycle half-wave
   // symmetric: its even harmonics are aliases, left out.
   if (hb_cycle_ && !cr.empty())
-    add_roll_harmonics(*hb_cycle_, cr, o.dynamics.roll.inertia, hb_cycle_->damping, o.dynamics.roll.stiffness,
-                       start_symmetric_.value_or(false));
+    add_roll_harmonics(*hb_cycle_, cr, o.dynamics.roll.inertia, hb_cycle_->damping,
+                       o.dynamics.roll.stiffness, start_symmetric_.value_or(false));
   // One period reconstructed from the instances.
   history_ = RollHistory{};
+  if (o.flaps.enabled) history_.enable_flaps();
   if (hb_ && !cr.empty()) {
     const double w = hb_->omega(), T = 2.0 * kPi / w;
     const int samples = std::max(8 * hb_->instances(), 64);
@@ -526,8 +671,16 @@ RunStatus CoupledSimulation::run_harmonic_balance(const std::atomic<bool>* stop)
       const double t = T * s / samples;
       double acc = 0.0;
       const RollState st = hb_cycle_ ? cycle_roll(*hb_cycle_, t, &acc) : motion.at(t, &acc);
-      history_.append({t, st.theta, st.rate, acc, trigonometric_interpolate(cr, w, t), trigonometric_interpolate(cn, w, t),
-                       hb_report_->drop(), 0.0, 0.0, 0.0});
+      FlapMotion f{0.0, 0.0, 0.0};
+      if (o.flaps.enabled) {
+        const FlapLaw& law = o.flaps.law;
+        const double ph = law.frequency * (t - law.t0);
+        f = {law.amplitude * std::sin(ph), law.amplitude * law.frequency * std::cos(ph),
+             -law.amplitude * law.frequency * law.frequency * std::sin(ph)};
+      }
+      history_.append({t, st.theta, st.rate, acc, trigonometric_interpolate(cr, w, t),
+                       trigonometric_interpolate(cn, w, t), hb_report_->drop(), f.angle, f.rate,
+                       f.acceleration});
     }
   }
   if (interrupted) {
@@ -547,7 +700,8 @@ RunStatus CoupledSimulation::run_until(double t, const std::atomic<bool>* stop) 
   const auto t_march = std::chrono::steady_clock::now();
   const std::clock_t cpu_march = std::clock();
   auto account = [&] {
-    march_wall_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t_march).count();
+    march_wall_s_ +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t_march).count();
     // CPU time of the march (all threads): steadier than wall time on a shared machine.
     march_cpu_s_ += static_cast<double>(std::clock() - cpu_march) / CLOCKS_PER_SEC;
     marched_ = true;
@@ -562,11 +716,14 @@ RunStatus CoupledSimulation::run_until(double t, const std::atomic<bool>* stop) 
     if (observers_.snapshot)
       for (double ts : schedule_.snapshots)
         if (step_of(ts, dt) == m) observers_.snapshot(*this, tm);
-    if (observers_.checkpoint && (schedule_.checkpoint_every_steps > 0 || schedule_.checkpoint_every_s > 0.0)) {
+    if (observers_.checkpoint &&
+        (schedule_.checkpoint_every_steps > 0 || schedule_.checkpoint_every_s > 0.0)) {
       const auto now = std::chrono::steady_clock::now();
-      const bool by_steps = schedule_.checkpoint_every_steps > 0 && (m - first_step_) % schedule_.checkpoint_every_steps == 0;
+      const bool by_steps = schedule_.checkpoint_every_steps > 0 &&
+                            (m - first_step_) % schedule_.checkpoint_every_steps == 0;
       const bool by_time = schedule_.checkpoint_every_s > 0.0 &&
-                           std::chrono::duration<double>(now - last_periodic_).count() >= schedule_.checkpoint_every_s;
+                           std::chrono::duration<double>(now - last_periodic_).count() >=
+                               schedule_.checkpoint_every_s;
       if (by_steps || by_time) {
         observers_.checkpoint(*this, CheckpointReason::periodic, tm);
         last_periodic_ = std::chrono::steady_clock::now();
@@ -579,7 +736,8 @@ RunStatus CoupledSimulation::run_until(double t, const std::atomic<bool>* stop) 
     }
   }
   account();
-  if (observers_.checkpoint) observers_.checkpoint(*this, CheckpointReason::final, march_->state().t);
+  if (observers_.checkpoint)
+    observers_.checkpoint(*this, CheckpointReason::final, march_->state().t);
   return RunStatus::finished;
 }
 
@@ -590,8 +748,12 @@ RollState CoupledSimulation::frame() const {
   return o.motion.at(0.0);
 }
 
-double CoupledSimulation::time() const { return march_ ? march_->state().t : 0.0; }
-long CoupledSimulation::step() const { return march_ ? march_->state().step : 0; }
+double CoupledSimulation::time() const {
+  return march_ ? march_->state().t : 0.0;
+}
+long CoupledSimulation::step() const {
+  return march_ ? march_->state().step : 0;
+}
 
 Checkpoint CoupledSimulation::checkpoint() const {
   if (!march_) throw std::logic_error("checkpoint: a steady study has no time march");
@@ -643,8 +805,25 @@ RunSummary CoupledSimulation::summary() const {
     if (o.motion.kind == MotionKind::forced_roll || hb_derivatives_)
       r.forced_roll = hb_derivatives_ ? *hb_derivatives_
                                       : analyse_forced_roll(history_.t, history_.cr, history_.theta,
-                                                            deg2rad(o.motion.amplitude_deg), o.motion.frequency,
-                                                            o.motion.analysis);
+                                                            deg2rad(o.motion.amplitude_deg),
+                                                            o.motion.frequency, o.motion.analysis);
+    if (hb_flap_derivatives_) {
+      r.flap_derivatives = hb_flap_derivatives_;
+    } else if (o.flaps.enabled && o.motion.kind == MotionKind::fixed && !o.flaps.feedback &&
+               o.flaps.law.decay == FlapDecay::none && o.flaps.law.frequency > 0.0 &&
+               o.flaps.trigger_after < 0.0 && history_.has_flaps()) {
+      // The march: whole cycles of the flaps' sine from t0, as a forced roll's are analysed.
+      std::vector<double> t, cr, flap;
+      for (size_t m = 0; m < history_.size(); ++m)
+        if (history_.t[m] >= o.flaps.law.t0 - 1e-12) {
+          t.push_back(history_.t[m] - o.flaps.law.t0);
+          cr.push_back(history_.cr[m]);
+          flap.push_back(history_.flap[m]);
+        }
+      if (!t.empty())
+        r.flap_derivatives = analyse_forced_roll(t, cr, flap, o.flaps.law.amplitude,
+                                                 o.flaps.law.frequency, o.motion.analysis);
+    }
     if (hb_report_) {
       r.steps = hb_report_->iterations;
       r.limit_cycle.reset();
@@ -659,18 +838,31 @@ RunSummary CoupledSimulation::summary() const {
       r.flap_max_deg = rad2deg(flap_max_);
       r.nd_residual_max = nd_worst_;
       r.grid_min_volume_ratio = grid_quality(solver_->grid(), base_).min_volume_ratio;
+      if (hb_) {
+        // The period's instances: their deflections and their grids.
+        const double A = std::abs(o.flaps.law.amplitude);
+        r.flap_effort = 0.5 * A * A * 2.0 * kPi / hb_->omega();
+        r.flap_max_deg = rad2deg(A);
+        r.flap_t0 = o.flaps.law.t0;
+        double worst = 1.0;
+        for (int m = 0; m < hb_->instances(); ++m)
+          worst = std::min(worst, grid_quality(hb_->solver(m).grid(), base_).min_volume_ratio);
+        r.grid_min_volume_ratio = worst;
+      }
     }
   }
   const double sweeps = o.solver.steady ? 1.0 : o.solver.subiterations;
   r.threads = governor_->stats();
-  r.cell_steps_per_s = static_cast<double>(r.cells) * static_cast<double>(r.steps) * sweeps / r.wall_s;
+  r.cell_steps_per_s =
+      static_cast<double>(r.cells) * static_cast<double>(r.steps) * sweeps / r.wall_s;
   const Loads L = solver_->loads(frame(), o.reference);
   r.CN = L.CN;
   r.Cr = L.Cr;
   r.CY = L.CY;
   r.wall_cp_asymmetry = analysis::wall_asymmetry(*solver_);
   r.flow_asymmetry = analysis::field_asymmetry(*solver_);
-  if (solver_->grid().is_conical() && o.geometry.body == Body::delta) r.vortices = analysis::vortex_cores(*solver_, 0);
+  if (solver_->grid().is_conical() && o.geometry.body == Body::delta)
+    r.vortices = analysis::vortex_cores(*solver_, 0);
   r.warnings = warnings_;
   // A shock at the far field: measured from the outer cells; for a cone at zero
   // incidence also from Taylor-Maccoll against the outer radius.
@@ -681,7 +873,8 @@ RunSummary CoupledSimulation::summary() const {
     const int k = solver_->grid().layer_at(0.8);
     r.cone_surface_cp = analysis::mean_surface_cp(*solver_, k);
     r.shock_angle_deg = rad2deg(analysis::conical_shock_angle(*solver_, k));
-    const auto tm = theory::taylor_maccoll(o.flow.mach, deg2rad(o.geometry.cone_half_angle_deg), o.flow.gamma);
+    const auto tm =
+        theory::taylor_maccoll(o.flow.mach, deg2rad(o.geometry.cone_half_angle_deg), o.flow.gamma);
     if (tm.ok) {
       r.tm_surface_cp = tm.surface_cp;
       r.tm_shock_angle_deg = rad2deg(tm.shock_angle);
@@ -691,7 +884,8 @@ RunSummary CoupledSimulation::summary() const {
   if (r.shock_at_far_field) {
     char line[300];
     std::snprintf(line, sizeof line,
-                  "the shock reaches the far field (outer |p - p_inf| / q %.3f%s): the outer boundary disturbs the "
+                  "the shock reaches the far field (outer |p - p_inf| / q %.3f%s): the outer "
+                  "boundary disturbs the "
                   "solution; increase grid.outer_radius",
                   r.outer_pressure_deviation,
                   r.tm_shock_angle_deg ? (", Taylor-Maccoll shock at radius " +

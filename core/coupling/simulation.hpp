@@ -179,6 +179,10 @@ struct RunSummary {
   std::optional<LimitCycle> limit_cycle;  // time-accurate runs (theta in degrees)
   std::optional<double> theta_final_deg;
   std::optional<ForcedRollDerivatives> forced_roll;  // forced-roll runs
+  /// The held wing with its flaps' sine theta21 = A sin(k (t - t0)): the moment's first
+  /// harmonics against theta21 (Cr_theta, Cr_thetadot read per rad of theta21 and of its
+  /// rate), as forced roll has them against theta.
+  std::optional<ForcedRollDerivatives> flap_derivatives;
   // Harmonic-balance runs: the periodic solve's residual drop (orders), iterations, instances.
   std::optional<double> harmonic_balance_drop;
   std::optional<int> harmonic_balance_iterations, harmonic_balance_instances;
@@ -283,7 +287,7 @@ class CoupledSimulation {
   std::unique_ptr<ThreadGovernor> governor_;  // the team of each step (mutable: summary() reads it)
   std::unique_ptr<HarmonicBalance> hb_;
   std::optional<HarmonicBalanceReport> hb_report_;
-  std::optional<ForcedRollDerivatives> hb_derivatives_;
+  std::optional<ForcedRollDerivatives> hb_derivatives_, hb_flap_derivatives_;
   std::optional<FreeCycle> hb_cycle_;
 };
 

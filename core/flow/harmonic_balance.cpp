@@ -61,7 +61,8 @@ double HarmonicBalanceReport::drop() const {
 HarmonicBalance::HarmonicBalance(const Grid& grid, const FlowConditions& flow,
                                  const SolverOptions& solver, const FlowSolver& start,
                                  std::function<RollState(double)> motion, double omega,
-                                 const HarmonicBalanceOptions& options)
+                                 const HarmonicBalanceOptions& options,
+                                 const std::function<std::vector<Vec3>(double)>& deform)
     : omega_(omega), options_(options) {
   options_.validate();
   if (!(omega > 0.0))
@@ -90,6 +91,23 @@ HarmonicBalance::HarmonicBalance(const Grid& grid, const FlowConditions& flow,
     s.qn.clear();
     s.qnm1.clear();
     solvers_.back()->restore(s);
+  }
+  if (deform) {
+    // Each instance's points, and their velocities: the spectral derivative of the
+    // displacements from `grid` (a component that never moves has exactly zero rate).
+    std::vector<std::vector<Vec3>> X(static_cast<size_t>(n));
+    for (int m = 0; m < n; ++m) X[static_cast<size_t>(m)] = deform(times_[static_cast<size_t>(m)]);
+    const std::vector<Vec3>& X0 = grid.points();
+    for (int m = 0; m < n; ++m) {
+      std::vector<Vec3> v(X0.size(), Vec3::Zero());
+      for (int l = 0; l < n; ++l) {
+        if (l == m) continue;
+        const double d = D_(m, l);
+        const std::vector<Vec3>& Xl = X[static_cast<size_t>(l)];
+        for (size_t p = 0; p < v.size(); ++p) v[p] += d * (Xl[p] - X0[p]);
+      }
+      solvers_[static_cast<size_t>(m)]->set_instance_motion(X[static_cast<size_t>(m)], v);
+    }
   }
 }
 

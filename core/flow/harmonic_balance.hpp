@@ -9,9 +9,13 @@
 // a division per harmonic), the second the flow's own factored operator per instance
 // (a = the largest V / dtau of the instances).  With the source explicit a mode of D
 // grows in pseudo-time at any CFL (i k omega is imaginary); with it in the operator
-// the iteration is stable at a quarter of the steady CFL, with dtau K omega <= 1/2.  Rigid motions only: the grid is fixed in the body
-// frame and each instance has its own frame state (angle, rate), so the geometric
-// conservation law is the steady one.  docs/theory.md "Harmonic balance".
+// the iteration is stable at a quarter of the steady CFL, with dtau K omega <= 1/2.
+// Each instance has its own frame state (angle, rate); a rigid grid is fixed in the
+// body frame, so its geometric conservation law is the steady one.  A deforming grid
+// (the flaps) has its own points at each instance, moving with the spectral derivative
+// of the displacements, and the time derivative in the form V dQ/dt + Q dV/dt with dV/dt
+// the sum of the faces' grid fluxes, which keeps a uniform flow uniform (the GCL).
+// docs/theory.md "Harmonic balance".
 #pragma once
 
 #include <atomic>
@@ -54,10 +58,14 @@ struct HarmonicBalanceReport {
 class HarmonicBalance {
  public:
   /// The instances of `motion` (a RollState at each time, periodic in 2 pi / omega),
-  /// each a solver on `grid` started from `start`'s field.
+  /// each a solver on `grid` started from `start`'s field.  `deform` (may be empty: a
+  /// rigid grid) gives a deforming grid's points at each time (the flaps); each instance
+  /// takes its own, moving with the spectral derivative of the instances' displacements
+  /// (FlowSolver::set_instance_motion, the GCL kept).
   HarmonicBalance(const Grid& grid, const FlowConditions& flow, const SolverOptions& solver,
                   const FlowSolver& start, std::function<RollState(double)> motion, double omega,
-                  const HarmonicBalanceOptions& options);
+                  const HarmonicBalanceOptions& options,
+                  const std::function<std::vector<Vec3>(double)>& deform = {});
 
   /// Iterates to options.residual_drop or max_iters; `progress` gets (iteration, residual).
   /// Throws DivergenceError when an instance leaves the physical states.

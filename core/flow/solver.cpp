@@ -176,7 +176,8 @@ double FlowSolver::assemble_pseudo_time(const RollState& s, const std::vector<St
       const long c = cell(i, j, k);
       const double V = grid_.volume(i, j, k);
       diag_[c] = V / dtau_[c];
-      const State rs = source ? State(R_[c] + V * (*source)[static_cast<size_t>(c)]) : R_[c];
+      State rs = source ? State(R_[c] + V * (*source)[static_cast<size_t>(c)]) : R_[c];
+      if (source && !dvdt_.empty()) rs += dvdt_[static_cast<size_t>(c)] * q(i, j, k);
       const double rr = rs[0] / V;
       part += rr * rr;
       dq_[c] = -rs;
@@ -323,6 +324,63 @@ SteadyReport FlowSolver::solve_steady(const RollState& s,
 
 double FlowSolver::unsteady_step(double dt, const RollState& s_new) {
   return unsteady_step(dt, [&](int) { return s_new; });
+}
+
+void FlowSolver::set_instance_motion(std::vector<Vec3> points, const std::vector<Vec3>& velocity) {
+  if (velocity.size() != points.size() || points.size() != grid_.points().size())
+    throw std::invalid_argument("set_instance_motion: the points do not fit the grid");
+  grid_.move_points(points);  // throws, leaving the grid, when a cell folds
+  double vmax = 0.0;
+  for (const Vec3& v : velocity) vmax = std::max(vmax, v.norm());
+  gf_.moving = vmax > 0.0;
+  if (!gf_.moving) {
+    gf_.gi.clear();
+    gf_.gj.clear();
+    gf_.gk.clear();
+    dvdt_.clear();
+    return;
+  }
+  // A face's swept volume between X - e v and X + e v is a cubic in e with no constant
+  // term (the hexahedron volume is cubic in its corners), so the fourth-order central
+  // difference of the sweeps is its rate exactly: (8 S(e/2) - S(e)) / (6 e), S(e) the
+  // sweep from -e to +e.  e moves the fastest point by 1e-3.
+  const double e = 1e-3 / vmax;
+  auto sweep = [&](double h, SweptVolumes& out) {
+    std::vector<Vec3> a = points, b = points;
+    for (size_t p = 0; p < a.size(); ++p) {
+      a[p] -= h * velocity[p];
+      b[p] += h * velocity[p];
+    }
+    swept_volumes(grid_, a, b, out);
+  };
+  SweptVolumes full, half;
+  sweep(e, full);
+  sweep(0.5 * e, half);
+  auto rate = [&](const std::vector<double>& f, const std::vector<double>& h,
+                  std::vector<double>& g) {
+    g.resize(f.size());
+    for (size_t n = 0; n < f.size(); ++n) g[n] = (8.0 * h[n] - f[n]) / (6.0 * e);
+  };
+  rate(full.i, half.i, gf_.gi);
+  rate(full.j, half.j, gf_.gj);
+  rate(full.k, half.k, gf_.gk);
+  // dV/dt per cell: the faces' rates, outward (the sweeps' identity with the volumes).
+  const int ni = grid_.ni(), nj = grid_.nj(), nk = grid_.nk();
+  dvdt_.assign(static_cast<size_t>(grid_.cells()), 0.0);
+  for (int k = 0; k < nk; ++k)
+    for (int j = 0; j < nj; ++j)
+      for (int i = 0; i < ni; ++i) {
+        const size_t fi =
+            static_cast<size_t>(i + static_cast<long>(ni) * (j + static_cast<long>(nj) * k));
+        const size_t fi1 = static_cast<size_t>((i + 1) % ni + static_cast<long>(ni) *
+                                                                  (j + static_cast<long>(nj) * k));
+        const size_t fj = static_cast<size_t>(i + static_cast<long>(ni) * (j + (nj + 1L) * k));
+        const size_t fk =
+            static_cast<size_t>(i + static_cast<long>(ni) * (j + static_cast<long>(nj) * k));
+        dvdt_[static_cast<size_t>(cell(i, j, k))] =
+            gf_.gi[fi1] - gf_.gi[fi] + gf_.gj[fj + static_cast<size_t>(ni)] - gf_.gj[fj] +
+            gf_.gk[fk + static_cast<size_t>(ni) * nj] - gf_.gk[fk];
+      }
 }
 
 void FlowSolver::begin_grid_motion() {

@@ -131,6 +131,17 @@ class FlowSolver {
   /// an outer solver's vector, with no copy between.
   void interior_state(double* out) const;
   void set_interior_state(const double* in);
+  /// A harmonic-balance instance on a deforming grid (the flaps): the grid placed at
+  /// `points`, its points moving with `velocity` (the spectral derivative of the
+  /// instances' points).  The faces' grid fluxes are the rates of their swept volumes
+  /// and the cells' dV/dt their sums, which enter the instance's time derivative as
+  ///   d(V Q)/dt = V sum_m D_nm Q_m + Q dV/dt,
+  /// so that a uniform flow stays uniform to round-off (the geometric conservation law)
+  /// whatever the number of instances.  Throws std::runtime_error, leaving the grid as
+  /// it was, when a cell would fold; std::invalid_argument on a size mismatch.
+  void set_instance_motion(std::vector<Vec3> points, const std::vector<Vec3>& velocity);
+  /// Each interior cell's dV/dt of set_instance_motion (cell order; empty: rigid).
+  const std::vector<double>& instance_volume_rate() const { return dvdt_; }
 
   /// Advances one physical step of size dt to time level n+1 with the frame at s_new.
   /// Returns the final subiteration residual relative to the first.
@@ -205,6 +216,7 @@ class FlowSolver {
   double cfl_now_ = 1.0;
   std::vector<State> R_, dq_;  // per interior cell
   std::vector<double> dtau_, diag_;
+  std::vector<double> dvdt_;       // a deforming harmonic-balance instance's dV/dt per cell
   std::vector<double> row_sums_;   // ordered_sum's partials
   std::vector<Vec3> prev_points_;  // move_grid's level-n points (storage reused)
 };
