@@ -1,40 +1,40 @@
 #include "studies/tune_verb.hpp"
-#include "studies/provenance.hpp"
 
 #include <omp.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
-#include <optional>
 #include <fstream>
 #include <mutex>
 #include <nlohmann/json.hpp>
-#include <algorithm>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <thread>
 
 #include "core/coupling/checkpoint.hpp"
+#include "core/io/history.hpp"
 #include "core/io/output.hpp"
 #include "fitting/equation_error.hpp"
 #include "fitting/history.hpp"
 #include "fitting/model_file.hpp"
 #include "fitting/reduced_flap.hpp"
 #include "optim/tuner.hpp"
+#include "optim/tuning_study.hpp"
+#include "studies/interrupt.hpp"
 #include "studies/plots.hpp"
 #include "studies/progress.hpp"
+#include "studies/provenance.hpp"
 #include "studies/ranks.hpp"
 #include "studies/run.hpp"
-#include "studies/study_files.hpp"
 #include "studies/study.hpp"
-#include "studies/interrupt.hpp"
+#include "studies/study_files.hpp"
 #include "studies/toml_reader.hpp"
-#include "optim/tuning_study.hpp"
-#include "core/io/history.hpp"
 
 namespace fs = std::filesystem;
 using json = nlohmann::json;
@@ -45,9 +45,9 @@ namespace {
 
 // The [tune] section: the study's settings plus where its inputs come from.
 struct TuneSettings : optim::TuningSettings {
-  fs::path checkpoint;  // empty: computed into OUT/base
+  fs::path checkpoint;           // empty: computed into OUT/base
   std::string training_history;  // "base" (OUT/base/history.csv) or a history.csv; empty: none
-  fs::path model;       // a reduced model from an earlier study (skips training)
+  fs::path model;                // a reduced model from an earlier study (skips training)
 };
 
 TuneSettings read_tune(TomlReader& r, const Study& st) {
@@ -102,7 +102,9 @@ TuneSettings read_tune(TomlReader& r, const Study& st) {
   s.coupled.seed = s.reduced.seed = static_cast<unsigned>(seed);
   r.integer("tune.parallel", s.parallel, 0, 1000000);
   r.choice("tune.fidelity", s.fidelity,
-           {{"coupled", optim::Fidelity::coupled}, {"reduced", optim::Fidelity::reduced}, {"multi", optim::Fidelity::multi}});
+           {{"coupled", optim::Fidelity::coupled},
+            {"reduced", optim::Fidelity::reduced},
+            {"multi", optim::Fidelity::multi}});
   r.numbers("tune.training_frequencies", s.training_frequencies, 0, "[4.0, 8.0]");
   r.number("tune.training_amplitude_deg", s.training_amplitude_deg);
   if (r.integers("tune.model_terms", s.model_terms) && s.model_terms.empty())
@@ -122,12 +124,15 @@ TuneSettings read_tune(TomlReader& r, const Study& st) {
     if (r.number(at + ".damping", v)) c.damping = v;
     s.conditions.push_back(c);
   }
-  r.choice("tune.robust", s.robust, {{"worst", optim::Robust::worst}, {"mean", optim::Robust::mean}});
-  if (!s.training_history.empty() && s.training_history != "base" && !fs::exists(s.training_history))
+  r.choice("tune.robust", s.robust,
+           {{"worst", optim::Robust::worst}, {"mean", optim::Robust::mean}});
+  if (!s.training_history.empty() && s.training_history != "base" &&
+      !fs::exists(s.training_history))
     throw InputError("tune.training_history", "no history " + s.training_history);
   if (s.training_history == "base" && !s.checkpoint.empty())
-    throw InputError("tune.training_history", "\"base\" is the run the study computes when tune.checkpoint is absent; "
-                                              "give the uncontrolled history's file instead");
+    throw InputError("tune.training_history",
+                     "\"base\" is the run the study computes when tune.checkpoint is absent; "
+                     "give the uncontrolled history's file instead");
   auto range = [&](const char* k, optim::Range& out) {
     std::vector<double> v;
     if (r.numbers(std::string("tune.bounds.") + k, v, 2, "[lower, upper]")) out = {v[0], v[1]};
@@ -148,8 +153,10 @@ TuneSettings read_tune(TomlReader& r, const Study& st) {
   double a_deg = rad2deg(hw.max_angle), r_deg = rad2deg(hw.max_rate);
   r.number("tune.feedback.max_angle_deg", a_deg);
   r.number("tune.feedback.max_rate_deg", r_deg);
-  if (!std::isfinite(a_deg) && std::isfinite(s.objective.max_angle_deg)) a_deg = s.objective.max_angle_deg;
-  if (!std::isfinite(r_deg) && std::isfinite(s.objective.max_rate_deg)) r_deg = s.objective.max_rate_deg;
+  if (!std::isfinite(a_deg) && std::isfinite(s.objective.max_angle_deg))
+    a_deg = s.objective.max_angle_deg;
+  if (!std::isfinite(r_deg) && std::isfinite(s.objective.max_rate_deg))
+    r_deg = s.objective.max_rate_deg;
   hw.max_angle = deg2rad(a_deg);
   hw.max_rate = deg2rad(r_deg);
   try {
@@ -180,18 +187,27 @@ std::string time_tag(double t) {
 }
 
 json parts_json(const optim::Parts& p) {
-  return {{"objective", p.objective},       {"amplitude_deg", p.amplitude_deg}, {"rms_deg", p.rms_deg},
-          {"settling_time", p.settling_time}, {"mean_deg", p.mean_deg},        {"effort", p.effort},
+  return {{"objective", p.objective},
+          {"amplitude_deg", p.amplitude_deg},
+          {"rms_deg", p.rms_deg},
+          {"settling_time", p.settling_time},
+          {"mean_deg", p.mean_deg},
+          {"effort", p.effort},
           {"peak_flap_deg", p.peak_flap_deg}};
 }
 
 json law_json(const optim::FlapControl& c, double t0) {
   if (c.feedback) {
     const FeedbackGains& g = c.gains;
-    return {{"decay", "feedback"}, {"kp", g.kp},   {"kd", g.kd},
-            {"ki", g.ki},          {"delay", g.delay}, {"lag", g.lag},
-            {"max_angle_deg", std::isfinite(g.max_angle) ? json(rad2deg(g.max_angle)) : json(nullptr)},
-            {"max_rate_deg", std::isfinite(g.max_rate) ? json(rad2deg(g.max_rate)) : json(nullptr)}};
+    return {
+        {"decay", "feedback"},
+        {"kp", g.kp},
+        {"kd", g.kd},
+        {"ki", g.ki},
+        {"delay", g.delay},
+        {"lag", g.lag},
+        {"max_angle_deg", std::isfinite(g.max_angle) ? json(rad2deg(g.max_angle)) : json(nullptr)},
+        {"max_rate_deg", std::isfinite(g.max_rate) ? json(rad2deg(g.max_rate)) : json(nullptr)}};
   }
   const FlapLaw& l = c.law;
   json j = {{"decay", optim::decay_name(l.decay)},
@@ -229,14 +245,16 @@ std::string run_tune(const TuneCommand& c) {
     return run_tune_body(c);
   } catch (const Interrupted&) {
     // Whichever evaluation SIGINT abandoned, the study as a whole stopped.
-    throw Interrupted("tuning interrupted; the journal keeps every finished evaluation: continue with --resume");
+    throw Interrupted(
+        "tuning interrupted; the journal keeps every finished evaluation: continue with --resume");
   }
 }
 
 namespace {
 
 // Where the uncontrolled checkpoint at t0 is (given, or OUT/<base_dir>/checkpoints).
-fs::path start_checkpoint_file(const TuneSettings& ts, const fs::path& out, const std::string& base_dir) {
+fs::path start_checkpoint_file(const TuneSettings& ts, const fs::path& out,
+                               const std::string& base_dir) {
   if (base_dir == "base" && !ts.checkpoint.empty()) return ts.checkpoint;
   return out / base_dir / "checkpoints" / time_tag(ts.t0);
 }
@@ -245,15 +263,16 @@ fs::path start_checkpoint_file(const TuneSettings& ts, const fs::path& out, cons
 // (a robust design's condition that changes the flow gets its own, base-<name>);
 // checked against the study's grid and t0.
 
-Checkpoint start_checkpoint(const Study& st, const TuneSettings& ts, const fs::path& out, const std::string& name,
-                            const std::string& base_dir = "base") {
+Checkpoint start_checkpoint(const Study& st, const TuneSettings& ts, const fs::path& out,
+                            const std::string& name, const std::string& base_dir = "base") {
   const Grid grid = Grid::make(st.geometry, st.grid);
   fs::path ckpt = base_dir == "base" ? ts.checkpoint : fs::path();
   if (!ckpt.empty()) {
     if (!fs::exists(ckpt))
-      throw InputError("tune.checkpoint", "no checkpoint " + ckpt.string() +
-                                              " (run the uncontrolled study to t0 first, or leave the key out "
-                                              "to have the study compute it)");
+      throw InputError("tune.checkpoint",
+                       "no checkpoint " + ckpt.string() +
+                           " (run the uncontrolled study to t0 first, or leave the key out "
+                           "to have the study compute it)");
   } else {
     ckpt = start_checkpoint_file(ts, out, base_dir);
     if (!fs::exists(ckpt)) {
@@ -273,9 +292,12 @@ Checkpoint start_checkpoint(const Study& st, const TuneSettings& ts, const fs::p
   }
   Checkpoint c = read_checkpoint(ckpt, grid);
   if (std::abs(c.march.t - ts.t0) > 0.5 * st.time.dt)
-    throw InputError("tune.checkpoint", "the checkpoint is at t = " + std::to_string(c.march.t) +
-                                            ", not at the control start tune.t0 = " + std::to_string(ts.t0));
-  if (c.flaps) throw InputError("tune.checkpoint", "the checkpoint is of a controlled run; give an uncontrolled one");
+    throw InputError("tune.checkpoint",
+                     "the checkpoint is at t = " + std::to_string(c.march.t) +
+                         ", not at the control start tune.t0 = " + std::to_string(ts.t0));
+  if (c.flaps)
+    throw InputError("tune.checkpoint",
+                     "the checkpoint is of a controlled run; give an uncontrolled one");
   return c;
 }
 
@@ -298,8 +320,9 @@ optim::ReducedModelInfo read_model(const fs::path& file) {
 
 // objective.png (objective against evaluation, per optimisation) and responses.png
 // (tuned, paper's and uncontrolled coupled responses).
-void write_plots(const fs::path& out, const std::string& name, const Study& st, const TuneSettings& ts,
-                 const optim::TuningOutcome& o, double uncontrolled_objective) {
+void write_plots(const fs::path& out, const std::string& name, const Study& st,
+                 const TuneSettings& ts, const optim::TuningOutcome& o,
+                 double uncontrolled_objective) {
   const auto& red = o.reduced;
   const auto& cop = o.coupled;
   const auto& baseline = o.baseline;
@@ -325,7 +348,8 @@ void write_plots(const fs::path& out, const std::string& name, const Study& st, 
     std::ostringstream gp;
     gp << "set terminal pngcairo size 900,650 font 'Sans,11'\nset grid\nset termoption noenhanced\n"
        << "set datafile separator ','\nset output 'objective.png'\nset title '" << name
-       << ": objective against evaluation'\nset xlabel 'evaluation'\nset ylabel 'objective'\nset logscale y\n"
+       << ": objective against evaluation'\nset xlabel 'evaluation'\nset ylabel 'objective'\nset "
+          "logscale y\n"
        << "set yrange [*:" << 10.0 * std::max(1e-12, uncontrolled_objective) << "]\n"
        << (need_model ? "set logscale x\nset xlabel 'evaluation (log scale)'\n" : "") << "plot ";
     bool firstp = true;
@@ -334,10 +358,10 @@ void write_plots(const fs::path& out, const std::string& name, const Study& st, 
       for (const auto& r : *rs) {
         if (r.objectives.empty()) continue;
         ++colour;
-        gp << (firstp ? "" : ", ") << "'objective_trace.csv' skip 1 using ($2+1):(strcol(1) eq '" << r.tag
-           << "' ? $3 : 1/0) with points pt 7 ps 0.6 lc " << colour << " title '" << r.tag
-           << "', '' skip 1 using ($2+1):(strcol(1) eq '" << r.tag << "' ? $4 : 1/0) with lines lc " << colour
-           << " notitle";
+        gp << (firstp ? "" : ", ") << "'objective_trace.csv' skip 1 using ($2+1):(strcol(1) eq '"
+           << r.tag << "' ? $3 : 1/0) with points pt 7 ps 0.6 lc " << colour << " title '" << r.tag
+           << "', '' skip 1 using ($2+1):(strcol(1) eq '" << r.tag << "' ? $4 : 1/0) with lines lc "
+           << colour << " notitle";
         firstp = false;
       }
 
@@ -347,17 +371,19 @@ void write_plots(const fs::path& out, const std::string& name, const Study& st, 
   if (coupled_ref && !best.best.history.empty()) {
     std::ostringstream gp;
     gp << "set terminal pngcairo size 900,800 font 'Sans,11'\nset grid\nset termoption noenhanced\n"
-       << "set datafile separator ','\nset output 'responses.png'\nset multiplot layout 2,1 title '" << name
+       << "set datafile separator ','\nset output 'responses.png'\nset multiplot layout 2,1 title '"
+       << name
        << ": tuned, paper and uncontrolled (coupled simulation)'\nset ylabel 'theta (deg)'\n"
        << "set xrange [" << std::max(0.0, ts.t0 - 0.5) << ":" << st.time.t_end << "]\n"
        << "set arrow from " << ts.t0 << ", graph 0 to " << ts.t0 << ", graph 1 nohead dt 2\n"
-       << "plot '" << uncontrolled.history << "' skip 1 using 1:2 with lines lw 2 lc 1 title 'uncontrolled', '"
-       << baseline.history << "' skip 1 using 1:2 with lines lw 2 lc 2 title 'paper: " << law_text(paper, ts.t0)
+       << "plot '" << uncontrolled.history
+       << "' skip 1 using 1:2 with lines lw 2 lc 1 title 'uncontrolled', '" << baseline.history
+       << "' skip 1 using 1:2 with lines lw 2 lc 2 title 'paper: " << law_text(paper, ts.t0)
        << "', '" << best.best.history << "' skip 1 using 1:2 with lines lw 2 lc 3 title 'tuned: "
-       << law_text(best.best_control, ts.t0)
-       << "'\nset xlabel 't'\nset ylabel 'theta21 (deg)'\n"
+       << law_text(best.best_control, ts.t0) << "'\nset xlabel 't'\nset ylabel 'theta21 (deg)'\n"
        << "plot '" << baseline.history << "' skip 1 using 1:8 with lines lw 2 lc 2 title 'paper', '"
-       << best.best.history << "' skip 1 using 1:8 with lines lw 2 lc 3 title 'tuned'\nunset multiplot\n";
+       << best.best.history
+       << "' skip 1 using 1:8 with lines lw 2 lc 3 title 'tuned'\nunset multiplot\n";
     gnuplot(out, gp.str());
   }
 }
@@ -376,13 +402,26 @@ TuneSetup read_setup(const TuneCommand& c) {
   u.name = c.study.stem().string();
   TomlReader reader(read_study(c.study), c.study.string());
   for (const auto& ov : c.overrides) reader.set(ov);
-  if (!reader.has_table("tune")) throw InputError(c.study.string(), "a tuning study needs a [tune] section");
+  if (!reader.has_table("tune"))
+    throw InputError(c.study.string(), "a tuning study needs a [tune] section");
+  // Harmonic balance solves periodic flows; the tuner's objective is the roll's response
+  // over a window after the flaps start (a transient), so a harmonic-balance study has
+  // nothing to tune here: said before the study's own checks.
+  if (std::string method; reader.text("solver.time_method", method) && method == "harmonic-balance")
+    throw InputError("solver.time_method",
+                     "tune scores the roll's transient after the flaps start, which harmonic "
+                     "balance (periodic flows "
+                     "only) cannot give: tune with \"bdf2\"; the flaps' periodic derivatives by "
+                     "harmonic balance are a "
+                     "sweep (studies/sweep_flap_derivatives_hb.toml)");
   Study st = parse(reader, u.name, /*tune_allowed=*/true);
-  if (!st.flaps.enabled) throw InputError("flaps.enabled", "a tuning study tunes the flaps: set flaps.enabled = true");
+  if (!st.flaps.enabled)
+    throw InputError("flaps.enabled", "a tuning study tunes the flaps: set flaps.enabled = true");
   if (st.motion.kind != MotionKind::free_roll)
     throw InputError("motion.kind", "a tuning study needs the free-rolling wing (\"free-roll\")");
   u.ts = read_tune(reader, st);
-  for (size_t i = 0; i < u.ts.conditions.size(); ++i) {  // each condition's study is valid, before any run
+  for (size_t i = 0; i < u.ts.conditions.size();
+       ++i) {  // each condition's study is valid, before any run
     try {
       u.ts.conditions[i].apply(st).validate();
     } catch (const InputError& e) {
@@ -416,8 +455,9 @@ struct CoupledWorker {
   static Checkpoint read_start(const TuneSetup& u, const std::string& base_dir) {
     const fs::path f = start_checkpoint_file(u.ts, u.out, base_dir);
     if (!fs::exists(f))
-      throw InputError("tune", "rank " + std::to_string(ranks::Session::rank()) + " on " + ranks::Session::host() +
-                                   " finds no start checkpoint " + f.string() +
+      throw InputError("tune", "rank " + std::to_string(ranks::Session::rank()) + " on " +
+                                   ranks::Session::host() + " finds no start checkpoint " +
+                                   f.string() +
                                    ": the study folder must be on a file system every rank shares");
     return read_checkpoint(f, Grid::make(u.st.geometry, u.st.grid));
   }
@@ -433,7 +473,8 @@ struct CoupledWorker {
   std::string run(const std::string& task) const {
     omp_set_num_threads(threads_per_rank());
     const optim::CoupledSetup setup{&u.st, &u.ts.conditions, &start, &condition_starts};
-    return optim::encode(optim::run_coupled(setup, optim::decode_request(task), InterruptGuard::flag()));
+    return optim::encode(
+        optim::run_coupled(setup, optim::decode_request(task), InterruptGuard::flag()));
   }
 };
 
@@ -445,11 +486,14 @@ struct TuneRank {
 };
 
 void serve_tune(const TuneCommand& c) {
-  ranks::serve_study<TuneRank>([&] { return TuneRank{read_setup(c), std::nullopt}; },
-                               [](TuneRank& r, const std::string& task) {
-                                 if (!r.worker) r.worker.emplace(r.setup);
-                                 return r.worker->run(task);
-                               });
+  ranks::serve_study<TuneRank>(
+      [&] {
+        return TuneRank{read_setup(c), std::nullopt};
+      },
+      [](TuneRank& r, const std::string& task) {
+        if (!r.worker) r.worker.emplace(r.setup);
+        return r.worker->run(task);
+      });
 }
 
 std::string run_tune_body(const TuneCommand& c) {
@@ -481,7 +525,8 @@ std::string run_tune_body(const TuneCommand& c) {
   }
   if (!ts.model.empty()) cx.model = read_model(ts.model);
   if (!ts.training_history.empty()) {
-    const fs::path h = ts.training_history == "base" ? out / "base" / "history.csv" : fs::path(ts.training_history);
+    const fs::path h = ts.training_history == "base" ? out / "base" / "history.csv"
+                                                     : fs::path(ts.training_history);
     if (!fs::exists(h)) throw InputError("tune.training_history", "no history " + h.string());
     cx.training_extra = read_history_csv(h).window(0.0, ts.t0);
   }
@@ -499,7 +544,9 @@ std::string run_tune_body(const TuneCommand& c) {
   if (ranks::Session::active()) {
     local.emplace(setup, cx.start, cx.condition_starts);
     pool.emplace([&](const std::string& task) { return local->run(task); });
-    cx.runner = [&](const optim::CoupledRequest& r) { return optim::decode_history(pool->run(optim::encode(r))); };
+    cx.runner = [&](const optim::CoupledRequest& r) {
+      return optim::decode_history(pool->run(optim::encode(r)));
+    };
     if (ts.parallel == 0) ts.parallel = pool->slots();
   }
   const optim::TuningOutcome o = optim::run_tuning_study(ts, cx);
@@ -541,9 +588,10 @@ std::string run_tune_body(const TuneCommand& c) {
   sum["fidelity"] = optim::fidelity_name(ts.fidelity);
   sum["t0"] = ts.t0;
   sum["window"] = {ts.objective.start, ts.objective.end};
-  sum["weights"] = {{"amplitude", ts.objective.w_amplitude}, {"rms", ts.objective.w_rms},
-                    {"settling", ts.objective.w_settling}, {"mean", ts.objective.w_mean},
-                    {"effort", ts.objective.w_effort}, {"peak_flap", ts.objective.w_peak_flap}};
+  sum["weights"] = {
+      {"amplitude", ts.objective.w_amplitude}, {"rms", ts.objective.w_rms},
+      {"settling", ts.objective.w_settling},   {"mean", ts.objective.w_mean},
+      {"effort", ts.objective.w_effort},       {"peak_flap", ts.objective.w_peak_flap}};
   sum["best"] = law_json(best.best_control, ts.t0);
   sum["best"]["tag"] = best.tag;
   sum["best"]["parts"] = parts_json(best.best.parts);
@@ -556,9 +604,12 @@ std::string run_tune_body(const TuneCommand& c) {
       if (cd.stiffness) one["stiffness"] = *cd.stiffness;
       if (cd.inertia) one["inertia"] = *cd.inertia;
       if (cd.damping) one["damping"] = *cd.damping;
-      if (best.best.conditions.size() == ts.conditions.size()) one["best_parts"] = parts_json(best.best.conditions[i]);
-      if (i < o.uncontrolled.conditions.size()) one["uncontrolled_parts"] = parts_json(o.uncontrolled.conditions[i]);
-      if (i < o.baseline.conditions.size()) one["baseline_parts"] = parts_json(o.baseline.conditions[i]);
+      if (best.best.conditions.size() == ts.conditions.size())
+        one["best_parts"] = parts_json(best.best.conditions[i]);
+      if (i < o.uncontrolled.conditions.size())
+        one["uncontrolled_parts"] = parts_json(o.uncontrolled.conditions[i]);
+      if (i < o.baseline.conditions.size())
+        one["baseline_parts"] = parts_json(o.baseline.conditions[i]);
       cj.push_back(one);
     }
     sum["conditions"] = cj;
@@ -569,7 +620,8 @@ std::string run_tune_body(const TuneCommand& c) {
   sum["baseline"] = law_json(paper, ts.t0);
   sum["baseline_objective"] = coupled_ref ? baseline.parts.objective : baseline_reduced.objective;
   sum["baseline_parts"] = parts_json(coupled_ref ? baseline.parts : baseline_reduced);
-  sum["uncontrolled_objective"] = coupled_ref ? uncontrolled.parts.objective : uncontrolled_reduced.objective;
+  sum["uncontrolled_objective"] =
+      coupled_ref ? uncontrolled.parts.objective : uncontrolled_reduced.objective;
   sum["uncontrolled_parts"] = parts_json(coupled_ref ? uncontrolled.parts : uncontrolled_reduced);
   int n_coupled = 0, n_reduced = 0, n_reused = 0, n_failed = 0;
   double coupled_wall_total = 0.0;
@@ -589,14 +641,17 @@ std::string run_tune_body(const TuneCommand& c) {
   sum["coupled_evaluation_mean_wall_s"] = n_coupled > 0 ? coupled_wall_total / n_coupled : 0.0;
   json laws = json::array();
   std::ostringstream table, csv;
-  table << "| law | tuned law | objective | amplitude_deg | rms_deg | settling | mean_deg | effort | evaluations |\n"
+  table << "| law | tuned law | objective | amplitude_deg | rms_deg | settling | mean_deg | effort "
+           "| evaluations |\n"
         << "|---|---|---|---|---|---|---|---|---|\n";
   csv.precision(10);
-  csv << "law,stage,objective,amplitude_deg,rms_deg,settling_time,mean_deg,effort,evaluations,parameters\n";
+  csv << "law,stage,objective,amplitude_deg,rms_deg,settling_time,mean_deg,effort,evaluations,"
+         "parameters\n";
   auto row = [&](const std::string& label, const std::string& law, const optim::Parts& p, int n) {
     table.precision(4);
-    table << "| " << label << " | " << law << " | " << p.objective << " | " << p.amplitude_deg << " | " << p.rms_deg
-          << " | " << p.settling_time << " | " << p.mean_deg << " | " << p.effort << " | " << n << " |\n";
+    table << "| " << label << " | " << law << " | " << p.objective << " | " << p.amplitude_deg
+          << " | " << p.rms_deg << " | " << p.settling_time << " | " << p.mean_deg << " | "
+          << p.effort << " | " << n << " |\n";
   };
   auto add_law = [&](const optim::TuneResult& r, const char* stage) {
     if (r.best_x.empty()) return;
@@ -610,12 +665,14 @@ std::string run_tune_body(const TuneCommand& c) {
     laws.push_back(j);
     row(r.tag, law_text(r.best_control, ts.t0), r.best.parts, r.evaluations);
     const auto& p = r.best.parts;
-    csv << (r.best_control.feedback ? "feedback" : optim::decay_name(r.best_control.law.decay)) << ',' << stage << ',' << p.objective << ',' << p.amplitude_deg << ','
-        << p.rms_deg << ',' << p.settling_time << ',' << p.mean_deg << ',' << p.effort << ',' << r.evaluations << ",\""
+    csv << (r.best_control.feedback ? "feedback" : optim::decay_name(r.best_control.law.decay))
+        << ',' << stage << ',' << p.objective << ',' << p.amplitude_deg << ',' << p.rms_deg << ','
+        << p.settling_time << ',' << p.mean_deg << ',' << p.effort << ',' << r.evaluations << ",\""
         << law_text(r.best_control, ts.t0) << "\"\n";
   };
   for (const auto& r : red) add_law(r, "reduced");
-  for (const auto& r : cop) add_law(r, ts.fidelity == optim::Fidelity::coupled ? "coupled" : "refined");
+  for (const auto& r : cop)
+    add_law(r, ts.fidelity == optim::Fidelity::coupled ? "coupled" : "refined");
   if (coupled_ref) {
     row("paper's law", law_text(paper, ts.t0), baseline.parts, 1);
     row("uncontrolled", "-", uncontrolled.parts, 1);

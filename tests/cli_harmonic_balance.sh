@@ -99,3 +99,34 @@ printf 'run,dynamics.cycle_amplitude_deg,cycle_damping,period,status\nrun-0000,4
 [ "$(cat "$work/phase/bifurcation_cfd.csv")" = "$(printf 'parameter,amplitude_deg\n0.0233,4\n0.0098,15')" ] ||
   { echo "FAIL: the branch's cycles: $(cat "$work/phase/bifurcation_cfd.csv")"; exit 1; }
 echo "phase --cfd of a harmonic-balance branch ok"
+# The held wing's flaps by harmonic balance (32 x 28, K = 1): the flap derivatives in the
+# summary, the reconstructed period with its flap columns, an instance field on its own
+# (deformed) grid; and tune refuses a harmonic-balance study in one line, writing nothing.
+"$bin" run "$src/studies/conical_flap_forced_hb.toml" --set grid.ni=32 --set grid.nj=28 --set solver.harmonics=1 \
+  --set output.plots=false --out "$work/flaps" > "$work/flaps.log"
+python3 - "$work/flaps" <<'PY'
+import csv, json, math, os, sys
+d = sys.argv[1]
+s = json.load(open(os.path.join(d, "summary.json")))
+f = s["flap_derivatives"]
+assert f["Cr_delta"] < 0.0 and f["cycles_used"] == 1 and s["harmonic_balance_instances"] == 3, s
+assert "Cr_theta" not in s and s["flap_max_deg"] == 2.0 and s["grid_min_volume_ratio"] < 1.0, s
+rows = list(csv.DictReader(open(os.path.join(d, "history.csv"))))
+k, A = 2.0, 2.0
+for r in rows:
+    assert abs(float(r["theta21_deg"]) - A * math.sin(k * float(r["t"]))) < 1e-9, r
+# the moment's first harmonic against theta21 over the reconstructed period
+c1 = sum(float(r["Cr"]) * math.sin(k * float(r["t"])) for r in rows[:-1]) * 2 / (len(rows) - 1)
+assert abs(c1 / math.radians(A) / f["Cr_delta"] - 1) < 1e-6, (c1, f)
+print("flaps by harmonic balance ok: Cr_delta %.5f, Cr_deltadot %.5f" % (f["Cr_delta"], f["Cr_deltadot"]))
+PY
+[ -s "$work/flaps/instance1_crossflow.vtk" ] || { echo "FAIL: no instance field"; exit 1; }
+cmp -s "$work/flaps/instance0_crossflow.vtk" "$work/flaps/instance1_crossflow.vtk" && { echo "FAIL: instances alike"; exit 1; }
+set +e
+"$bin" tune "$src/studies/tune_conical.toml" --set 'solver.time_method="harmonic-balance"' --out "$work/tune_hb" \
+  > /dev/null 2> "$work/tune_hb.err"
+rc=$?
+set -e
+[ "$rc" = 2 ] && [ "$(wc -l < "$work/tune_hb.err")" = 1 ] && grep -q "solver.time_method: tune scores" "$work/tune_hb.err" &&
+  [ ! -e "$work/tune_hb" ] || { echo "FAIL: tune of a harmonic-balance study: rc $rc, $(cat "$work/tune_hb.err")"; exit 1; }
+echo "tune refuses a harmonic-balance study ok"
