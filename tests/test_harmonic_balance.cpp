@@ -225,6 +225,55 @@ TEST(HarmonicBalance, ForcedRollMatchesTheTimeMarchOnACoarseGrid) {
   EXPECT_NEAR(k4.Cr_thetadot, ref_dot, 0.01 * std::abs(ref_dot));
   EXPECT_NEAR(k4.energy_per_cycle, ref_energy, 0.01 * std::abs(ref_energy));
   EXPECT_GT(std::abs(k1.Cr_thetadot - ref_dot), 3.0 * std::abs(k4.Cr_thetadot - ref_dot));
+  // Held half-wave symmetric (solver.impose_symmetry): without it the aliasing of the
+  // three instances drives a mean asymmetry of the flow, which is most of K = 1's error
+  // in the damping (6.4 % here; held symmetric 1.0 %).
+  SimulationOptions os = o;
+  os.solver.impose_symmetry = true;
+  const ForcedRollDerivatives s1 = harmonic_balance(os, 1);
+  std::printf("K 1 held half-wave symmetric: %.6f %.6f\n", s1.Cr_theta, s1.Cr_thetadot);
+  EXPECT_NEAR(s1.Cr_theta, ref_theta, 0.01 * std::abs(ref_theta));
+  EXPECT_LT(std::abs(s1.Cr_thetadot - ref_dot), std::abs(k1.Cr_thetadot - ref_dot) / 3.0);
+}
+
+// solver.impose_symmetry holds the instances half-wave symmetric, Q(t_n + T/2) =
+// mirror(Q(t_n)) (the instances' interpolant at t_n + T/2, the mirror cell, the side
+// momentum reversed), to round-off, and the motion must be a roll about zero.
+TEST(HarmonicBalance, TheHalfWaveSymmetryHoldsOnTheInstances) {
+  SimulationOptions o = forced(2.0, 2.0);
+  o.solver.impose_symmetry = true;
+  o.time_method = SimulationOptions::TimeMethod::harmonic_balance;
+  o.harmonic_balance.harmonics = 2;
+  o.harmonic_balance.residual_drop = 8.0;
+  o.harmonic_balance.max_iters = 4000;
+  CoupledSimulation sim(o);
+  ASSERT_EQ(sim.run(), RunStatus::finished);
+  EXPECT_GT(sim.summary().harmonic_balance_drop.value_or(0.0), 7.9);
+  const HarmonicBalance& hb = *sim.harmonic_balance();
+  const Grid& g = hb.solver(0).grid();
+  const int N = hb.instances();
+  const double T = 2.0 * kPi / hb.omega();
+  double worst = 0.0, scale = 0.0, asym = 0.0;
+  for (int j = 0; j < g.nj(); ++j)
+    for (int i = 0; i < g.ni(); ++i)
+      for (int e = 0; e < 5; ++e) {
+        std::vector<double> f(static_cast<size_t>(N));
+        for (int b = 0; b < N; ++b) f[static_cast<size_t>(b)] = hb.solver(b).q(g.mirror_i(i), j, 0)[e];
+        for (int a = 0; a < N; ++a) {
+          const double shifted = (e == 2 ? -1.0 : 1.0) * trigonometric_interpolate(f, hb.omega(), hb.time(a) + 0.5 * T);
+          const double here = hb.solver(a).q(i, j, 0)[e];
+          worst = std::max(worst, std::abs(shifted - here));
+          scale = std::max(scale, std::abs(here));
+          asym = std::max(asym, std::abs(f[static_cast<size_t>(a)] * (e == 2 ? -1.0 : 1.0) - here));
+        }
+      }
+  std::printf("half-wave symmetry: %.3e of %.3e (the instances themselves differ from their mirrors by %.3e)\n", worst,
+              scale, asym);
+  EXPECT_LT(worst, 1e-12 * scale);
+  EXPECT_GT(asym, 1e-4 * scale);  // the flow does move: each instance is not its own mirror
+  SimulationOptions offset = o;
+  offset.motion.theta_deg = 5.0;
+  EXPECT_THROW(offset.validate(), InputError);
 }
 
 // The other scheme and factorisation: the upwind residual with the diagonal form, its
@@ -313,6 +362,50 @@ TEST(HarmonicBalance, AUniformFlowStaysUniformOnTheFlapsDeformingInstances) {
       "from the uniform state %.3e\n",
       rate_max, gcl_worst, worst);
   EXPECT_LT(worst, 1e-12);
+}
+
+// The residual is mirror-equivariant in the rolling frame: the mirror image of a field
+// (y -> -y, the side momentum reversed) in the frame (-theta, -theta') has the mirror
+// image of the residual of the field in (theta, theta').  The half-wave symmetry of a
+// forced roll's periodic flow rests on it.
+TEST(HarmonicBalance, TheResidualIsMirrorEquivariantInTheRollingFrame) {
+  const auto geo = testing::delta();
+  const Grid grid = Grid::conical(geo, testing::grid(24, 20, 1.5));
+  SolverOptions o;
+  o.max_iters = 200;
+  FlowSolver s(grid, testing::flow(1.4, 35.0), o);
+  s.set_uniform(s.flow().state(0.0));
+  s.solve_steady(RollState{});
+  for (int j = 0; j < grid.nj(); ++j)
+    for (int i = 0; i < grid.ni(); ++i) {  // an asymmetric disturbance
+      State& q = s.q(i, j, 0);
+      q[0] *= 1.0 + 0.01 * std::sin(0.3 * i + 0.2 * j);
+      q[2] += 0.01 * std::cos(0.5 * i);
+      q[3] += 0.005 * std::sin(0.7 * i + j);
+    }
+  FlowSolver m(grid, s.flow(), o);
+  m.set_uniform(s.flow().state(0.0));
+  for (int j = 0; j < grid.nj(); ++j)
+    for (int i = 0; i < grid.ni(); ++i) {
+      State q = s.q(grid.mirror_i(i), j, 0);
+      q[2] = -q[2];
+      m.q(i, j, 0) = q;
+    }
+  for (const RollState a : {RollState{0.0, 0.0}, RollState{0.05, 0.0}, RollState{0.0, 0.1}, RollState{0.05, 0.1}}) {
+    std::vector<State> Ra(static_cast<size_t>(grid.cells())), Rb(Ra.size());
+    s.residual(a, Ra);
+    m.residual(RollState{-a.theta, -a.rate}, Rb);
+    double worst = 0.0, scale = 0.0;
+    for (int j = 0; j < grid.nj(); ++j)
+      for (int i = 0; i < grid.ni(); ++i) {
+        State x = Ra[static_cast<size_t>(grid.mirror_i(i) + grid.ni() * j)];
+        x[2] = -x[2];
+        worst = std::max(worst, (x - Rb[static_cast<size_t>(i + grid.ni() * j)]).norm());
+        scale = std::max(scale, x.norm());
+      }
+    std::printf("theta %.2f rate %.2f: |M R(Q) - R(M Q)| %.3e of %.3e\n", a.theta, a.rate, worst, scale);
+    EXPECT_LT(worst, 1e-12 * scale);
+  }
 }
 
 SimulationOptions flapped(double frequency, double amplitude_deg) {

@@ -157,6 +157,10 @@ void SimulationOptions::validate() const {
         throw InputError("dynamics.cycle_frequency_guess", "must lie in [0, 1000)");
     } else if (flaps.enabled) {
       // The flaps' sine is the periodic motion, on the held wing.
+      if (solver.impose_symmetry)
+        throw InputError("solver.impose_symmetry",
+                         "harmonic balance holds a half-wave symmetric flow on a rigid grid only (the flaps' instance "
+                         "grids are not exact mirror images)");
       if (motion.kind != MotionKind::fixed)
         throw InputError(
             "motion.kind",
@@ -182,6 +186,9 @@ void SimulationOptions::validate() const {
                        "with dynamics.cycle_amplitude_deg");
     } else if (!(motion.frequency > 0.0)) {
       throw InputError("motion.frequency", "harmonic balance needs a frequency > 0");
+    } else if (solver.impose_symmetry && motion.theta_deg != 0.0) {
+      throw InputError("solver.impose_symmetry",
+                       "a half-wave symmetric periodic flow needs the roll about zero (motion.theta_deg = 0)");
     }
   }
   if (stability.modes > 0 && !solver.steady)
@@ -387,6 +394,9 @@ const SteadyReport& CoupledSimulation::start() {
   // The steady start holds the wing still at its initial angle (released at t = 0).
   RollState s0 = free_roll ? RollState{body0.theta, 0.0} : o.motion.at(0.0);
   if (o.motion.steady_start_at_rest) s0.rate = 0.0;
+  // A half-wave symmetric periodic flow starts from the symmetric steady flow: the level
+  // wing at rest (held symmetric, the one steady problem that is).
+  if (o.time_method == SimulationOptions::TimeMethod::harmonic_balance && o.solver.impose_symmetry) s0 = RollState{};
   if (o.continuation_alpha_deg.empty()) {
     solver_->set_uniform(o.flow.state(s0.theta));
   } else {

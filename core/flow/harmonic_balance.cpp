@@ -92,6 +92,24 @@ HarmonicBalance::HarmonicBalance(const Grid& grid, const FlowConditions& flow,
     s.qnm1.clear();
     solvers_.back()->restore(s);
   }
+  half_wave_ = solver.impose_symmetry;
+  if (half_wave_) {
+    if (deform)
+      throw InputError("solver.impose_symmetry",
+                       "harmonic balance holds a half-wave symmetric flow on a rigid grid only (the flaps' instance "
+                       "grids are not exact mirror images)");
+    if (grid.ni() % 2 != 0)
+      throw InputError("solver.impose_symmetry", "needs an even number of cells around (grid.ni)");
+    // L_nm = (1 + 2 sum_k cos(2 pi k ((n - m) / N + 1/2))) / N: the interpolant at t_n + T/2.
+    shift_.resize(n, n);
+    for (int a = 0; a < n; ++a)
+      for (int b = 0; b < n; ++b) {
+        double w = 1.0;
+        for (int k = 1; k <= K; ++k) w += 2.0 * std::cos(2.0 * kPi * k * ((a - b) / static_cast<double>(n) + 0.5));
+        shift_(a, b) = w / n;
+      }
+    q2_.resize(static_cast<size_t>(n));
+  }
   if (deform) {
     // Each instance's points, and their velocities: the spectral derivative of the
     // displacements from `grid` (a component that never moves has exactly zero rate).
@@ -135,6 +153,7 @@ double HarmonicBalance::iterate(double cfl, int it) {
     r = std::max(r, solvers_[static_cast<size_t>(i)]->harmonic_balance_residual(
                         frames_[static_cast<size_t>(i)], source, cfl));
   }
+  if (half_wave_) r = project_residuals();
   if (!std::isfinite(r)) {
     std::ostringstream os;
     os << "harmonic balance diverged at iteration " << it << " (residual " << r << ")";
@@ -184,7 +203,68 @@ double HarmonicBalance::iterate(double cfl, int it) {
   for (int i = 0; i < n; ++i) {
     FlowSolver& s = *solvers_[static_cast<size_t>(i)];
     s.harmonic_balance_update(frames_[static_cast<size_t>(i)]);
-    s.check_physical(it, r);
+    if (!half_wave_) s.check_physical(it, r);
+  }
+  if (half_wave_) {
+    impose_half_wave();
+    for (int i = 0; i < n; ++i) solvers_[static_cast<size_t>(i)]->check_physical(it, r);
+  }
+  return r;
+}
+
+void HarmonicBalance::half_wave(std::vector<std::vector<State>>& f) {
+  const int n = instances();
+  const Grid& grid = solvers_.front()->grid();
+  const int ni = grid.ni();
+  const long cells = static_cast<long>(f.front().size());
+  for (int m = 0; m < n; ++m) q2_[static_cast<size_t>(m)].resize(static_cast<size_t>(cells));
+  // f_n <- (f_n + mirror(f(t_n + T/2))) / 2 cell by cell, the mirror cell across the
+  // plane of symmetry with its side component reversed: per harmonic (1 + (-1)^k M) / 2,
+  // a projection (M^2 = I).
+#pragma omp parallel for schedule(static)
+  for (long c = 0; c < cells; ++c) {
+    const int ci = static_cast<int>(c % ni);
+    const long cm = c - ci + grid.mirror_i(ci);
+    for (int a = 0; a < n; ++a) {
+      State s = State::Zero();
+      for (int b = 0; b < n; ++b) s += shift_(a, b) * f[static_cast<size_t>(b)][static_cast<size_t>(cm)];
+      s[2] = -s[2];
+      q2_[static_cast<size_t>(a)][static_cast<size_t>(c)] = 0.5 * (f[static_cast<size_t>(a)][static_cast<size_t>(c)] + s);
+    }
+  }
+  std::swap(f, q2_);
+}
+
+void HarmonicBalance::impose_half_wave() {
+  const int n = instances();
+  for (int m = 0; m < n; ++m) solvers_[static_cast<size_t>(m)]->interior_state(q_[static_cast<size_t>(m)]);
+  half_wave(q_);
+  for (int m = 0; m < n; ++m) solvers_[static_cast<size_t>(m)]->set_interior_state(q_[static_cast<size_t>(m)]);
+}
+
+double HarmonicBalance::project_residuals() {
+  // The equations restricted to the half-wave symmetric flows: the instances'
+  // right-hand sides projected as the states are.  (With an odd number of instances the
+  // shift by T/2 is an interpolation, which a nonlinear residual does not commute with:
+  // the unprojected residual of the symmetric solution is the aliasing error, and the
+  // convergence is measured on the projected one.)
+  const int n = instances();
+  const Grid& grid = solvers_.front()->grid();
+  for (int m = 0; m < n; ++m) q_[static_cast<size_t>(m)] = solvers_[static_cast<size_t>(m)]->increment();
+  half_wave(q_);
+  double r = 0.0;
+  const int ni = grid.ni(), nj = grid.nj();
+  for (int m = 0; m < n; ++m) {
+    std::vector<State>& inc = solvers_[static_cast<size_t>(m)]->increment();
+    inc = q_[static_cast<size_t>(m)];
+    double sum = 0.0;
+    for (size_t c = 0; c < inc.size(); ++c) {
+      const int ci = static_cast<int>(c % static_cast<size_t>(ni)), cj = static_cast<int>((c / static_cast<size_t>(ni)) % static_cast<size_t>(nj)),
+                ck = static_cast<int>(c / (static_cast<size_t>(ni) * static_cast<size_t>(nj)));
+      const double rr = inc[c][0] / grid.volume(ci, cj, ck);
+      sum += rr * rr;
+    }
+    r = std::max(r, std::sqrt(sum / static_cast<double>(inc.size())));
   }
   return r;
 }

@@ -69,6 +69,10 @@ class HarmonicBalance {
 
   /// Iterates to options.residual_drop or max_iters; `progress` gets (iteration, residual).
   /// Throws DivergenceError when an instance leaves the physical states.
+  /// With solver.impose_symmetry (a rigid grid, a mirror-symmetric wing and motion:
+  /// theta(t + T/2) = -theta(t)) each iteration holds the periodic flow half-wave
+  /// symmetric, Q(t + T/2) = mirror(Q(t)): the symmetric periodic branch, stable or not,
+  /// and no slow drift of the flow's antisymmetric mean where its mode is nearly neutral.
   /// `stop` (may be null) ends the iteration early, with *interrupted set.
   HarmonicBalanceReport solve(const std::function<void(int, double)>& progress = {},
                               const std::atomic<bool>* stop = nullptr, bool* interrupted = nullptr);
@@ -82,6 +86,13 @@ class HarmonicBalance {
  private:
   /// One pseudo-time iteration of every instance at `cfl`; the largest instance residual.
   double iterate(double cfl, int it);
+  /// The half-wave symmetry Q(t + T/2) = mirror(Q(t)) imposed on the instances (their
+  /// trigonometric interpolant shifted by T/2 is exact: harmonic k times (-1)^k).
+  void impose_half_wave();
+  /// The half-wave projection of per-instance cell fields (cell order), in place.
+  void half_wave(std::vector<std::vector<State>>& f);
+  /// The instances' right-hand sides projected; the largest projected residual.
+  double project_residuals();
 
   std::vector<std::unique_ptr<FlowSolver>> solvers_;
   std::vector<double> cs_, sn_;
@@ -90,6 +101,9 @@ class HarmonicBalance {
   std::vector<double> times_;
   std::vector<RollState> frames_;
   Eigen::MatrixXd D_;
+  Eigen::MatrixXd shift_;  // the instances' interpolant at t_n + T/2 (half_wave_ only)
+  bool half_wave_ = false;
+  std::vector<std::vector<State>> q2_;
   double omega_;
   HarmonicBalanceOptions options_;
 };
