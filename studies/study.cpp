@@ -102,6 +102,7 @@ Study parse(TomlReader& r, const std::string& name, bool tune_allowed) {
   r.number("solver.harmonic_balance_drop", s.harmonic_balance.residual_drop);
   r.number("solver.harmonic_balance_cfl", s.harmonic_balance.cfl);
   r.integer("solver.harmonic_balance_anderson", s.harmonic_balance.anderson, 0, 50);
+  r.boolean("solver.harmonic_balance_warm_start", s.harmonic_balance.warm_start);
   r.number("dynamics.cycle_amplitude_deg", s.cycle_amplitude_deg);
   r.number("dynamics.cycle_frequency_guess", s.cycle_frequency_guess);
   r.number("dynamics.cycle_amplitude_guess_deg", s.cycle_amplitude_guess_deg);

@@ -408,6 +408,41 @@ TEST(HarmonicBalance, TheResidualIsMirrorEquivariantInTheRollingFrame) {
   }
 }
 
+// A free cycle's flow solves after the first start from the last periodic flow
+// (solver.harmonic_balance_warm_start, the default) and iterate to the residual the first
+// reached: the same cycle (24 x 20, 15 degrees, K = 1), in fewer iterations.
+TEST(HarmonicBalance, AWarmStartFindsTheSameCycleInFewerIterations) {
+  SimulationOptions o = forced(2.0, 2.0);
+  o.motion = MotionOptions{};
+  o.motion.kind = MotionKind::free_roll;
+  o.dynamics.roll.inertia = 0.02;
+  o.dynamics.roll.damping = 0.0;
+  o.dynamics.roll.stiffness = 0.0;
+  o.cycle_amplitude_deg = 15.0;
+  o.time_method = SimulationOptions::TimeMethod::harmonic_balance;
+  o.harmonic_balance.harmonics = 1;
+  o.harmonic_balance.residual_drop = 6.0;
+  o.harmonic_balance.anderson = 5;
+  auto cycle = [&](bool warm) {
+    SimulationOptions c = o;
+    c.harmonic_balance.warm_start = warm;
+    CoupledSimulation sim(c);
+    EXPECT_EQ(sim.run(), RunStatus::finished);
+    const RunSummary s = sim.summary();
+    EXPECT_TRUE(s.harmonic_balance_cycle && s.harmonic_balance_cycle->converged);
+    EXPECT_GT(s.harmonic_balance_drop.value_or(0.0), 5.99);  // from the cold start, both
+    return std::make_pair(s.harmonic_balance_cycle.value_or(FreeCycle{}), s.harmonic_balance_iterations.value_or(0));
+  };
+  const auto [cold, cold_its] = cycle(false);
+  const auto [warm, warm_its] = cycle(true);
+  std::printf("cold: frequency %.6f damping %.6f, %d flow solves, %d iterations; warm: %.6f %.6f, %d, %d\n",
+              cold.frequency, cold.damping, cold.evaluations, cold_its, warm.frequency, warm.damping,
+              warm.evaluations, warm_its);
+  EXPECT_NEAR(warm.frequency, cold.frequency, 1e-4 * cold.frequency);
+  EXPECT_NEAR(warm.damping, cold.damping, 1e-3 * std::abs(cold.damping));
+  EXPECT_LT(warm_its, 3 * cold_its / 4);
+}
+
 SimulationOptions flapped(double frequency, double amplitude_deg) {
   SimulationOptions o = forced(frequency, 0.0);
   o.grid.ni = 48;  // a few cells on each flap (24 x 20 has three)

@@ -556,6 +556,7 @@ RunStatus CoupledSimulation::run_harmonic_balance(const std::atomic<bool>* stop)
       return instance_points[static_cast<size_t>(((m % N) + N) % N)];
     };
   }
+  double cold_first = 0.0, cold_goal = 0.0;
   // The periodic flow of the roll theta = A sin(w t) (the forced motion, or the free
   // wing's cycle being sought): its instances, loads and first harmonics.
   auto periodic = [&](double A, double w) {
@@ -563,9 +564,20 @@ RunStatus CoupledSimulation::run_harmonic_balance(const std::atomic<bool>* stop)
     motion.amplitude_deg = rad2deg(A);
     motion.frequency = w;
     if (free) motion.theta_deg = 0.0;
+    // A free cycle's later flow solves start from the last periodic flow (the same phases
+    // at a nearby amplitude and frequency), to the residual the first one reached.
+    std::unique_ptr<HarmonicBalance> previous = std::move(hb_);
+    const bool warm = previous && o.harmonic_balance.warm_start && cold_goal > 0.0;
+    HarmonicBalanceOptions ho = o.harmonic_balance;
+    if (warm) {
+      ho.residual_target = cold_goal;
+      ho.cfl_ramp = std::min(ho.cfl_ramp, 10);
+    }
     hb_ = std::make_unique<HarmonicBalance>(
         solver_->grid(), o.flow, o.solver, *solver_, [&motion](double t) { return motion.at(t); },
-        w, o.harmonic_balance, flap_points);
+        w, ho, flap_points);
+    if (warm) hb_->start_from(*previous);
+    previous.reset();
     governor_->begin();
     ++solves;
     double r0 = 0.0;
@@ -579,6 +591,12 @@ RunStatus CoupledSimulation::run_harmonic_balance(const std::atomic<bool>* stop)
         },
         stop, &interrupted);
     governor_->end();
+    if (warm) {
+      hb_report_->residual_first = cold_first;  // the drop from the cold start
+    } else {
+      cold_first = hb_report_->residual_first;
+      cold_goal = hb_report_->residual_first * std::pow(10.0, -o.harmonic_balance.residual_drop);
+    }
     total_iterations += hb_report_->iterations;
     const int n = hb_->instances();
     cr.assign(static_cast<size_t>(n), 0.0);

@@ -129,6 +129,16 @@ HarmonicBalance::HarmonicBalance(const Grid& grid, const FlowConditions& flow,
   }
 }
 
+void HarmonicBalance::start_from(const HarmonicBalance& previous) {
+  const int n = instances();
+  if (previous.instances() != n || previous.solver(0).grid().cells() != solvers_.front()->grid().cells())
+    throw std::invalid_argument("HarmonicBalance::start_from: the instances do not fit");
+  for (int m = 0; m < n; ++m) {
+    previous.solver(m).interior_state(q_[static_cast<size_t>(m)]);
+    solvers_[static_cast<size_t>(m)]->set_interior_state(q_[static_cast<size_t>(m)]);
+  }
+}
+
 double HarmonicBalance::iterate(double cfl, int it) {
   const int n = instances(), K = options_.harmonics;
   const Grid& grid = solvers_.front()->grid();
@@ -327,7 +337,9 @@ HarmonicBalanceReport HarmonicBalance::solve(const std::function<void(int, doubl
     rep.history.push_back(r);
     rep.iterations = it + 1;
     if (progress) progress(it, r);
-    if (r <= rep.residual_first * std::pow(10.0, -options_.residual_drop)) return false;
+    const double goal = options_.residual_target > 0.0 ? options_.residual_target
+                                                       : rep.residual_first * std::pow(10.0, -options_.residual_drop);
+    if (r <= goal) return false;
     if (stop && stop->load()) {
       stopped = true;
       return false;

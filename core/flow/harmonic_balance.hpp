@@ -36,6 +36,10 @@ struct HarmonicBalanceOptions {
   double cfl = 0.0;            // 0: a quarter of the solver's CFL (5 for the central scheme)
   int cfl_ramp = 50;           // iterations of a geometric CFL ramp from 1
   int anderson = 0;            // depth of the Anderson acceleration after the ramp (0: none)
+  bool warm_start = true;      // a free cycle's flow solves after the first start from the last
+  /// > 0: converged when the largest instance residual falls to this (a warm start's
+  /// absolute goal, the cold solve's end) instead of residual_drop orders below its first.
+  double residual_target = 0.0;
   /// Throws InputError naming the key.
   void validate() const;
 };
@@ -76,6 +80,11 @@ class HarmonicBalance {
   /// `stop` (may be null) ends the iteration early, with *interrupted set.
   HarmonicBalanceReport solve(const std::function<void(int, double)>& progress = {},
                               const std::atomic<bool>* stop = nullptr, bool* interrupted = nullptr);
+
+  /// Starts every instance from `previous`'s instance of the same phase (the same number
+  /// of instances on the same grid): a continuation in amplitude or frequency.
+  /// Throws std::invalid_argument when they do not fit.
+  void start_from(const HarmonicBalance& previous);
 
   int instances() const { return static_cast<int>(solvers_.size()); }
   double time(int n) const { return times_[static_cast<size_t>(n)]; }
