@@ -516,6 +516,36 @@ void CoupledSimulation::advance() {
   }
 }
 
+namespace {
+
+// A periodic moment's first harmonics against the motion A sin(w (t - t0)) from the
+// instances' values `cr` (exact Fourier coefficients), as the march's harmonic fit gives
+// them: Cr_theta = c1 / A, Cr_thetadot = c2 / (A w), energy pi A c2.
+ForcedRollDerivatives instance_derivatives(const HarmonicBalance& hb, const std::vector<double>& cr, double A,
+                                           double w, double t0, bool ok) {
+  const int n = hb.instances();
+  double c0 = 0.0, c1 = 0.0, c2 = 0.0;
+  for (int m = 0; m < n; ++m) {
+    const double ph = w * (hb.time(m) - t0), c = cr[static_cast<size_t>(m)];
+    c0 += c / n;
+    c1 += 2.0 * c * std::sin(ph) / n;
+    c2 += 2.0 * c * std::cos(ph) / n;
+  }
+  ForcedRollDerivatives d;
+  d.ok = ok;
+  d.cycles_used = 1;
+  d.t_end = 2.0 * kPi / w;
+  d.Cr_mean = c0;
+  d.Cr_theta = A != 0.0 ? c1 / A : 0.0;
+  d.Cr_thetadot = A != 0.0 ? c2 / (A * w) : 0.0;
+  d.energy_per_cycle = kPi * A * c2;
+  d.cycle_change = 0.0;  // a periodic solution: every cycle is the same
+  d.cycle_thetadot = {d.Cr_thetadot};
+  return d;
+}
+
+}  // namespace
+
 RunStatus CoupledSimulation::run_harmonic_balance(const std::atomic<bool>* stop) {
   const SimulationOptions& o = options_;
   const auto t0 = std::chrono::steady_clock::now();
@@ -606,23 +636,7 @@ RunStatus CoupledSimulation::run_harmonic_balance(const std::atomic<bool>* stop)
       cr[static_cast<size_t>(m)] = L.Cr;
       cn[static_cast<size_t>(m)] = L.CN;
     }
-    ForcedRollDerivatives d;
-    double c0 = 0.0, c1 = 0.0, c2 = 0.0;
-    for (int m = 0; m < n; ++m) {
-      const double tm = hb_->time(m), c = cr[static_cast<size_t>(m)];
-      c0 += c / n;
-      c1 += 2.0 * c * std::sin(w * tm) / n;
-      c2 += 2.0 * c * std::cos(w * tm) / n;
-    }
-    d.ok = !interrupted;
-    d.cycles_used = 1;
-    d.t_end = 2.0 * kPi / w;
-    d.Cr_mean = c0;
-    d.Cr_theta = A > 0.0 ? c1 / A : 0.0;
-    d.Cr_thetadot = A > 0.0 ? c2 / (A * w) : 0.0;
-    d.energy_per_cycle = kPi * A * c2;
-    d.cycle_change = 0.0;  // a periodic solution: every cycle is the same
-    d.cycle_thetadot = {d.Cr_thetadot};
+    const ForcedRollDerivatives d = instance_derivatives(*hb_, cr, A, w, 0.0, !interrupted);
     hb_derivatives_ = d;
     if (interrupted) throw Interrupted("harmonic balance interrupted");
     return std::make_pair(d.Cr_theta, d.Cr_thetadot);
@@ -652,25 +666,8 @@ RunStatus CoupledSimulation::run_harmonic_balance(const std::atomic<bool>* stop)
                                                     " degrees folds the grid (" + e.what() + ")");
       }
       // The flaps' derivatives from the instances' moment against theta21.
-      const int n = hb_->instances();
-      const double A = o.flaps.law.amplitude, k = o.flaps.law.frequency;
-      double c0 = 0.0, c1 = 0.0, c2 = 0.0;
-      for (int m = 0; m < n; ++m) {
-        const double ph = k * (hb_->time(m) - o.flaps.law.t0), c = cr[static_cast<size_t>(m)];
-        c0 += c / n;
-        c1 += 2.0 * c * std::sin(ph) / n;
-        c2 += 2.0 * c * std::cos(ph) / n;
-      }
-      ForcedRollDerivatives d;
-      d.ok = !interrupted;
-      d.cycles_used = 1;
-      d.t_end = 2.0 * kPi / k;
-      d.Cr_mean = c0;
-      d.Cr_theta = A != 0.0 ? c1 / A : 0.0;
-      d.Cr_thetadot = A != 0.0 ? c2 / (A * k) : 0.0;
-      d.energy_per_cycle = kPi * A * c2;
-      d.cycle_thetadot = {d.Cr_thetadot};
-      hb_flap_derivatives_ = d;
+      hb_flap_derivatives_ = instance_derivatives(*hb_, cr, o.flaps.law.amplitude, o.flaps.law.frequency,
+                                                  o.flaps.law.t0, !interrupted);
       hb_derivatives_.reset();
     } else {
       periodic(deg2rad(o.motion.amplitude_deg), o.motion.frequency);
