@@ -79,12 +79,16 @@ std::string residual_script(const std::string& title) {
   return os.str();
 }
 
-std::string time_history_script(const std::string& title) {
+std::string time_history_script(const std::string& title, bool flaps) {
   std::ostringstream os;
   os << kHead << "set datafile separator ','\nset output 'history.png'\nset multiplot layout 3,1 title '" << title
-     << "'\nset xlabel 't'\n"
-     << "set ylabel 'theta (deg)'\nplot 'history.csv' skip 1 using 1:2 with lines lw 2 notitle\n"
-     << "set ylabel 'C_r'\nplot 'history.csv' skip 1 using 1:5 with lines lw 2 notitle\n"
+     << "'\nset xlabel 't'\n";
+  if (flaps)  // the flap angle theta21 beside the roll (column 8)
+    os << "set ylabel 'angle (deg)'\nset key top right\nplot 'history.csv' skip 1 using 1:2 with lines lw 2 title "
+          "'theta', '' skip 1 using 1:8 with lines lw 2 title 'theta21 (flap)'\nunset key\n";
+  else
+    os << "set ylabel 'theta (deg)'\nplot 'history.csv' skip 1 using 1:2 with lines lw 2 notitle\n";
+  os << "set ylabel 'C_r'\nplot 'history.csv' skip 1 using 1:5 with lines lw 2 notitle\n"
      << "set ylabel 'C_n'\nplot 'history.csv' skip 1 using 1:6 with lines lw 2 notitle\nunset multiplot\n";
   return os.str();
 }

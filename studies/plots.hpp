@@ -35,6 +35,7 @@ std::string residual_script(const std::string& title);
 /// theta0) + Cr_thetadot theta'.
 std::string cr_loop_script(const std::string& title, double t0, double t1, double cr_theta, double cr_thetadot,
                            double cr_mean, double theta0_deg);
-std::string time_history_script(const std::string& title);
+/// `flaps`: the history has the flap columns, and theta21 is drawn beside theta.
+std::string time_history_script(const std::string& title, bool flaps = false);
 
 }  // namespace wr::study

@@ -615,7 +615,7 @@ std::string run(const Study& st, const RunOptions& ro) {
     if (st.solver.steady) {
       gnuplot(stage.dir(), residual_script(st.name));
     } else {
-      gnuplot(stage.dir(), time_history_script(st.name));
+      gnuplot(stage.dir(), time_history_script(st.name, sim->history().has_flaps()));
       gnuplot(stage.dir(), phase_plane_script(st.name));
       if (r.limit_cycle && r.limit_cycle->limit_cycle && r.limit_cycle->period > 0.0) {
         // The last whole cycle, from a downward zero crossing of theta (the paper's point 1).
