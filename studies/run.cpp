@@ -794,6 +794,10 @@ std::string result_line(const std::string& summary) {
     std::snprintf(line, sizeof line,
                   "forced roll: Cr_theta %.4g, Cr_thetadot %.4g, energy per cycle %.4g",
                   num("Cr_theta"), num("Cr_thetadot"), num("energy_per_cycle"));
+  } else if (s.contains("flap_derivatives") && s["flap_derivatives"].is_object()) {
+    const json& f = s["flap_derivatives"];
+    std::snprintf(line, sizeof line, "flaps: Cr_delta %.4g, Cr_deltadot %.4g, Cr_mean %.3g",
+                  f.value("Cr_delta", 0.0), f.value("Cr_deltadot", 0.0), f.value("Cr_mean", 0.0));
   } else if (s.contains("theta_final_deg")) {
     if (s.contains("growth_rate") && s["growth_rate"].is_number())
       std::snprintf(

@@ -258,17 +258,21 @@ TEST(HarmonicBalance, TheHalfWaveSymmetryHoldsOnTheInstances) {
     for (int i = 0; i < g.ni(); ++i)
       for (int e = 0; e < 5; ++e) {
         std::vector<double> f(static_cast<size_t>(N));
-        for (int b = 0; b < N; ++b) f[static_cast<size_t>(b)] = hb.solver(b).q(g.mirror_i(i), j, 0)[e];
+        for (int b = 0; b < N; ++b)
+          f[static_cast<size_t>(b)] = hb.solver(b).q(g.mirror_i(i), j, 0)[e];
         for (int a = 0; a < N; ++a) {
-          const double shifted = (e == 2 ? -1.0 : 1.0) * trigonometric_interpolate(f, hb.omega(), hb.time(a) + 0.5 * T);
+          const double shifted = (e == 2 ? -1.0 : 1.0) *
+                                 trigonometric_interpolate(f, hb.omega(), hb.time(a) + 0.5 * T);
           const double here = hb.solver(a).q(i, j, 0)[e];
           worst = std::max(worst, std::abs(shifted - here));
           scale = std::max(scale, std::abs(here));
           asym = std::max(asym, std::abs(f[static_cast<size_t>(a)] * (e == 2 ? -1.0 : 1.0) - here));
         }
       }
-  std::printf("half-wave symmetry: %.3e of %.3e (the instances themselves differ from their mirrors by %.3e)\n", worst,
-              scale, asym);
+  std::printf(
+      "half-wave symmetry: %.3e of %.3e (the instances themselves differ from their mirrors by "
+      "%.3e)\n",
+      worst, scale, asym);
   EXPECT_LT(worst, 1e-12 * scale);
   EXPECT_GT(asym, 1e-4 * scale);  // the flow does move: each instance is not its own mirror
   SimulationOptions offset = o;
@@ -391,7 +395,8 @@ TEST(HarmonicBalance, TheResidualIsMirrorEquivariantInTheRollingFrame) {
       q[2] = -q[2];
       m.q(i, j, 0) = q;
     }
-  for (const RollState a : {RollState{0.0, 0.0}, RollState{0.05, 0.0}, RollState{0.0, 0.1}, RollState{0.05, 0.1}}) {
+  for (const RollState a :
+       {RollState{0.0, 0.0}, RollState{0.05, 0.0}, RollState{0.0, 0.1}, RollState{0.05, 0.1}}) {
     std::vector<State> Ra(static_cast<size_t>(grid.cells())), Rb(Ra.size());
     s.residual(a, Ra);
     m.residual(RollState{-a.theta, -a.rate}, Rb);
@@ -403,7 +408,8 @@ TEST(HarmonicBalance, TheResidualIsMirrorEquivariantInTheRollingFrame) {
         worst = std::max(worst, (x - Rb[static_cast<size_t>(i + grid.ni() * j)]).norm());
         scale = std::max(scale, x.norm());
       }
-    std::printf("theta %.2f rate %.2f: |M R(Q) - R(M Q)| %.3e of %.3e\n", a.theta, a.rate, worst, scale);
+    std::printf("theta %.2f rate %.2f: |M R(Q) - R(M Q)| %.3e of %.3e\n", a.theta, a.rate, worst,
+                scale);
     EXPECT_LT(worst, 1e-12 * scale);
   }
 }
@@ -431,13 +437,15 @@ TEST(HarmonicBalance, AWarmStartFindsTheSameCycleInFewerIterations) {
     const RunSummary s = sim.summary();
     EXPECT_TRUE(s.harmonic_balance_cycle && s.harmonic_balance_cycle->converged);
     EXPECT_GT(s.harmonic_balance_drop.value_or(0.0), 5.99);  // from the cold start, both
-    return std::make_pair(s.harmonic_balance_cycle.value_or(FreeCycle{}), s.harmonic_balance_iterations.value_or(0));
+    return std::make_pair(s.harmonic_balance_cycle.value_or(FreeCycle{}),
+                          s.harmonic_balance_iterations.value_or(0));
   };
   const auto [cold, cold_its] = cycle(false);
   const auto [warm, warm_its] = cycle(true);
-  std::printf("cold: frequency %.6f damping %.6f, %d flow solves, %d iterations; warm: %.6f %.6f, %d, %d\n",
-              cold.frequency, cold.damping, cold.evaluations, cold_its, warm.frequency, warm.damping,
-              warm.evaluations, warm_its);
+  std::printf(
+      "cold: frequency %.6f damping %.6f, %d flow solves, %d iterations; warm: %.6f %.6f, %d, %d\n",
+      cold.frequency, cold.damping, cold.evaluations, cold_its, warm.frequency, warm.damping,
+      warm.evaluations, warm_its);
   EXPECT_NEAR(warm.frequency, cold.frequency, 1e-4 * cold.frequency);
   EXPECT_NEAR(warm.damping, cold.damping, 1e-3 * std::abs(cold.damping));
   EXPECT_LT(warm_its, 3 * cold_its / 4);

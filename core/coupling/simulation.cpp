@@ -159,7 +159,8 @@ void SimulationOptions::validate() const {
       // The flaps' sine is the periodic motion, on the held wing.
       if (solver.impose_symmetry)
         throw InputError("solver.impose_symmetry",
-                         "harmonic balance holds a half-wave symmetric flow on a rigid grid only (the flaps' instance "
+                         "harmonic balance holds a half-wave symmetric flow on a rigid grid only "
+                         "(the flaps' instance "
                          "grids are not exact mirror images)");
       if (motion.kind != MotionKind::fixed)
         throw InputError(
@@ -187,8 +188,9 @@ void SimulationOptions::validate() const {
     } else if (!(motion.frequency > 0.0)) {
       throw InputError("motion.frequency", "harmonic balance needs a frequency > 0");
     } else if (solver.impose_symmetry && motion.theta_deg != 0.0) {
-      throw InputError("solver.impose_symmetry",
-                       "a half-wave symmetric periodic flow needs the roll about zero (motion.theta_deg = 0)");
+      throw InputError(
+          "solver.impose_symmetry",
+          "a half-wave symmetric periodic flow needs the roll about zero (motion.theta_deg = 0)");
     }
   }
   if (stability.modes > 0 && !solver.steady)
@@ -396,7 +398,8 @@ const SteadyReport& CoupledSimulation::start() {
   if (o.motion.steady_start_at_rest) s0.rate = 0.0;
   // A half-wave symmetric periodic flow starts from the symmetric steady flow: the level
   // wing at rest (held symmetric, the one steady problem that is).
-  if (o.time_method == SimulationOptions::TimeMethod::harmonic_balance && o.solver.impose_symmetry) s0 = RollState{};
+  if (o.time_method == SimulationOptions::TimeMethod::harmonic_balance && o.solver.impose_symmetry)
+    s0 = RollState{};
   if (o.continuation_alpha_deg.empty()) {
     solver_->set_uniform(o.flow.state(s0.theta));
   } else {
@@ -521,8 +524,8 @@ namespace {
 // A periodic moment's first harmonics against the motion A sin(w (t - t0)) from the
 // instances' values `cr` (exact Fourier coefficients), as the march's harmonic fit gives
 // them: Cr_theta = c1 / A, Cr_thetadot = c2 / (A w), energy pi A c2.
-ForcedRollDerivatives instance_derivatives(const HarmonicBalance& hb, const std::vector<double>& cr, double A,
-                                           double w, double t0, bool ok) {
+ForcedRollDerivatives instance_derivatives(const HarmonicBalance& hb, const std::vector<double>& cr,
+                                           double A, double w, double t0, bool ok) {
   const int n = hb.instances();
   double c0 = 0.0, c1 = 0.0, c2 = 0.0;
   for (int m = 0; m < n; ++m) {
@@ -666,8 +669,8 @@ RunStatus CoupledSimulation::run_harmonic_balance(const std::atomic<bool>* stop)
                                                     " degrees folds the grid (" + e.what() + ")");
       }
       // The flaps' derivatives from the instances' moment against theta21.
-      hb_flap_derivatives_ = instance_derivatives(*hb_, cr, o.flaps.law.amplitude, o.flaps.law.frequency,
-                                                  o.flaps.law.t0, !interrupted);
+      hb_flap_derivatives_ = instance_derivatives(
+          *hb_, cr, o.flaps.law.amplitude, o.flaps.law.frequency, o.flaps.law.t0, !interrupted);
       hb_derivatives_.reset();
     } else {
       periodic(deg2rad(o.motion.amplitude_deg), o.motion.frequency);

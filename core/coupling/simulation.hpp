@@ -42,10 +42,10 @@ enum class MotionKind { fixed, roll_rate, forced_roll, free_roll };
 /// Prescribed motions (fixed, roll-rate, forced-roll); free roll leaves it to the dynamics.
 struct MotionOptions {
   MotionKind kind = MotionKind::fixed;
-  double theta_deg = 0.0;     // fixed roll angle (and the offset of the others)
-  double roll_rate = 0.0;     // rad per unit time (roll-rate)
-  double amplitude_deg = 0.0; // forced-roll: theta = theta_deg + A sin(frequency t)
-  double frequency = 0.0;     // rad per unit time
+  double theta_deg = 0.0;              // fixed roll angle (and the offset of the others)
+  double roll_rate = 0.0;              // rad per unit time (roll-rate)
+  double amplitude_deg = 0.0;          // forced-roll: theta = theta_deg + A sin(frequency t)
+  double frequency = 0.0;              // rad per unit time
   ForcedRollAnalysisOptions analysis;  // forced roll: the cycles the derivatives come from
   // The steady start holds the motion's state at t = 0 (a steady roll at the initial
   // rate), or, with steady_start_at_rest, the wing at rest at that angle: the rate
@@ -77,12 +77,12 @@ struct FlapOptions {
   bool enabled = false;
   DeformationOptions deformation;  // hinge_fraction, mesh_reynolds, ND tolerance and iterations
   FlapLaw law;                     // amplitude (rad), frequency, t0, tau, decay
-  bool feedback = false;           // flaps.law = "feedback": the flap follows the roll (gains below)
+  bool feedback = false;  // flaps.law = "feedback": the flap follows the roll (gains below)
   FeedbackGains gains;
   FlapModel model = FlapModel::linear;
-  double trigger_after = -1.0;     // >= 0: start at the first C_r sign change after this time
+  double trigger_after = -1.0;  // >= 0: start at the first C_r sign change after this time
   bool mass_set = false;
-  WingFlapProperties mass;         // settable; else the uniform plate
+  WingFlapProperties mass;  // settable; else the uniform plate
   void validate(double t_end) const;
 };
 
@@ -166,10 +166,10 @@ struct RunSummary {
   // Grid quality: the smallest cell volume, over the largest, and the worst skew
   // (largest |cos| between a cell's index directions).
   double grid_smallest_volume = 0.0, grid_volume_ratio = 0.0, grid_worst_skew = 0.0;
-  long steps = 0;               // steady iterations, or physical steps of this run
+  long steps = 0;  // steady iterations, or physical steps of this run
   double wall_s = 0.0;
-  double cell_steps_per_s = 0.0;  // cells x steps x subiterations / wall
-  std::optional<double> residual_drop;  // steady start (orders)
+  double cell_steps_per_s = 0.0;                       // cells x steps x subiterations / wall
+  std::optional<double> residual_drop;                 // steady start (orders)
   std::vector<SteadyReport::Backoff> steady_backoffs;  // what the steady iteration did to recover
   double steady_final_cfl = 0.0;
   std::optional<int> iterations;
@@ -188,13 +188,14 @@ struct RunSummary {
   std::optional<int> harmonic_balance_iterations, harmonic_balance_instances;
   std::optional<FreeCycle> harmonic_balance_cycle;  // a free wing's cycle at a given amplitude
   std::optional<FlowMode> flow_mode;
-  std::optional<FlowStability> stability;  // steady runs with stability.modes > 0  // a fixed wing in time: C_r's relaxation after t_end / 4
+  std::optional<FlowStability> stability;  // steady runs with stability.modes > 0  // a fixed wing
+                                           // in time: C_r's relaxation after t_end / 4
   // Flaps.
   std::optional<double> flap_effort, flap_t0, flap_max_deg, nd_residual_max, grid_min_volume_ratio;
   // Loads at the end.
   double CN = 0.0, Cr = 0.0, CY = 0.0;
   double wall_cp_asymmetry = 0.0;
-  double flow_asymmetry = 0.0;  // analysis::field_asymmetry at the end
+  double flow_asymmetry = 0.0;                   // analysis::field_asymmetry at the end
   std::optional<analysis::VortexPair> vortices;  // conical: the primary vortices' cores at the end
   // Circular cone at zero incidence: measured and Taylor-Maccoll.
   std::optional<double> cone_surface_cp, shock_angle_deg, tm_surface_cp, tm_shock_angle_deg;
@@ -203,7 +204,7 @@ struct RunSummary {
   double outer_pressure_deviation = 0.0;
   bool shock_at_far_field = false;
   std::vector<std::string> warnings;  // one line each
-  ThreadStats threads;  // the team the run used (core/flow/thread_governor.hpp)
+  ThreadStats threads;                // the team the run used (core/flow/thread_governor.hpp)
 };
 
 class CoupledSimulation {
@@ -229,7 +230,9 @@ class CoupledSimulation {
   /// Steps until t (time.t_end at most) or until `stop` is set (then the observers
   /// hear of an `interrupted` checkpoint and the run returns `interrupted`).
   RunStatus run_until(double t, const std::atomic<bool>* stop = nullptr);
-  RunStatus run(const std::atomic<bool>* stop = nullptr) { return run_until(options_.time.t_end, stop); }
+  RunStatus run(const std::atomic<bool>* stop = nullptr) {
+    return run_until(options_.time.t_end, stop);
+  }
 
   const SimulationOptions& options() const { return options_; }
   const FlowSolver& solver() const { return *solver_; }

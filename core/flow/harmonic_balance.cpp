@@ -96,7 +96,8 @@ HarmonicBalance::HarmonicBalance(const Grid& grid, const FlowConditions& flow,
   if (half_wave_) {
     if (deform)
       throw InputError("solver.impose_symmetry",
-                       "harmonic balance holds a half-wave symmetric flow on a rigid grid only (the flaps' instance "
+                       "harmonic balance holds a half-wave symmetric flow on a rigid grid only "
+                       "(the flaps' instance "
                        "grids are not exact mirror images)");
     if (grid.ni() % 2 != 0)
       throw InputError("solver.impose_symmetry", "needs an even number of cells around (grid.ni)");
@@ -105,7 +106,8 @@ HarmonicBalance::HarmonicBalance(const Grid& grid, const FlowConditions& flow,
     for (int a = 0; a < n; ++a)
       for (int b = 0; b < n; ++b) {
         double w = 1.0;
-        for (int k = 1; k <= K; ++k) w += 2.0 * std::cos(2.0 * kPi * k * ((a - b) / static_cast<double>(n) + 0.5));
+        for (int k = 1; k <= K; ++k)
+          w += 2.0 * std::cos(2.0 * kPi * k * ((a - b) / static_cast<double>(n) + 0.5));
         shift_(a, b) = w / n;
       }
     q2_.resize(static_cast<size_t>(n));
@@ -131,7 +133,8 @@ HarmonicBalance::HarmonicBalance(const Grid& grid, const FlowConditions& flow,
 
 void HarmonicBalance::start_from(const HarmonicBalance& previous) {
   const int n = instances();
-  if (previous.instances() != n || previous.solver(0).grid().cells() != solvers_.front()->grid().cells())
+  if (previous.instances() != n ||
+      previous.solver(0).grid().cells() != solvers_.front()->grid().cells())
     throw std::invalid_argument("HarmonicBalance::start_from: the instances do not fit");
   for (int m = 0; m < n; ++m) {
     previous.solver(m).interior_state(q_[static_cast<size_t>(m)]);
@@ -228,18 +231,20 @@ void HarmonicBalance::half_wave(std::vector<std::vector<State>>& f) {
   const int ni = grid.ni();
   const long cells = static_cast<long>(f.front().size());
   for (int m = 0; m < n; ++m) q2_[static_cast<size_t>(m)].resize(static_cast<size_t>(cells));
-  // f_n <- (f_n + mirror(f(t_n + T/2))) / 2 cell by cell, the mirror cell across the
-  // plane of symmetry with its side component reversed: per harmonic (1 + (-1)^k M) / 2,
-  // a projection (M^2 = I).
+    // f_n <- (f_n + mirror(f(t_n + T/2))) / 2 cell by cell, the mirror cell across the
+    // plane of symmetry with its side component reversed: per harmonic (1 + (-1)^k M) / 2,
+    // a projection (M^2 = I).
 #pragma omp parallel for schedule(static)
   for (long c = 0; c < cells; ++c) {
     const int ci = static_cast<int>(c % ni);
     const long cm = c - ci + grid.mirror_i(ci);
     for (int a = 0; a < n; ++a) {
       State s = State::Zero();
-      for (int b = 0; b < n; ++b) s += shift_(a, b) * f[static_cast<size_t>(b)][static_cast<size_t>(cm)];
+      for (int b = 0; b < n; ++b)
+        s += shift_(a, b) * f[static_cast<size_t>(b)][static_cast<size_t>(cm)];
       s[2] = -s[2];
-      q2_[static_cast<size_t>(a)][static_cast<size_t>(c)] = 0.5 * (f[static_cast<size_t>(a)][static_cast<size_t>(c)] + s);
+      q2_[static_cast<size_t>(a)][static_cast<size_t>(c)] =
+          0.5 * (f[static_cast<size_t>(a)][static_cast<size_t>(c)] + s);
     }
   }
   std::swap(f, q2_);
@@ -247,9 +252,11 @@ void HarmonicBalance::half_wave(std::vector<std::vector<State>>& f) {
 
 void HarmonicBalance::impose_half_wave() {
   const int n = instances();
-  for (int m = 0; m < n; ++m) solvers_[static_cast<size_t>(m)]->interior_state(q_[static_cast<size_t>(m)]);
+  for (int m = 0; m < n; ++m)
+    solvers_[static_cast<size_t>(m)]->interior_state(q_[static_cast<size_t>(m)]);
   half_wave(q_);
-  for (int m = 0; m < n; ++m) solvers_[static_cast<size_t>(m)]->set_interior_state(q_[static_cast<size_t>(m)]);
+  for (int m = 0; m < n; ++m)
+    solvers_[static_cast<size_t>(m)]->set_interior_state(q_[static_cast<size_t>(m)]);
 }
 
 double HarmonicBalance::project_residuals() {
@@ -260,7 +267,8 @@ double HarmonicBalance::project_residuals() {
   // convergence is measured on the projected one.)
   const int n = instances();
   const Grid& grid = solvers_.front()->grid();
-  for (int m = 0; m < n; ++m) q_[static_cast<size_t>(m)] = solvers_[static_cast<size_t>(m)]->increment();
+  for (int m = 0; m < n; ++m)
+    q_[static_cast<size_t>(m)] = solvers_[static_cast<size_t>(m)]->increment();
   half_wave(q_);
   double r = 0.0;
   const int ni = grid.ni(), nj = grid.nj();
@@ -269,7 +277,8 @@ double HarmonicBalance::project_residuals() {
     inc = q_[static_cast<size_t>(m)];
     double sum = 0.0;
     for (size_t c = 0; c < inc.size(); ++c) {
-      const int ci = static_cast<int>(c % static_cast<size_t>(ni)), cj = static_cast<int>((c / static_cast<size_t>(ni)) % static_cast<size_t>(nj)),
+      const int ci = static_cast<int>(c % static_cast<size_t>(ni)),
+                cj = static_cast<int>((c / static_cast<size_t>(ni)) % static_cast<size_t>(nj)),
                 ck = static_cast<int>(c / (static_cast<size_t>(ni) * static_cast<size_t>(nj)));
       const double rr = inc[c][0] / grid.volume(ci, cj, ck);
       sum += rr * rr;
@@ -337,8 +346,9 @@ HarmonicBalanceReport HarmonicBalance::solve(const std::function<void(int, doubl
     rep.history.push_back(r);
     rep.iterations = it + 1;
     if (progress) progress(it, r);
-    const double goal = options_.residual_target > 0.0 ? options_.residual_target
-                                                       : rep.residual_first * std::pow(10.0, -options_.residual_drop);
+    const double goal = options_.residual_target > 0.0
+                            ? options_.residual_target
+                            : rep.residual_first * std::pow(10.0, -options_.residual_drop);
     if (r <= goal) return false;
     if (stop && stop->load()) {
       stopped = true;

@@ -18,12 +18,11 @@
 // docs/theory.md "Harmonic balance".
 #pragma once
 
+#include <Eigen/Dense>
 #include <atomic>
 #include <functional>
 #include <memory>
 #include <vector>
-
-#include <Eigen/Dense>
 
 #include "core/flow/solver.hpp"
 
@@ -143,9 +142,10 @@ struct FreeCycle {
   std::vector<double> frequencies;  // the iterates
   std::vector<double> amplitudes;   // the iterates' amplitudes (rad)
 };
-FreeCycle free_cycle_at_amplitude(const std::function<std::pair<double, double>(double, double)>& derivatives,
-                                  double inertia, double stiffness, double amplitude, double w0,
-                                  double tolerance = 1e-5, int max_evaluations = 12);
+FreeCycle free_cycle_at_amplitude(
+    const std::function<std::pair<double, double>(double, double)>& derivatives, double inertia,
+    double stiffness, double amplitude, double w0, double tolerance = 1e-5,
+    int max_evaluations = 12);
 
 /// The roll's higher harmonics of a free cycle theta = A sin(w t) to first order: each
 /// harmonic n = 2..K of the moment at the instances (`moment`, N = 2K + 1 samples of one
@@ -156,8 +156,8 @@ FreeCycle free_cycle_at_amplitude(const std::function<std::pair<double, double>(
 /// C_r(t + T/2) = -C_r(t)) has no even harmonics, so with `odd_only` the even ones, which
 /// are then the aliases of odd harmonics above K (n = N - m), are left out.  Fills
 /// cycle's harmonic_* and peak_amplitude.
-void add_roll_harmonics(FreeCycle& cycle, const std::vector<double>& moment, double inertia, double damping,
-                        double stiffness, bool odd_only = false);
+void add_roll_harmonics(FreeCycle& cycle, const std::vector<double>& moment, double inertia,
+                        double damping, double stiffness, bool odd_only = false);
 
 /// theta, its rate and acceleration at t of the cycle: A sin(w t) and its harmonics.
 RollState cycle_roll(const FreeCycle& cycle, double t, double* acceleration = nullptr);
@@ -171,8 +171,9 @@ RollState cycle_roll(const FreeCycle& cycle, double t, double* acceleration = nu
 /// Throws InputError (naming dynamics.damping) when the amplitude leaves (0, 90) deg or
 /// the iteration has not converged in max_evaluations: a damping above the
 /// small-amplitude onset value has no cycle.
-FreeCycle free_cycle_at_damping(const std::function<std::pair<double, double>(double, double)>& derivatives,
-                                double inertia, double stiffness, double damping, double A0, double w0,
-                                double tolerance = 1e-4, int max_evaluations = 16);
+FreeCycle free_cycle_at_damping(
+    const std::function<std::pair<double, double>(double, double)>& derivatives, double inertia,
+    double stiffness, double damping, double A0, double w0, double tolerance = 1e-4,
+    int max_evaluations = 16);
 
 }  // namespace wr
