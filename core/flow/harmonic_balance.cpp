@@ -9,6 +9,7 @@
 #include <complex>
 #include <limits>
 #include <sstream>
+#include <utility>
 
 #include "core/types.hpp"
 
@@ -216,12 +217,9 @@ double HarmonicBalance::iterate(double cfl, int it) {
   for (int i = 0; i < n; ++i) {
     FlowSolver& s = *solvers_[static_cast<size_t>(i)];
     s.harmonic_balance_update(frames_[static_cast<size_t>(i)]);
-    if (!half_wave_) s.check_physical(it, r);
   }
-  if (half_wave_) {
-    impose_half_wave();
-    for (int i = 0; i < n; ++i) solvers_[static_cast<size_t>(i)]->check_physical(it, r);
-  }
+  if (half_wave_) impose_half_wave();
+  for (int i = 0; i < n; ++i) solvers_[static_cast<size_t>(i)]->check_physical(it, r);
   return r;
 }
 
@@ -267,14 +265,16 @@ double HarmonicBalance::project_residuals() {
   // convergence is measured on the projected one.)
   const int n = instances();
   const Grid& grid = solvers_.front()->grid();
+  // The increments are moved into the scratch fields and back (no copies).
   for (int m = 0; m < n; ++m)
-    q_[static_cast<size_t>(m)] = solvers_[static_cast<size_t>(m)]->increment();
+    std::swap(q_[static_cast<size_t>(m)], solvers_[static_cast<size_t>(m)]->increment());
   half_wave(q_);
+  for (int m = 0; m < n; ++m)
+    std::swap(q_[static_cast<size_t>(m)], solvers_[static_cast<size_t>(m)]->increment());
   double r = 0.0;
   const int ni = grid.ni(), nj = grid.nj();
   for (int m = 0; m < n; ++m) {
-    std::vector<State>& inc = solvers_[static_cast<size_t>(m)]->increment();
-    inc = q_[static_cast<size_t>(m)];
+    const std::vector<State>& inc = solvers_[static_cast<size_t>(m)]->increment();
     double sum = 0.0;
     for (size_t c = 0; c < inc.size(); ++c) {
       const int ci = static_cast<int>(c % static_cast<size_t>(ni)),
