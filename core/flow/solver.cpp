@@ -370,16 +370,14 @@ void FlowSolver::set_instance_motion(std::vector<Vec3> points, const std::vector
   for (int k = 0; k < nk; ++k)
     for (int j = 0; j < nj; ++j)
       for (int i = 0; i < ni; ++i) {
-        const size_t fi =
+        // The i and k faces share the cells' layout (the i faces wrap around).
+        const size_t f =
             static_cast<size_t>(i + static_cast<long>(ni) * (j + static_cast<long>(nj) * k));
-        const size_t fi1 = static_cast<size_t>((i + 1) % ni + static_cast<long>(ni) *
-                                                                  (j + static_cast<long>(nj) * k));
+        const size_t fi1 = f - static_cast<size_t>(i) + static_cast<size_t>((i + 1) % ni);
         const size_t fj = static_cast<size_t>(i + static_cast<long>(ni) * (j + (nj + 1L) * k));
-        const size_t fk =
-            static_cast<size_t>(i + static_cast<long>(ni) * (j + static_cast<long>(nj) * k));
         dvdt_[static_cast<size_t>(cell(i, j, k))] =
-            gf_.gi[fi1] - gf_.gi[fi] + gf_.gj[fj + static_cast<size_t>(ni)] - gf_.gj[fj] +
-            gf_.gk[fk + static_cast<size_t>(ni) * nj] - gf_.gk[fk];
+            gf_.gi[fi1] - gf_.gi[f] + gf_.gj[fj + static_cast<size_t>(ni)] - gf_.gj[fj] +
+            gf_.gk[f + static_cast<size_t>(ni) * nj] - gf_.gk[f];
       }
 }
 
