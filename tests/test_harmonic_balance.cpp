@@ -43,6 +43,35 @@ TEST(HarmonicBalance, TheSpectralDerivativeIsExactForResolvedHarmonics) {
   EXPECT_GT(std::abs((D1 * v1)(0) - df(0.0)), 0.1);
 }
 
+// An even number of instances (the half-wave symmetric mode's 2K + 2): exact to harmonic
+// N/2 - 1; the Nyquist harmonic N/2, a cosine, has zero derivative at the instances, and
+// the interpolant carries it once.
+TEST(HarmonicBalance, TheEvenSpectralDerivativeIsExactBelowTheNyquistHarmonic) {
+  const double w = 1.3;
+  for (int n : {4, 6, 8, 10}) {
+    const int top = n / 2 - 1;
+    auto f = [&](double t) { return 0.2 + std::sin(w * t) + 0.3 * std::cos(top * w * t + 0.4); };
+    auto df = [&](double t) {
+      return w * std::cos(w * t) - 0.3 * top * w * std::sin(top * w * t + 0.4);
+    };
+    const Eigen::MatrixXd D = spectral_derivative(n, w);
+    Eigen::VectorXd v(n), nyq(n);
+    std::vector<double> samples(static_cast<size_t>(n)), nyquist(static_cast<size_t>(n));
+    for (int m = 0; m < n; ++m) {
+      const double t = m * 2 * kPi / w / n;
+      samples[static_cast<size_t>(m)] = v(m) = f(t);
+      nyquist[static_cast<size_t>(m)] = nyq(m) = std::cos(0.5 * n * w * t);
+    }
+    const Eigen::VectorXd d = D * v;
+    for (int m = 0; m < n; ++m) EXPECT_NEAR(d(m), df(m * 2 * kPi / w / n), 1e-12) << "N " << n;
+    EXPECT_LT((D * nyq).cwiseAbs().maxCoeff(), 1e-12) << "N " << n;
+    for (double t : {0.1, 1.3, 2.9}) {
+      EXPECT_NEAR(trigonometric_interpolate(samples, w, t), f(t), 1e-12);
+      EXPECT_NEAR(trigonometric_interpolate(nyquist, w, t), std::cos(0.5 * n * w * t), 1e-12);
+    }
+  }
+}
+
 // q' + a q = cos(w t) + 0.4 sin(2 w t): the harmonic-balance equations (D + a I) q = f
 // give the periodic solution to round-off once K reaches the forcing's harmonics.
 TEST(HarmonicBalance, ALinearProblemIsExactOnceItsHarmonicsAreResolved) {
@@ -193,7 +222,9 @@ ForcedRollDerivatives harmonic_balance(SimulationOptions o, int K, int anderson 
   EXPECT_EQ(sim.run(), RunStatus::finished);
   const RunSummary s = sim.summary();
   EXPECT_TRUE(s.harmonic_balance_drop && *s.harmonic_balance_drop > 8.9) << "K " << K;
-  EXPECT_EQ(s.harmonic_balance_instances.value_or(0), 2 * K + 1);
+  // Held half-wave symmetric: 2K + 2 instances, the second half the mirror images.
+  EXPECT_EQ(s.harmonic_balance_instances.value_or(0),
+            o.solver.impose_symmetry ? 2 * K + 2 : 2 * K + 1);
   if (iterations) *iterations = s.harmonic_balance_iterations.value_or(0);
   return *s.forced_roll;
 }
@@ -225,15 +256,18 @@ TEST(HarmonicBalance, ForcedRollMatchesTheTimeMarchOnACoarseGrid) {
   EXPECT_NEAR(k4.Cr_thetadot, ref_dot, 0.01 * std::abs(ref_dot));
   EXPECT_NEAR(k4.energy_per_cycle, ref_energy, 0.01 * std::abs(ref_energy));
   EXPECT_GT(std::abs(k1.Cr_thetadot - ref_dot), 3.0 * std::abs(k4.Cr_thetadot - ref_dot));
-  // Held half-wave symmetric (solver.impose_symmetry): without it the aliasing of the
-  // three instances drives a mean asymmetry of the flow, which is most of K = 1's error
-  // in the damping (6.4 % here; held symmetric 1.0 %).
+  // Held half-wave symmetric (solver.impose_symmetry: 2K + 2 instances, K + 1 solved):
+  // the same discretisation in K, so K = 4 is as close to the march as free K = 4, and
+  // K = 1 carries the same error as free K = 1 (the moment's second harmonic).
   SimulationOptions os = o;
   os.solver.impose_symmetry = true;
-  const ForcedRollDerivatives s1 = harmonic_balance(os, 1);
-  std::printf("K 1 held half-wave symmetric: %.6f %.6f\n", s1.Cr_theta, s1.Cr_thetadot);
-  EXPECT_NEAR(s1.Cr_theta, ref_theta, 0.01 * std::abs(ref_theta));
-  EXPECT_LT(std::abs(s1.Cr_thetadot - ref_dot), std::abs(k1.Cr_thetadot - ref_dot) / 3.0);
+  const ForcedRollDerivatives s1 = harmonic_balance(os, 1), s4 = harmonic_balance(os, 4);
+  std::printf("held half-wave symmetric: K 1 %.6f %.6f; K 4 %.6f %.6f\n", s1.Cr_theta,
+              s1.Cr_thetadot, s4.Cr_theta, s4.Cr_thetadot);
+  EXPECT_NEAR(s4.Cr_theta, ref_theta, 0.01 * std::abs(ref_theta));
+  EXPECT_NEAR(s4.Cr_thetadot, ref_dot, 0.01 * std::abs(ref_dot));
+  EXPECT_NEAR(s4.energy_per_cycle, ref_energy, 0.01 * std::abs(ref_energy));
+  EXPECT_NEAR(s1.Cr_thetadot, k1.Cr_thetadot, 0.1 * std::abs(k1.Cr_thetadot - ref_dot));
 }
 
 // solver.impose_symmetry holds the instances half-wave symmetric, Q(t_n + T/2) =

@@ -36,20 +36,25 @@ Eigen::MatrixXd spectral_derivative(int n, double omega) {
       if (i == j) continue;
       const int d = i - j;
       const double sign = (d % 2 == 0) ? 1.0 : -1.0;
-      D(i, j) = 0.5 * omega * sign / std::sin(kPi * d / n);
+      // Odd N: (w / 2) (-1)^d / sin(pi d / N); even N: (w / 2) (-1)^d / tan(pi d / N)
+      // (the band-limited interpolant with the Nyquist harmonic a cosine).
+      D(i, j) = 0.5 * omega * sign / (n % 2 != 0 ? std::sin(kPi * d / n) : std::tan(kPi * d / n));
     }
   return D;
 }
 
 double trigonometric_interpolate(const std::vector<double>& f, double omega, double t) {
   const int n = static_cast<int>(f.size()), K = (n - 1) / 2;
+  const bool even = n % 2 == 0;
   const double T = 2.0 * kPi / omega;
   double v = 0.0;
   for (int m = 0; m < n; ++m) {
     const double tm = m * T / n;
     double w = 0.0;
     for (int k = 1; k <= K; ++k) w += std::cos(k * omega * (t - tm));
-    v += (1.0 + 2.0 * w) / n * f[static_cast<size_t>(m)];
+    // Even N: the Nyquist harmonic N / 2 once, as a cosine.
+    const double nyquist = even ? std::cos(0.5 * n * omega * (t - tm)) : 0.0;
+    v += (1.0 + 2.0 * w + nyquist) / n * f[static_cast<size_t>(m)];
   }
   return v;
 }
@@ -69,16 +74,31 @@ HarmonicBalance::HarmonicBalance(const Grid& grid, const FlowConditions& flow,
   if (!(omega > 0.0))
     throw InputError("motion.frequency",
                      "harmonic balance needs a periodic motion (frequency > 0)");
-  const int n = 2 * options_.harmonics + 1;
-  D_ = spectral_derivative(n, omega);
-  // e^{i 2 pi k m / N}: the instances' Fourier factors.
+  half_wave_ = solver.impose_symmetry;
+  if (half_wave_) {
+    if (deform)
+      throw InputError("solver.impose_symmetry",
+                       "harmonic balance holds a half-wave symmetric flow on a rigid grid only "
+                       "(the flaps' instance grids are not exact mirror images)");
+    if (grid.ni() % 2 != 0)
+      throw InputError("solver.impose_symmetry", "needs an even number of cells around (grid.ni)");
+  }
+  // Half-wave symmetric: N = 2K + 2 instances, the second half the mirror images of the
+  // first (t_{n + N/2} = t_n + T/2 exactly), so K + 1 are solved.
   const int K = options_.harmonics;
-  cs_.resize(static_cast<size_t>(n) * (K + 1));
+  const int n = half_wave_ ? 2 * K + 2 : 2 * K + 1;
+  solved_ = half_wave_ ? K + 1 : n;
+  D_ = spectral_derivative(n, omega);
+  // e^{i 2 pi k m / N}: the instances' Fourier factors, k = 0 .. N / 2.
+  const int kmax = n / 2;
+  cs_.resize(static_cast<size_t>(n) * (kmax + 1));
   sn_.resize(cs_.size());
-  for (int k = 0; k <= K; ++k)
+  for (int k = 0; k <= kmax; ++k)
     for (int m = 0; m < n; ++m) {
-      cs_[static_cast<size_t>(k * n + m)] = std::cos(2.0 * kPi * k * m / n);
-      sn_[static_cast<size_t>(k * n + m)] = std::sin(2.0 * kPi * k * m / n);
+      const bool nyquist = n % 2 == 0 && k == kmax;  // exactly (-1)^m and 0
+      cs_[static_cast<size_t>(k * n + m)] =
+          nyquist ? (m % 2 == 0 ? 1.0 : -1.0) : std::cos(2.0 * kPi * k * m / n);
+      sn_[static_cast<size_t>(k * n + m)] = nyquist ? 0.0 : std::sin(2.0 * kPi * k * m / n);
     }
   q_.resize(static_cast<size_t>(n));
   const FlowSolver::Snapshot s0 = start.snapshot();
@@ -92,26 +112,6 @@ HarmonicBalance::HarmonicBalance(const Grid& grid, const FlowConditions& flow,
     s.qn.clear();
     s.qnm1.clear();
     solvers_.back()->restore(s);
-  }
-  half_wave_ = solver.impose_symmetry;
-  if (half_wave_) {
-    if (deform)
-      throw InputError("solver.impose_symmetry",
-                       "harmonic balance holds a half-wave symmetric flow on a rigid grid only "
-                       "(the flaps' instance "
-                       "grids are not exact mirror images)");
-    if (grid.ni() % 2 != 0)
-      throw InputError("solver.impose_symmetry", "needs an even number of cells around (grid.ni)");
-    // L_nm = (1 + 2 sum_k cos(2 pi k ((n - m) / N + 1/2))) / N: the interpolant at t_n + T/2.
-    shift_.resize(n, n);
-    for (int a = 0; a < n; ++a)
-      for (int b = 0; b < n; ++b) {
-        double w = 1.0;
-        for (int k = 1; k <= K; ++k)
-          w += 2.0 * std::cos(2.0 * kPi * k * ((a - b) / static_cast<double>(n) + 0.5));
-        shift_(a, b) = w / n;
-      }
-    q2_.resize(static_cast<size_t>(n));
   }
   if (deform) {
     // Each instance's points, and their velocities: the spectral derivative of the
@@ -144,17 +144,16 @@ void HarmonicBalance::start_from(const HarmonicBalance& previous) {
 }
 
 double HarmonicBalance::iterate(double cfl, int it) {
-  const int n = instances(), K = options_.harmonics;
+  const int n = instances(), ns = solved_, K = options_.harmonics;
   const Grid& grid = solvers_.front()->grid();
   const int ni = grid.ni(), nj = grid.nj();
-  const std::vector<double>& cs = cs_;
-  const std::vector<double>& sn = sn_;
   std::vector<std::vector<State>>& q = q_;
-  for (int m = 0; m < n; ++m)
+  for (int m = 0; m < ns; ++m)
     solvers_[static_cast<size_t>(m)]->interior_state(q[static_cast<size_t>(m)]);
+  if (half_wave_) mirror_images();
   const long cells = static_cast<long>(q.front().size());
   double r = 0.0;
-  for (int i = 0; i < n; ++i) {
+  for (int i = 0; i < ns; ++i) {
     source_.resize(static_cast<size_t>(cells));  // every cell is written below
     std::vector<State>& source = source_;
 #pragma omp parallel for schedule(static)
@@ -167,125 +166,118 @@ double HarmonicBalance::iterate(double cfl, int it) {
     r = std::max(r, solvers_[static_cast<size_t>(i)]->harmonic_balance_residual(
                         frames_[static_cast<size_t>(i)], source, cfl));
   }
-  if (half_wave_) r = project_residuals();
   if (!std::isfinite(r)) {
     std::ostringstream os;
     os << "harmonic balance diverged at iteration " << it << " (residual " << r << ")";
     throw DivergenceError(os.str(), it, r);
   }
   // The spectral factor, per cell: (a I + V D) y = rhs over the instances, diagonal in
-  // the harmonics (D's eigenvalues i k omega); then (a + A_n) dq_n = a y_n per instance
-  // (approximate factorisation; a = the largest V / dtau of the instances).
+  // the harmonics (D's eigenvalues i k omega; 0 for an even N's Nyquist harmonic); then
+  // (a + A_n) dq_n = a y_n per instance (approximate factorisation; a = the largest
+  // V / dtau of the instances).  Half-wave symmetric, the second half's right-hand sides
+  // at a cell are the mirror images of the first half's at its mirror cell, so a cell
+  // and its mirror are solved together (each writes the other's first half's inputs).
+  const int kmax = n / 2;
+  const bool even = n % 2 == 0;
 #pragma omp parallel for schedule(static)
   for (long c = 0; c < cells; ++c) {
     const int ci = static_cast<int>(c % ni), cj = static_cast<int>((c / ni) % nj),
               ck = static_cast<int>(c / (static_cast<long>(ni) * nj));
-    const double V = grid.volume(ci, cj, ck);
+    const long cm = half_wave_ ? c - ci + grid.mirror_i(ci) : c;
+    if (cm < c) continue;  // solved with its mirror
+    const int pair = cm != c ? 2 : 1;
+    const long cell[2] = {c, cm};
     double a = 0.0;
-    for (int m = 0; m < n; ++m)
-      a = std::max(a, solvers_[static_cast<size_t>(m)]->diagonal()[static_cast<size_t>(c)]);
-    // The pseudo-time step held to dtau K omega <= 1/2: where the spectral term
-    // dominates, the factorisation's error V D a^-1 A stalls the iteration.
-    a = std::max(a, 2.0 * K * omega_ * V);
-    for (int e = 0; e < 5; ++e) {
-      double re[51], im[51];
-      for (int k = 0; k <= K; ++k) {
-        double br = 0.0, bi = 0.0;
-        for (int m = 0; m < n; ++m) {
-          const double b = solvers_[static_cast<size_t>(m)]->increment()[static_cast<size_t>(c)][e];
-          br += b * cs[static_cast<size_t>(k * n + m)];
-          bi -= b * sn[static_cast<size_t>(k * n + m)];
-        }
-        br /= n;
-        bi /= n;
-        // divide by a + i k omega V
-        const double dr = a, di = k * omega_ * V, den = dr * dr + di * di;
-        re[k] = (br * dr + bi * di) / den;
-        im[k] = (bi * dr - br * di) / den;
-      }
+    for (int m = 0; m < ns; ++m)
+      for (int p = 0; p < pair; ++p)
+        a = std::max(a, solvers_[static_cast<size_t>(m)]->diagonal()[static_cast<size_t>(cell[p])]);
+    double out[2][kMaxInstances][5];
+    for (int p = 0; p < pair; ++p) {
+      const long x = cell[p], xm = cell[pair - 1 - p];
+      const double V = grid.volume(static_cast<int>(x % ni), cj, ck);
+      // The pseudo-time step held to dtau K omega <= 1/2: where the spectral term
+      // dominates, the factorisation's error V D a^-1 A stalls the iteration.
+      const double ax = std::max(a, 2.0 * K * omega_ * V);
+      double b[kMaxInstances][5];
       for (int m = 0; m < n; ++m) {
-        double y = re[0];
-        for (int k = 1; k <= K; ++k)
-          y += 2.0 * (re[k] * cs[static_cast<size_t>(k * n + m)] -
-                      im[k] * sn[static_cast<size_t>(k * n + m)]);
-        solvers_[static_cast<size_t>(m)]->increment()[static_cast<size_t>(c)][e] = a * y;
+        if (m < ns) {
+          const State& v = solvers_[static_cast<size_t>(m)]->increment()[static_cast<size_t>(x)];
+          for (int e = 0; e < 5; ++e) b[m][e] = v[e];
+        } else {
+          const State& v =
+              solvers_[static_cast<size_t>(m - ns)]->increment()[static_cast<size_t>(xm)];
+          for (int e = 0; e < 5; ++e) b[m][e] = e == 2 ? -v[e] : v[e];
+        }
       }
+      for (int e = 0; e < 5; ++e) {
+        double re[kMaxInstances / 2 + 1], im[kMaxInstances / 2 + 1];
+        for (int k = 0; k <= kmax; ++k) {
+          double br = 0.0, bi = 0.0;
+          for (int m = 0; m < n; ++m) {
+            br += b[m][e] * cs_[static_cast<size_t>(k * n + m)];
+            bi -= b[m][e] * sn_[static_cast<size_t>(k * n + m)];
+          }
+          br /= n;
+          bi /= n;
+          // divide by a + i k omega V (an even N's Nyquist harmonic: by a)
+          const double dr = ax, di = even && k == kmax ? 0.0 : k * omega_ * V,
+                       den = dr * dr + di * di;
+          re[k] = (br * dr + bi * di) / den;
+          im[k] = (bi * dr - br * di) / den;
+        }
+        for (int m = 0; m < ns; ++m) {
+          double y = re[0];
+          for (int k = 1; k <= kmax; ++k) {
+            const double w = even && k == kmax ? 1.0 : 2.0;
+            y += w * (re[k] * cs_[static_cast<size_t>(k * n + m)] -
+                      im[k] * sn_[static_cast<size_t>(k * n + m)]);
+          }
+          out[p][m][e] = ax * y;
+        }
+      }
+      for (int m = 0; m < ns; ++m)
+        solvers_[static_cast<size_t>(m)]->diagonal()[static_cast<size_t>(x)] = ax;
     }
-    for (int m = 0; m < n; ++m)
-      solvers_[static_cast<size_t>(m)]->diagonal()[static_cast<size_t>(c)] = a;
+    for (int p = 0; p < pair; ++p)
+      for (int m = 0; m < ns; ++m) {
+        State& v = solvers_[static_cast<size_t>(m)]->increment()[static_cast<size_t>(cell[p])];
+        for (int e = 0; e < 5; ++e) v[e] = out[p][m][e];
+      }
   }
-  for (int i = 0; i < n; ++i) {
+  for (int i = 0; i < ns; ++i) {
     FlowSolver& s = *solvers_[static_cast<size_t>(i)];
     s.harmonic_balance_update(frames_[static_cast<size_t>(i)]);
   }
-  if (half_wave_) impose_half_wave();
-  for (int i = 0; i < n; ++i) solvers_[static_cast<size_t>(i)]->check_physical(it, r);
+  for (int i = 0; i < ns; ++i) solvers_[static_cast<size_t>(i)]->check_physical(it, r);
   return r;
 }
 
-void HarmonicBalance::half_wave(std::vector<std::vector<State>>& f) {
-  const int n = instances();
-  const Grid& grid = solvers_.front()->grid();
-  const int ni = grid.ni();
-  const long cells = static_cast<long>(f.front().size());
-  for (int m = 0; m < n; ++m) q2_[static_cast<size_t>(m)].resize(static_cast<size_t>(cells));
-    // f_n <- (f_n + mirror(f(t_n + T/2))) / 2 cell by cell, the mirror cell across the
-    // plane of symmetry with its side component reversed: per harmonic (1 + (-1)^k M) / 2,
-    // a projection (M^2 = I).
+void HarmonicBalance::mirror_images() {
+  // q_{m + N/2} = mirror(q_m): the mirror cell across the plane of symmetry, its side
+  // momentum reversed.
+  const int ns = solved_;
+  const int ni = solvers_.front()->grid().ni();
+  const long cells = static_cast<long>(q_.front().size());
+  for (int m = 0; m < ns; ++m) q_[static_cast<size_t>(m + ns)].resize(static_cast<size_t>(cells));
 #pragma omp parallel for schedule(static)
   for (long c = 0; c < cells; ++c) {
     const int ci = static_cast<int>(c % ni);
-    const long cm = c - ci + grid.mirror_i(ci);
-    for (int a = 0; a < n; ++a) {
-      State s = State::Zero();
-      for (int b = 0; b < n; ++b)
-        s += shift_(a, b) * f[static_cast<size_t>(b)][static_cast<size_t>(cm)];
+    const long cm = c - ci + solvers_.front()->grid().mirror_i(ci);
+    for (int m = 0; m < ns; ++m) {
+      State s = q_[static_cast<size_t>(m)][static_cast<size_t>(cm)];
       s[2] = -s[2];
-      q2_[static_cast<size_t>(a)][static_cast<size_t>(c)] =
-          0.5 * (f[static_cast<size_t>(a)][static_cast<size_t>(c)] + s);
+      q_[static_cast<size_t>(m + ns)][static_cast<size_t>(c)] = s;
     }
   }
-  std::swap(f, q2_);
 }
 
-void HarmonicBalance::impose_half_wave() {
-  const int n = instances();
-  for (int m = 0; m < n; ++m)
+void HarmonicBalance::set_mirror_instances() {
+  if (!half_wave_) return;
+  for (int m = 0; m < solved_; ++m)
     solvers_[static_cast<size_t>(m)]->interior_state(q_[static_cast<size_t>(m)]);
-  half_wave(q_);
-  for (int m = 0; m < n; ++m)
+  mirror_images();
+  for (int m = solved_; m < instances(); ++m)
     solvers_[static_cast<size_t>(m)]->set_interior_state(q_[static_cast<size_t>(m)]);
-}
-
-double HarmonicBalance::project_residuals() {
-  // The equations restricted to the half-wave symmetric flows: the instances'
-  // right-hand sides projected as the states are.  (With an odd number of instances the
-  // shift by T/2 is an interpolation, which a nonlinear residual does not commute with:
-  // the unprojected residual of the symmetric solution is the aliasing error, and the
-  // convergence is measured on the projected one.)
-  const int n = instances();
-  const Grid& grid = solvers_.front()->grid();
-  // The increments are moved into the scratch fields and back (no copies).
-  for (int m = 0; m < n; ++m)
-    std::swap(q_[static_cast<size_t>(m)], solvers_[static_cast<size_t>(m)]->increment());
-  half_wave(q_);
-  for (int m = 0; m < n; ++m)
-    std::swap(q_[static_cast<size_t>(m)], solvers_[static_cast<size_t>(m)]->increment());
-  double r = 0.0;
-  const int ni = grid.ni(), nj = grid.nj();
-  for (int m = 0; m < n; ++m) {
-    const std::vector<State>& inc = solvers_[static_cast<size_t>(m)]->increment();
-    double sum = 0.0;
-    for (size_t c = 0; c < inc.size(); ++c) {
-      const int ci = static_cast<int>(c % static_cast<size_t>(ni)),
-                cj = static_cast<int>((c / static_cast<size_t>(ni)) % static_cast<size_t>(nj)),
-                ck = static_cast<int>(c / (static_cast<size_t>(ni) * static_cast<size_t>(nj)));
-      const double rr = inc[c][0] / grid.volume(ci, cj, ck);
-      sum += rr * rr;
-    }
-    r = std::max(r, std::sqrt(sum / static_cast<double>(inc.size())));
-  }
-  return r;
 }
 
 namespace {
@@ -326,7 +318,7 @@ HarmonicBalanceReport HarmonicBalance::solve(const std::function<void(int, doubl
                                              const std::atomic<bool>* stop, bool* interrupted) {
   if (interrupted) *interrupted = false;
   HarmonicBalanceReport rep;
-  const int n = instances();
+  const int n = solved_;  // the unknowns: the solved instances (half-wave: the first half)
   // A quarter of the steady CFL by default: the spectral factor is factored apart from
   // the flow's, and that error grows with dtau (at the central scheme's 20 the
   // iteration diverges; 10 stalls on 64 x 64 at some frequencies; 5 converges at 1-8).
@@ -404,6 +396,7 @@ HarmonicBalanceReport HarmonicBalance::solve(const std::function<void(int, doubl
     SUNContext_Free(&ctx);
     if (data.error) std::rethrow_exception(data.error);
   }
+  set_mirror_instances();
   if (stopped && interrupted) *interrupted = true;
   return rep;
 }

@@ -15,6 +15,9 @@
 // (the flaps) has its own points at each instance, moving with the spectral derivative
 // of the displacements, and the time derivative in the form V dQ/dt + Q dV/dt with dV/dt
 // the sum of the faces' grid fluxes, which keeps a uniform flow uniform (the GCL).
+// Held half-wave symmetric (solver.impose_symmetry), N = 2K + 2 instances, the second
+// half the mirror images of the first (Q(t + T/2) = mirror(Q(t)), exact at an even N):
+// K + 1 solved, D the even-N operator (cot in place of 1/sin).
 // docs/theory.md "Harmonic balance".
 #pragma once
 
@@ -43,12 +46,14 @@ struct HarmonicBalanceOptions {
   void validate() const;
 };
 
-/// The spectral time-derivative matrix of `instances` (odd) equally spaced instances
-/// of the period 2 pi / omega.
+/// The spectral time-derivative matrix of `instances` equally spaced instances of the
+/// period 2 pi / omega (odd: exact to harmonic (N - 1) / 2; even: to N / 2 - 1, the
+/// Nyquist harmonic a cosine whose derivative at the instances is zero).
 Eigen::MatrixXd spectral_derivative(int instances, double omega);
 
-/// The periodic samples f_n at the instances t_n = n T / N (N odd) evaluated at t by
-/// their trigonometric interpolant (exact for harmonics up to (N - 1) / 2).
+/// The periodic samples f_n at the instances t_n = n T / N evaluated at t by their
+/// trigonometric interpolant (exact for harmonics up to (N - 1) / 2; an even N adds the
+/// Nyquist harmonic N / 2 as a cosine).
 double trigonometric_interpolate(const std::vector<double>& f, double omega, double t);
 
 struct HarmonicBalanceReport {
@@ -73,9 +78,10 @@ class HarmonicBalance {
   /// Iterates to options.residual_drop or max_iters; `progress` gets (iteration, residual).
   /// Throws DivergenceError when an instance leaves the physical states.
   /// With solver.impose_symmetry (a rigid grid, a mirror-symmetric wing and motion:
-  /// theta(t + T/2) = -theta(t)) each iteration holds the periodic flow half-wave
-  /// symmetric, Q(t + T/2) = mirror(Q(t)): the symmetric periodic branch, stable or not,
-  /// and no slow drift of the flow's antisymmetric mean where its mode is nearly neutral.
+  /// theta(t + T/2) = -theta(t)) the periodic flow is half-wave symmetric by
+  /// construction, Q(t + T/2) = mirror(Q(t)): only the first half of the instances is
+  /// iterated, the second half their mirror images.  The symmetric periodic branch,
+  /// stable or not, and no antisymmetric mean to drift where its mode is nearly neutral.
   /// `stop` (may be null) ends the iteration early, with *interrupted set.
   HarmonicBalanceReport solve(const std::function<void(int, double)>& progress = {},
                               const std::atomic<bool>* stop = nullptr, bool* interrupted = nullptr);
@@ -85,7 +91,12 @@ class HarmonicBalance {
   /// Throws std::invalid_argument when they do not fit.
   void start_from(const HarmonicBalance& previous);
 
+  /// Every instance: 2K + 1, or 2K + 2 held half-wave symmetric.
   int instances() const { return static_cast<int>(solvers_.size()); }
+  /// The instances iterated: all, or held half-wave symmetric the first K + 1 (the rest
+  /// are their mirror images, set at the end of solve()).
+  int solved_instances() const { return solved_; }
+  static constexpr int kMaxInstances = 102;
   double time(int n) const { return times_[static_cast<size_t>(n)]; }
   RollState frame(int n) const { return frames_[static_cast<size_t>(n)]; }
   const FlowSolver& solver(int n) const { return *solvers_[static_cast<size_t>(n)]; }
@@ -94,13 +105,11 @@ class HarmonicBalance {
  private:
   /// One pseudo-time iteration of every instance at `cfl`; the largest instance residual.
   double iterate(double cfl, int it);
-  /// The half-wave symmetry Q(t + T/2) = mirror(Q(t)) imposed on the instances (their
-  /// trigonometric interpolant shifted by T/2 is exact: harmonic k times (-1)^k).
-  void impose_half_wave();
-  /// The half-wave projection of per-instance cell fields (cell order), in place.
-  void half_wave(std::vector<std::vector<State>>& f);
-  /// The instances' right-hand sides projected; the largest projected residual.
-  double project_residuals();
+  /// Half-wave symmetric: q_ of the second half from the first's (q_[m + N/2] the
+  /// mirror image of q_[m]).
+  void mirror_images();
+  /// Half-wave symmetric: the second half's solvers given the mirror images of the first's.
+  void set_mirror_instances();
 
   std::vector<std::unique_ptr<FlowSolver>> solvers_;
   std::vector<double> cs_, sn_;
@@ -109,9 +118,8 @@ class HarmonicBalance {
   std::vector<double> times_;
   std::vector<RollState> frames_;
   Eigen::MatrixXd D_;
-  Eigen::MatrixXd shift_;  // the instances' interpolant at t_n + T/2 (half_wave_ only)
   bool half_wave_ = false;
-  std::vector<std::vector<State>> q2_;
+  int solved_ = 0;  // the instances iterated: all, or (half-wave symmetric) the first half
   double omega_;
   HarmonicBalanceOptions options_;
 };
