@@ -48,8 +48,16 @@ struct Case {
   std::vector<std::string> sets;
 };
 
+// Overrides for the runs at some values of a varied key ([[sweep.where]]).
+struct Where {
+  std::string key;
+  std::vector<double> values;
+  std::vector<std::string> sets;
+};
+
 struct SweepSettings {
   fs::path study;
+  std::vector<Where> where;       // overrides at some values of a varied key
   std::vector<std::string> sets;  // applied to every run
   std::vector<Axis> axes;         // one or two
   std::vector<Case> cases;        // named cases instead of axes, or with one axis (each case over it)
@@ -65,6 +73,21 @@ std::string number_text(double v) {
   os.precision(10);
   os << v;
   return os.str();
+}
+
+// Each run at a value a [[sweep.where]] names takes its overrides (after the varied keys').
+void apply_where(SweepSettings& s) {
+  for (Case& c : s.cases)
+    for (const Where& w : s.where) {
+      const size_t a = static_cast<size_t>(
+          std::find_if(s.axes.begin(), s.axes.end(), [&](const Axis& x) { return x.key == w.key; }) -
+          s.axes.begin());
+      if (a >= c.x.size()) continue;
+      const double x = c.x[a];
+      if (std::any_of(w.values.begin(), w.values.end(),
+                      [&](double v) { return std::abs(x - v) <= 1e-9 * std::max(1.0, std::abs(x)); }))
+        c.sets.insert(c.sets.end(), w.sets.begin(), w.sets.end());
+    }
 }
 
 SweepSettings read_sweep(TomlReader& r, const fs::path& file) {
@@ -124,6 +147,23 @@ SweepSettings read_sweep(TomlReader& r, const fs::path& file) {
       if (d.id == c.id) throw InputError(at + ".name", "two cases are named \"" + c.id + "\"");
     s.cases.push_back(c);
   }
+  for (int k = 0;; ++k) {
+    const std::string at = "sweep.where[" + std::to_string(k) + "]";
+    if (!r.has(at)) break;
+    Where w;
+    if (!r.text(at + ".key", w.key)) throw InputError(at + ".key", "each [[sweep.where]] needs key = \"section.key\" (a varied key)");
+    if (!r.numbers(at + ".values", w.values, 0, "[40.0]") || w.values.empty())
+      throw InputError(at + ".values", "each [[sweep.where]] needs the values of " + w.key + " it applies at");
+    if (!r.texts(at + ".set", w.sets) || w.sets.empty())
+      throw InputError(at + ".set", "each [[sweep.where]] needs its overrides, set = [\"section.key=value\"]");
+    const auto axis = std::find_if(s.axes.begin(), s.axes.end(), [&](const Axis& a) { return a.key == w.key; });
+    if (axis == s.axes.end()) throw InputError(at + ".key", w.key + " is not a varied key of this sweep");
+    for (double v : w.values)
+      if (std::none_of(axis->values.begin(), axis->values.end(),
+                       [&](double x) { return std::abs(x - v) <= 1e-9 * std::max(1.0, std::abs(x)); }))
+        throw InputError(at + ".values", number_text(v) + " is not one of the values of " + w.key);
+    s.where.push_back(w);
+  }
   if (s.axes.empty() && s.cases.empty())
     throw InputError("sweep", "nothing varies: give [[sweep.vary]] (one or two keys) or [[sweep.case]]");
   if (s.axes.size() > 1 && !s.cases.empty())
@@ -148,6 +188,7 @@ SweepSettings read_sweep(TomlReader& r, const fs::path& file) {
         s.cases.push_back(k);
       }
     }
+    apply_where(s);
     return s;
   }
   // The grid of the varied keys' values, the first key varying fastest.
@@ -168,6 +209,7 @@ SweepSettings read_sweep(TomlReader& r, const fs::path& file) {
         s.cases.push_back(c);
       }
   }
+  apply_where(s);
   return s;
 }
 

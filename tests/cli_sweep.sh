@@ -95,6 +95,42 @@ print("cases ok: each case over the key, the grid's numbers")
 PY
 if command -v gnuplot > /dev/null; then [ -s "$work/cases/sweep.png" ] || fail "no cases sweep.png"; fi
 
+# Overrides at some values of a varied key ([[sweep.where]]): the alpha-35 runs on
+# another grid, the alpha-25 runs the grid's own.
+cat > "$work/where.toml" <<EOF
+[sweep]
+study = "$src/tests/data/forced_roll_small.toml"
+columns = ["Cr_thetadot", "grid.ni"]
+
+[[sweep.vary]]
+key = "motion.frequency"
+values = [2.0, 4.0]
+
+[[sweep.vary]]
+key = "flow.alpha_deg"
+values = [25.0, 35.0]
+
+[[sweep.where]]
+key = "flow.alpha_deg"
+values = [35.0]
+set = ["grid.ni=20"]
+EOF
+"$bin" sweep "$work/where.toml" --out "$work/where" > /dev/null 2> "$work/where.err" || fail "where: $(cat "$work/where.err")"
+python3 - "$work/whole" "$work/where" <<'PY' || exit 1
+import csv, os, sys
+grid = {(float(r["flow.alpha_deg"]), float(r["motion.frequency"])): r["Cr_thetadot"]
+        for r in csv.DictReader(open(os.path.join(sys.argv[1], "sweep.csv")))}
+rows = list(csv.DictReader(open(os.path.join(sys.argv[2], "sweep.csv"))))
+assert len(rows) == 4, rows
+for r in rows:
+    key = (float(r["flow.alpha_deg"]), float(r["motion.frequency"]))
+    if key[0] == 25.0:
+        assert float(r["grid.ni"]) == 16 and r["Cr_thetadot"] == grid[key], (r, grid)
+    else:
+        assert float(r["grid.ni"]) == 20 and r["Cr_thetadot"] != grid[key], (r, grid)
+print("where ok: the overrides at alpha 35 only")
+PY
+
 # Bad sweep files: one line, exit 2, nothing run.
 bad() {  # name, expected text, file text
   printf '%s' "$3" > "$work/$1.toml"
@@ -143,5 +179,31 @@ key = \"flow.alpha_deg\"
 values = [25.0]
 [[sweep.case]]
 name = \"x\"
+"
+two_keys="$head[[sweep.vary]]
+key = \"motion.frequency\"
+values = [2.0]
+[[sweep.vary]]
+key = \"flow.alpha_deg\"
+values = [25.0]
+"
+bad where_value "40 is not one of the values of flow.alpha_deg" "$two_keys[[sweep.where]]
+key = \"flow.alpha_deg\"
+values = [40.0]
+set = [\"grid.ni=20\"]
+"
+bad where_key "flow.mach is not a varied key" "$two_keys[[sweep.where]]
+key = \"flow.mach\"
+values = [1.4]
+set = [\"grid.ni=20\"]
+"
+bad where_set "sweep.where\\[0\\].set" "$two_keys[[sweep.where]]
+key = \"flow.alpha_deg\"
+values = [25.0]
+"
+bad where_run_key "grid.nx: unknown key" "$two_keys[[sweep.where]]
+key = \"flow.alpha_deg\"
+values = [25.0]
+set = [\"grid.nx=20\"]
 "
 echo "cli_sweep ok"
