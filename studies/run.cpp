@@ -88,8 +88,17 @@ std::string station_tag(double x) {
   return os.str();
 }
 
+// A field's outputs in `dir`; its plots drawn now, or with `plots` given appended to that
+// script (several fields drawn by one gnuplot: the instances of a periodic flow).
 void write_field_outputs(const Study& st, const FlowSolver& solver, const RollState& rs,
-                         const fs::path& dir, const std::string& prefix) {
+                         const fs::path& dir, const std::string& prefix,
+                         std::string* plots = nullptr) {
+  auto draw = [&](const std::string& script) {
+    if (plots)
+      plots->append("reset\n").append(script);
+    else
+      gnuplot(dir, script);
+  };
   const double w = 1.6 * st.geometry.semi_span() + 0.02;
   const double vs = 0.15 * w / st.flow.mach;
   std::string title = st.name;
@@ -101,8 +110,8 @@ void write_field_outputs(const Study& st, const FlowSolver& solver, const RollSt
       io::write_atomic(dir / (prefix + "crossflow.vtk"), io::vtk_crossflow(solver, rs));
     io::write_atomic(dir / (prefix + "crossflow.dat"), io::crossflow_table(solver, rs));
     if (st.output.plots) {
-      gnuplot(dir, surface_cp_script(title, prefix));
-      gnuplot(dir, crossflow_script(title, w, vs, prefix));
+      draw(surface_cp_script(title, prefix));
+      draw(crossflow_script(title, w, vs, prefix));
     }
     return;
   }
@@ -120,9 +129,9 @@ void write_field_outputs(const Study& st, const FlowSolver& solver, const RollSt
     if (st.output.vtk)
       io::write_atomic(dir / (px + "crossflow.vtk"), io::vtk_crossflow(solver, rs, k));
     if (st.output.plots) {
-      gnuplot(dir, surface_cp_script(title, px, where.str()));
+      draw(surface_cp_script(title, px, where.str()));
       // The crossflow speeds scale with the section: the vectors with 1 / x.
-      gnuplot(dir, crossflow_script(title, w, vs, px, where.str()));
+      draw(crossflow_script(title, w, vs, px, where.str()));
     }
   }
 }
@@ -594,10 +603,15 @@ std::string run(const Study& st, const RunOptions& ro) {
   write_field_outputs(st, sim->solver(), sim->frame(), stage.dir(), "");
   // Harmonic balance: each instance's field (instanceN_crossflow.vtk, ..._surface_cp.csv,
   // and their plots), at t_n = n T / N; the plain files are the steady start's.
-  if (const HarmonicBalance* hb = sim->harmonic_balance())
+  // Their plots are drawn by one gnuplot (a process a plot cost about half the run of a
+  // 2-degree forced roll's harmonic balance).
+  if (const HarmonicBalance* hb = sim->harmonic_balance()) {
+    std::string plots;
     for (int n = 0; n < hb->instances(); ++n)
       write_field_outputs(st, hb->solver(n), hb->frame(n), stage.dir(),
-                          "instance" + std::to_string(n) + "_");
+                          "instance" + std::to_string(n) + "_", &plots);
+    if (!plots.empty()) gnuplot(stage.dir(), plots);
+  }
   if (r.stability) write_mode_outputs(st, sim->solver(), *r.stability, stage.dir());
   if (track_vortices) {
     io::write_atomic(stage.dir() / "vortex.csv", vortex_rows.str());
