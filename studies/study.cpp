@@ -106,6 +106,7 @@ Study parse(TomlReader& r, const std::string& name, bool tune_allowed) {
   r.number("dynamics.cycle_amplitude_deg", s.cycle_amplitude_deg);
   r.number("dynamics.cycle_frequency_guess", s.cycle_frequency_guess);
   r.number("dynamics.cycle_amplitude_guess_deg", s.cycle_amplitude_guess_deg);
+  r.boolean("dynamics.cycle_harmonics_in_flow", s.cycle_harmonics_in_flow);
   r.number("solver.perturbation", s.perturbation);
   r.number("solver.march_seed", s.march_seed);
   r.numbers("solver.continuation_alpha_deg", s.continuation_alpha_deg, 0, "[38.0, 40.0]");

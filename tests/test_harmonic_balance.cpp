@@ -485,6 +485,48 @@ TEST(HarmonicBalance, AWarmStartFindsTheSameCycleInFewerIterations) {
   EXPECT_LT(warm_its, 3 * cold_its / 4);
 }
 
+// The free cycle's higher roll harmonics fed back into the flow
+// (dynamics.cycle_harmonics_in_flow): at convergence the instances move as the cycle
+// reported, A sin(w t) with its harmonics; without it they move with the first harmonic
+// alone, and the reported roll is not the one the flow saw.
+TEST(HarmonicBalance, TheFreeCyclesInstancesMoveWithItsHarmonics) {
+  SimulationOptions o = forced(2.0, 2.0);
+  o.motion = MotionOptions{};
+  o.motion.kind = MotionKind::free_roll;
+  o.dynamics.roll.inertia = 0.02;
+  o.dynamics.roll.damping = 0.0;
+  o.dynamics.roll.stiffness = 0.0;
+  o.cycle_amplitude_deg = 15.0;
+  o.time_method = SimulationOptions::TimeMethod::harmonic_balance;
+  o.harmonic_balance.harmonics = 3;
+  o.harmonic_balance.residual_drop = 6.0;
+  o.harmonic_balance.anderson = 5;
+  o.solver.impose_symmetry = true;
+  auto run = [&](bool in_flow, double* harmonic) {
+    SimulationOptions c = o;
+    c.cycle_harmonics_in_flow = in_flow;
+    CoupledSimulation sim(c);
+    EXPECT_EQ(sim.run(), RunStatus::finished);
+    const FreeCycle cycle = sim.summary().harmonic_balance_cycle.value_or(FreeCycle{});
+    EXPECT_TRUE(cycle.converged);
+    *harmonic = cycle.harmonic_amplitudes.size() > 3 ? cycle.harmonic_amplitudes[3] : 0.0;
+    const HarmonicBalance& hb = *sim.harmonic_balance();
+    double worst = 0.0;
+    for (int n = 0; n < hb.instances(); ++n)
+      worst = std::max(worst, std::abs(hb.frame(n).theta - cycle_roll(cycle, hb.time(n)).theta));
+    std::printf(
+        "harmonics in the flow %d: frequency %.6f, damping %.6f, third harmonic %.3e rad, "
+        "instances off the cycle by %.3e rad\n",
+        in_flow, cycle.frequency, cycle.damping, *harmonic, worst);
+    return worst;
+  };
+  double h_in = 0.0, h_out = 0.0;
+  const double off_in = run(true, &h_in), off_out = run(false, &h_out);
+  EXPECT_GT(h_in, 1e-3 * deg2rad(15.0));  // a harmonic to see
+  EXPECT_LT(off_in, 0.02 * h_in);
+  EXPECT_GT(off_out, 0.5 * h_out);
+}
+
 SimulationOptions flapped(double frequency, double amplitude_deg) {
   SimulationOptions o = forced(frequency, 0.0);
   o.grid.ni = 48;  // a few cells on each flap (24 x 20 has three)

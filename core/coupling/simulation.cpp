@@ -606,9 +606,24 @@ RunStatus CoupledSimulation::run_harmonic_balance(const std::atomic<bool>* stop)
       ho.residual_target = cold_goal;
       ho.cfl_ramp = std::min(ho.cfl_ramp, 10);
     }
-    hb_ = std::make_unique<HarmonicBalance>(
-        solver_->grid(), o.flow, o.solver, *solver_, [&motion](double t) { return motion.at(t); },
-        w, ho, flap_points);
+    // A free cycle's roll carries its higher harmonics into the flow: those the last
+    // flow's moment drives at this (A, w) (add_roll_harmonics), so that at convergence the
+    // instances move as the cycle reported and the roll equation holds at every resolved
+    // harmonic with the flow's response to them (dynamics.cycle_harmonics_in_flow).
+    std::function<RollState(double)> roll = [&motion](double t) { return motion.at(t); };
+    if (free && o.cycle_harmonics_in_flow && !cr.empty()) {
+      FreeCycle shape;
+      shape.amplitude = A;
+      shape.frequency = w;
+      const double lambda = o.cycle_amplitude_deg > 0.0 && hb_derivatives_
+                                ? hb_derivatives_->Cr_thetadot
+                                : o.dynamics.roll.damping;
+      add_roll_harmonics(shape, cr, o.dynamics.roll.inertia, lambda, o.dynamics.roll.stiffness,
+                         start_symmetric_.value_or(false));
+      roll = [shape](double t) { return cycle_roll(shape, t); };
+    }
+    hb_ = std::make_unique<HarmonicBalance>(solver_->grid(), o.flow, o.solver, *solver_, roll, w,
+                                            ho, flap_points);
     if (warm) hb_->start_from(*previous);
     previous.reset();
     governor_->begin();

@@ -123,6 +123,11 @@ struct SimulationOptions {
   /// frequency found from cycle_amplitude_guess_deg; see free_cycle_at_damping.
   double cycle_amplitude_guess_deg = 10.0;
   double cycle_frequency_guess = 0.0;  // 0: sqrt(k / I), or 1.5 without a spring
+  /// The free cycle's higher roll harmonics fed back into the flow's motion (each flow
+  /// solve moves with those the last one's moment drives), so that the roll equation and
+  /// the flow balance at every resolved harmonic; false: the flow moves with the first
+  /// harmonic alone and the higher ones follow from its moment (first order).
+  bool cycle_harmonics_in_flow = true;
   /// Throws InputError naming the key and the value.
   void validate() const;
   /// The flap mass properties in use (the given ones or the uniform plate).
