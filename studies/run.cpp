@@ -465,8 +465,10 @@ std::string run(const Study& st, const RunOptions& ro) {
   bool marching = false;
   // 3-D time-accurate runs: the primary vortices' cores at the stations, every
   // output.vortex_every steps (vortex.csv; Fig. 14's loops against the roll angle).
-  const bool track_vortices =
-      st.grid.mode == GridMode::three_d && !st.solver.steady && st.output.vortex_every > 0;
+  // (Not by harmonic balance: it has no time steps; each instance's field is written.)
+  const bool track_vortices = st.grid.mode == GridMode::three_d && !st.solver.steady &&
+                              st.output.vortex_every > 0 &&
+                              st.time_method != SimulationOptions::TimeMethod::harmonic_balance;
   std::ostringstream vortex_rows;
   vortex_rows.precision(9);
   std::vector<int> vortex_layers;
