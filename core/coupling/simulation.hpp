@@ -125,9 +125,11 @@ struct SimulationOptions {
   double cycle_frequency_guess = 0.0;  // 0: sqrt(k / I), or 1.5 without a spring
   /// The free cycle's higher roll harmonics fed back into the flow's motion (each flow
   /// solve moves with those the last one's moment drives), so that the roll equation and
-  /// the flow balance at every resolved harmonic; false: the flow moves with the first
-  /// harmonic alone and the higher ones follow from its moment (first order).
-  bool cycle_harmonics_in_flow = true;
+  /// the flow balance at every resolved harmonic; false (the default): the flow moves
+  /// with the first harmonic alone and the higher ones follow from its moment (first
+  /// order: they change the cycle by less than the truncation in K and cost flow solves,
+  /// docs/validation.md section 32).
+  bool cycle_harmonics_in_flow = false;
   /// Throws InputError naming the key and the value.
   void validate() const;
   /// The flap mass properties in use (the given ones or the uniform plate).

@@ -17,4 +17,4 @@ set yrange [0:32]
 set arrow from 0.0258,0 to 0.0258,32 nohead dt 2 lc rgb "gray40"
 set label "CFD onset 0.0258" at 0.0252,14 right tc rgb "gray40"
 plot "docs/figures/bifurcation_cfd_cycles.csv" skip 1 using 1:2 with points pt 7 ps 1.8 lc rgb "black" title "time-marched cycles (section 24)", \
-     "docs/figures/cycle_branch_hb.csv" skip 1 using (strcol(11) eq "ok" ? $3 : 1/0):2 with linespoints pt 6 ps 1.6 lw 1.5 lc rgb "#d04010" title "harmonic balance (K = 4), lambda found at each amplitude"
+     "docs/figures/cycle_branch_hb.csv" skip 1 using (strcol(11) eq "ok" ? $3 : 1/0):2 with linespoints pt 6 ps 1.6 lw 1.5 lc rgb "#d04010" title "harmonic balance (K = 4, held half-wave symmetric, 4 orders), lambda found at each amplitude"

@@ -1,7 +1,8 @@
 """The neutral curves (Cr_thetadot = 0, linear interpolation between the map's
-frequencies) of three roll-damping maps (docs/validation.md section 32): the shipped
+frequencies) of four roll-damping maps (docs/validation.md section 32): the shipped
 march (docs/figures/damping_map.csv), the march converged over 12 cycles
-(damping_map_converged.csv) and harmonic balance (damping_map_hb.csv).  Writes
+(damping_map_converged.csv), harmonic balance free at K = 1 (damping_map_hb.csv) and the
+shipped harmonic-balance map, held half-wave symmetric (damping_map_hb_symmetric.csv).  Writes
 docs/figures/neutral_curves_hb.csv for docs/scripts/neutral_curves_hb.gp.
     /usr/bin/python3 docs/scripts/neutral_curves_hb.py && gnuplot docs/scripts/neutral_curves_hb.gp
 """
@@ -9,7 +10,8 @@ import csv
 
 MAPS = [("march_shipped", "docs/figures/damping_map.csv"),
         ("march_converged", "docs/figures/damping_map_converged.csv"),
-        ("harmonic_balance", "docs/figures/damping_map_hb.csv")]
+        ("harmonic_balance", "docs/figures/damping_map_hb.csv"),
+        ("harmonic_balance_symmetric", "docs/figures/damping_map_hb_symmetric.csv")]
 
 
 def load(path):
