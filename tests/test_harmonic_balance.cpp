@@ -448,10 +448,9 @@ TEST(HarmonicBalance, TheResidualIsMirrorEquivariantInTheRollingFrame) {
   }
 }
 
-// A free cycle's flow solves after the first start from the last periodic flow
-// (solver.harmonic_balance_warm_start, the default) and iterate to the residual the first
-// reached: the same cycle (24 x 20, 15 degrees, K = 1), in fewer iterations.
-TEST(HarmonicBalance, AWarmStartFindsTheSameCycleInFewerIterations) {
+// The free wing of I 0.02 (no spring, no damping) on 24 x 20, its 15-degree cycle by
+// harmonic balance at K harmonics (Anderson, 6 orders).
+SimulationOptions free_cycle(int K) {
   SimulationOptions o = forced(2.0, 2.0);
   o.motion = MotionOptions{};
   o.motion.kind = MotionKind::free_roll;
@@ -460,9 +459,17 @@ TEST(HarmonicBalance, AWarmStartFindsTheSameCycleInFewerIterations) {
   o.dynamics.roll.stiffness = 0.0;
   o.cycle_amplitude_deg = 15.0;
   o.time_method = SimulationOptions::TimeMethod::harmonic_balance;
-  o.harmonic_balance.harmonics = 1;
+  o.harmonic_balance.harmonics = K;
   o.harmonic_balance.residual_drop = 6.0;
   o.harmonic_balance.anderson = 5;
+  return o;
+}
+
+// A free cycle's flow solves after the first start from the last periodic flow
+// (solver.harmonic_balance_warm_start, the default) and iterate to the residual the first
+// reached: the same cycle (24 x 20, 15 degrees, K = 1), in fewer iterations.
+TEST(HarmonicBalance, AWarmStartFindsTheSameCycleInFewerIterations) {
+  const SimulationOptions o = free_cycle(1);
   auto cycle = [&](bool warm) {
     SimulationOptions c = o;
     c.harmonic_balance.warm_start = warm;
@@ -490,17 +497,7 @@ TEST(HarmonicBalance, AWarmStartFindsTheSameCycleInFewerIterations) {
 // reported, A sin(w t) with its harmonics; without it they move with the first harmonic
 // alone, and the reported roll is not the one the flow saw.
 TEST(HarmonicBalance, TheFreeCyclesInstancesMoveWithItsHarmonics) {
-  SimulationOptions o = forced(2.0, 2.0);
-  o.motion = MotionOptions{};
-  o.motion.kind = MotionKind::free_roll;
-  o.dynamics.roll.inertia = 0.02;
-  o.dynamics.roll.damping = 0.0;
-  o.dynamics.roll.stiffness = 0.0;
-  o.cycle_amplitude_deg = 15.0;
-  o.time_method = SimulationOptions::TimeMethod::harmonic_balance;
-  o.harmonic_balance.harmonics = 3;
-  o.harmonic_balance.residual_drop = 6.0;
-  o.harmonic_balance.anderson = 5;
+  SimulationOptions o = free_cycle(3);
   o.solver.impose_symmetry = true;
   auto run = [&](bool in_flow, double* harmonic) {
     SimulationOptions c = o;
