@@ -792,11 +792,14 @@ std::string result_line(const std::string& summary) {
   if (s.contains("cycle_damping")) {
     // A free wing's cycle by harmonic balance.
     const int solves = static_cast<int>(num("cycle_evaluations"));
+    // amplitude_deg is the roll's first harmonic; the peak (with the higher harmonics) is
+    // what a march reports as its amplitude.
     if (s.value("limit_cycle", false))
-      std::snprintf(
-          line, sizeof line,
-          "limit cycle %.2f deg, period %.4g, damping %.4g (harmonic balance, %d flow solves)",
-          num("amplitude_deg"), num("period"), num("cycle_damping"), solves);
+      std::snprintf(line, sizeof line,
+                    "limit cycle %.2f deg (first harmonic; peak %.2f), period %.4g, damping %.4g "
+                    "(harmonic balance, %d flow solves)",
+                    num("amplitude_deg"), num("amplitude_peak_deg"), num("period"),
+                    num("cycle_damping"), solves);
     else
       std::snprintf(line, sizeof line,
                     "no limit cycle converged in %d flow solves of harmonic balance (last: %.3g "
