@@ -175,8 +175,9 @@ double HarmonicBalance::iterate(double cfl, int it) {
   // the harmonics (D's eigenvalues i k omega; 0 for an even N's Nyquist harmonic); then
   // (a + A_n) dq_n = a y_n per instance (approximate factorisation; a = the largest
   // V / dtau of the instances).  Half-wave symmetric, the second half's right-hand sides
-  // at a cell are the mirror images of the first half's at its mirror cell, so a cell
-  // and its mirror are solved together (each writes the other's first half's inputs).
+  // at a cell are the mirror images of the first half's at its mirror cell; the operator
+  // commutes with that shift and mirror, so the mirror cell's first half is the mirror
+  // image of this cell's second half: one solve a pair.
   const int kmax = n / 2;
   const bool even = n % 2 == 0;
 #pragma omp parallel for schedule(static)
@@ -185,64 +186,56 @@ double HarmonicBalance::iterate(double cfl, int it) {
               ck = static_cast<int>(c / (static_cast<long>(ni) * nj));
     const long cm = half_wave_ ? c - ci + grid.mirror_i(ci) : c;
     if (cm < c) continue;  // solved with its mirror
-    const int pair = cm != c ? 2 : 1;
-    const long cell[2] = {c, cm};
+    const double V = grid.volume(ci, cj, ck);
     double a = 0.0;
-    for (int m = 0; m < ns; ++m)
-      for (int p = 0; p < pair; ++p)
-        a = std::max(a, solvers_[static_cast<size_t>(m)]->diagonal()[static_cast<size_t>(cell[p])]);
-    double out[2][kMaxInstances][5];
-    for (int p = 0; p < pair; ++p) {
-      const long x = cell[p], xm = cell[pair - 1 - p];
-      const double V = grid.volume(static_cast<int>(x % ni), cj, ck);
-      // The pseudo-time step held to dtau K omega <= 1/2: where the spectral term
-      // dominates, the factorisation's error V D a^-1 A stalls the iteration.
-      const double ax = std::max(a, 2.0 * K * omega_ * V);
-      double b[kMaxInstances][5];
-      for (int m = 0; m < n; ++m) {
-        if (m < ns) {
-          const State& v = solvers_[static_cast<size_t>(m)]->increment()[static_cast<size_t>(x)];
-          for (int e = 0; e < 5; ++e) b[m][e] = v[e];
-        } else {
-          const State& v =
-              solvers_[static_cast<size_t>(m - ns)]->increment()[static_cast<size_t>(xm)];
-          for (int e = 0; e < 5; ++e) b[m][e] = e == 2 ? -v[e] : v[e];
-        }
-      }
-      for (int e = 0; e < 5; ++e) {
-        double re[kMaxInstances / 2 + 1], im[kMaxInstances / 2 + 1];
-        for (int k = 0; k <= kmax; ++k) {
-          double br = 0.0, bi = 0.0;
-          for (int m = 0; m < n; ++m) {
-            br += b[m][e] * cs_[static_cast<size_t>(k * n + m)];
-            bi -= b[m][e] * sn_[static_cast<size_t>(k * n + m)];
-          }
-          br /= n;
-          bi /= n;
-          // divide by a + i k omega V (an even N's Nyquist harmonic: by a)
-          const double dr = ax, di = even && k == kmax ? 0.0 : k * omega_ * V,
-                       den = dr * dr + di * di;
-          re[k] = (br * dr + bi * di) / den;
-          im[k] = (bi * dr - br * di) / den;
-        }
-        for (int m = 0; m < ns; ++m) {
-          double y = re[0];
-          for (int k = 1; k <= kmax; ++k) {
-            const double w = even && k == kmax ? 1.0 : 2.0;
-            y += w * (re[k] * cs_[static_cast<size_t>(k * n + m)] -
-                      im[k] * sn_[static_cast<size_t>(k * n + m)]);
-          }
-          out[p][m][e] = ax * y;
-        }
-      }
-      for (int m = 0; m < ns; ++m)
-        solvers_[static_cast<size_t>(m)]->diagonal()[static_cast<size_t>(x)] = ax;
+    for (int m = 0; m < ns; ++m) {
+      const std::vector<double>& d = solvers_[static_cast<size_t>(m)]->diagonal();
+      a = std::max({a, d[static_cast<size_t>(c)], d[static_cast<size_t>(cm)]});
     }
-    for (int p = 0; p < pair; ++p)
-      for (int m = 0; m < ns; ++m) {
-        State& v = solvers_[static_cast<size_t>(m)]->increment()[static_cast<size_t>(cell[p])];
-        for (int e = 0; e < 5; ++e) v[e] = out[p][m][e];
+    // The pseudo-time step held to dtau K omega <= 1/2: where the spectral term
+    // dominates, the factorisation's error V D a^-1 A stalls the iteration.
+    a = std::max(a, 2.0 * K * omega_ * V);
+    double b[kMaxInstances][5];
+    for (int m = 0; m < n; ++m) {
+      const bool mirrored = m >= ns;
+      const State& v = solvers_[static_cast<size_t>(mirrored ? m - ns : m)]
+                           ->increment()[static_cast<size_t>(mirrored ? cm : c)];
+      for (int e = 0; e < 5; ++e) b[m][e] = mirrored && e == 2 ? -v[e] : v[e];
+    }
+    for (int e = 0; e < 5; ++e) {
+      double re[kMaxInstances / 2 + 1], im[kMaxInstances / 2 + 1];
+      for (int k = 0; k <= kmax; ++k) {
+        double br = 0.0, bi = 0.0;
+        for (int m = 0; m < n; ++m) {
+          br += b[m][e] * cs_[static_cast<size_t>(k * n + m)];
+          bi -= b[m][e] * sn_[static_cast<size_t>(k * n + m)];
+        }
+        br /= n;
+        bi /= n;
+        // divide by a + i k omega V (an even N's Nyquist harmonic: by a)
+        const double dr = a, di = even && k == kmax ? 0.0 : k * omega_ * V, den = dr * dr + di * di;
+        re[k] = (br * dr + bi * di) / den;
+        im[k] = (bi * dr - br * di) / den;
       }
+      for (int m = 0; m < n; ++m) {
+        double y = re[0];
+        for (int k = 1; k <= kmax; ++k) {
+          const double w = even && k == kmax ? 1.0 : 2.0;
+          y += w * (re[k] * cs_[static_cast<size_t>(k * n + m)] -
+                    im[k] * sn_[static_cast<size_t>(k * n + m)]);
+        }
+        b[m][e] = a * y;  // b's column e is read no more
+      }
+    }
+    for (int m = 0; m < ns; ++m) {
+      State& v = solvers_[static_cast<size_t>(m)]->increment()[static_cast<size_t>(c)];
+      for (int e = 0; e < 5; ++e) v[e] = b[m][e];
+      solvers_[static_cast<size_t>(m)]->diagonal()[static_cast<size_t>(c)] = a;
+      if (cm == c) continue;
+      State& w = solvers_[static_cast<size_t>(m)]->increment()[static_cast<size_t>(cm)];
+      for (int e = 0; e < 5; ++e) w[e] = e == 2 ? -b[m + ns][e] : b[m + ns][e];
+      solvers_[static_cast<size_t>(m)]->diagonal()[static_cast<size_t>(cm)] = a;
+    }
   }
   for (int i = 0; i < ns; ++i) {
     FlowSolver& s = *solvers_[static_cast<size_t>(i)];
@@ -256,13 +249,14 @@ void HarmonicBalance::mirror_images() {
   // q_{m + N/2} = mirror(q_m): the mirror cell across the plane of symmetry, its side
   // momentum reversed.
   const int ns = solved_;
-  const int ni = solvers_.front()->grid().ni();
+  const Grid& grid = solvers_.front()->grid();
+  const int ni = grid.ni();
   const long cells = static_cast<long>(q_.front().size());
   for (int m = 0; m < ns; ++m) q_[static_cast<size_t>(m + ns)].resize(static_cast<size_t>(cells));
 #pragma omp parallel for schedule(static)
   for (long c = 0; c < cells; ++c) {
     const int ci = static_cast<int>(c % ni);
-    const long cm = c - ci + solvers_.front()->grid().mirror_i(ci);
+    const long cm = c - ci + grid.mirror_i(ci);
     for (int m = 0; m < ns; ++m) {
       State s = q_[static_cast<size_t>(m)][static_cast<size_t>(cm)];
       s[2] = -s[2];
