@@ -309,6 +309,35 @@ TEST(HarmonicBalance, TheHalfWaveSymmetryHoldsOnTheInstances) {
       worst, scale, asym);
   EXPECT_LT(worst, 1e-12 * scale);
   EXPECT_GT(asym, 1e-4 * scale);  // the flow does move: each instance is not its own mirror
+  // The mirror images are not iterated: they must satisfy their own equations (their
+  // residual with the spectral source of all the instances) as the solved ones do.  The
+  // same images with the side momentum left unreversed do not: the check can fail.
+  const Eigen::MatrixXd D = spectral_derivative(N, hb.omega());
+  auto residual = [&](int n, bool flip) {
+    std::vector<std::vector<State>> q(static_cast<size_t>(N));
+    for (int m = 0; m < N; ++m) {
+      hb.solver(m).interior_state(q[static_cast<size_t>(m)]);
+      if (!flip && m >= N / 2)
+        for (State& c : q[static_cast<size_t>(m)]) c[2] = -c[2];
+    }
+    std::vector<State> source(q.front().size(), State::Zero());
+    for (int m = 0; m < N; ++m)
+      if (m != n)
+        for (size_t c = 0; c < source.size(); ++c)
+          source[c] += D(n, m) * q[static_cast<size_t>(m)][c];
+    FlowSolver f(g, o.flow, hb.solver(n).options());
+    f.restore(hb.solver(n).snapshot());
+    f.set_interior_state(q[static_cast<size_t>(n)]);
+    return f.harmonic_balance_residual(hb.frame(n), source, 1.0);
+  };
+  double solved = 0.0, mirrored = 0.0;
+  for (int n = 0; n < N / 2; ++n) solved = std::max(solved, residual(n, true));
+  for (int n = N / 2; n < N; ++n) mirrored = std::max(mirrored, residual(n, true));
+  const double unreversed = residual(N / 2, false);
+  std::printf("residuals: solved instances %.3e, their mirror images %.3e (unreversed %.3e)\n",
+              solved, mirrored, unreversed);
+  EXPECT_LT(mirrored, 10.0 * solved);
+  EXPECT_GT(unreversed, 1e3 * solved);
   SimulationOptions offset = o;
   offset.motion.theta_deg = 5.0;
   EXPECT_THROW(offset.validate(), InputError);
