@@ -75,18 +75,24 @@ std::string number_text(double v) {
   return os.str();
 }
 
+// Whether v is one of `values` (to 1e-9 relative: a value written in the file again).
+bool among(const std::vector<double>& values, double v) {
+  return std::any_of(values.begin(), values.end(),
+                     [&](double x) { return std::abs(x - v) <= 1e-9 * std::max(1.0, std::abs(x)); });
+}
+
+// The index of the varied key `key` (axes.size() if it does not vary).
+size_t axis_of(const std::vector<Axis>& axes, const std::string& key) {
+  return static_cast<size_t>(
+      std::find_if(axes.begin(), axes.end(), [&](const Axis& a) { return a.key == key; }) - axes.begin());
+}
+
 // Each run at a value a [[sweep.where]] names takes its overrides (after the varied keys').
 void apply_where(SweepSettings& s) {
   for (Case& c : s.cases)
     for (const Where& w : s.where) {
-      const size_t a = static_cast<size_t>(
-          std::find_if(s.axes.begin(), s.axes.end(), [&](const Axis& x) { return x.key == w.key; }) -
-          s.axes.begin());
-      if (a >= c.x.size()) continue;
-      const double x = c.x[a];
-      if (std::any_of(w.values.begin(), w.values.end(),
-                      [&](double v) { return std::abs(x - v) <= 1e-9 * std::max(1.0, std::abs(x)); }))
-        c.sets.insert(c.sets.end(), w.sets.begin(), w.sets.end());
+      const size_t a = axis_of(s.axes, w.key);
+      if (a < c.x.size() && among(w.values, c.x[a])) c.sets.insert(c.sets.end(), w.sets.begin(), w.sets.end());
     }
 }
 
@@ -156,11 +162,10 @@ SweepSettings read_sweep(TomlReader& r, const fs::path& file) {
       throw InputError(at + ".values", "each [[sweep.where]] needs the values of " + w.key + " it applies at");
     if (!r.texts(at + ".set", w.sets) || w.sets.empty())
       throw InputError(at + ".set", "each [[sweep.where]] needs its overrides, set = [\"section.key=value\"]");
-    const auto axis = std::find_if(s.axes.begin(), s.axes.end(), [&](const Axis& a) { return a.key == w.key; });
-    if (axis == s.axes.end()) throw InputError(at + ".key", w.key + " is not a varied key of this sweep");
+    const size_t axis = axis_of(s.axes, w.key);
+    if (axis == s.axes.size()) throw InputError(at + ".key", w.key + " is not a varied key of this sweep");
     for (double v : w.values)
-      if (std::none_of(axis->values.begin(), axis->values.end(),
-                       [&](double x) { return std::abs(x - v) <= 1e-9 * std::max(1.0, std::abs(x)); }))
+      if (!among(s.axes[axis].values, v))
         throw InputError(at + ".values", number_text(v) + " is not one of the values of " + w.key);
     s.where.push_back(w);
   }
