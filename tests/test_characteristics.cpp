@@ -162,5 +162,72 @@ TEST(ScalarTridiagonal, PlainAndPeriodicSolvesSatisfyTheSystem) {
     }
 }
 
+// The three wave systems of a sweep, built from the lines' U, c|S|, face dissipation
+// and diagonal and solved in one pass, against each system built and solved on its own.
+template <bool Periodic>
+void check_wave_lines(int n) {
+  constexpr int W = 8;
+  std::mt19937 gen(static_cast<unsigned>(500 + n + 7 * Periodic));
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const int m = n * W, m1 = m + W;
+  std::vector<double> lam(m1), cs(m1), lm(m1), a(m);
+  for (int e = 0; e < m; ++e) {
+    lam[e] = 2.0 * u(gen);
+    cs[e] = 1.0 + std::abs(u(gen));
+    a[e] = 2.0 + std::abs(u(gen));
+  }
+  for (int e = 0; e < m1; ++e) lm[e] = 1.5 + std::abs(u(gen));  // dominant: lm > |lam| + cs
+  std::vector<std::vector<double>> r(5, std::vector<double>(m));
+  for (auto& x : r)
+    for (auto& v : x) v = u(gen);
+  std::vector<std::vector<double>> got = r, scratch(6, std::vector<double>(m));
+  solve_wave_lines<Periodic, W>(n, lam.data(), cs.data(), lm.data(), a.data(),
+                                {got[0].data(), got[1].data(), got[2].data(), got[3].data(),
+                                 got[4].data()},
+                                {scratch[0].data(), scratch[1].data(), scratch[2].data()},
+                                {scratch[3].data(), scratch[4].data(), scratch[5].data()});
+  const double speed[5] = {0.0, 0.0, 0.0, 1.0, -1.0};
+  for (int k = 0; k < 5; ++k) {
+    const double s = speed[k];
+    std::vector<double> lo(m), di(m), up(m), x = r[k], cp(m), z(m);
+    for (int c = 0; c < n; ++c)
+      for (int l = 0; l < W; ++l) {
+        const int e = c * W + l, below = c > 0 ? e - W : (n - 1) * W + l,
+                  above = c + 1 < n ? e + W : l;
+        di[e] = a[e] + lm[e] + lm[e + W];
+        lo[e] = (c > 0 || Periodic) ? -0.5 * (lam[below] + s * cs[below]) - lm[e] : 0.0;
+        up[e] = (c + 1 < n || Periodic) ? 0.5 * (lam[above] + s * cs[above]) - lm[e + W] : 0.0;
+      }
+    if (Periodic)
+      solve_periodic_tridiagonal<1, W>(n, lo.data(), di.data(), up.data(), {x.data()}, cp.data(),
+                                       z.data());
+    else
+      solve_tridiagonal<1, W>(n, lo.data(), di.data(), up.data(), {x.data()}, cp.data());
+    for (int l = 0; l < W; ++l) {
+      // Each lane's system, dense: the fused solve satisfies it and equals the plain solve.
+      Eigen::MatrixXd M = Eigen::MatrixXd::Zero(n, n);
+      Eigen::VectorXd b(n), y(n);
+      for (int c = 0; c < n; ++c) {
+        const int e = c * W + l;
+        M(c, c) = di[e];
+        if (c > 0 || Periodic) M(c, (c + n - 1) % n) += lo[e];
+        if (c + 1 < n || Periodic) M(c, (c + 1) % n) += up[e];
+        b[c] = r[k][e];
+        y[c] = got[k][e];
+        EXPECT_NEAR(got[k][e], x[e], 1e-14 * (1.0 + std::abs(x[e])))
+            << "wave " << k << " lane " << l << " row " << c;
+      }
+      EXPECT_LT((M * y - b).norm(), 1e-13) << "wave " << k << " lane " << l << " n " << n;
+    }
+  }
+}
+
+TEST(ScalarTridiagonal, WaveLinesSolveTheirThreeSystemsInOnePass) {
+  for (const int n : {3, 4, 17, 64}) {
+    check_wave_lines<false>(n);
+    check_wave_lines<true>(n);
+  }
+}
+
 }  // namespace
 }  // namespace wr

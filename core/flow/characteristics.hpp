@@ -15,16 +15,18 @@
 
 namespace wr::characteristics {
 
-/// (w0..w4) = T^-1 (r0..r4): a conservative increment to waves.
-inline void to_waves(double rho, double u, double v, double w, double c, double nx, double ny,
-                     double nz, double g1, double r0, double r1, double r2, double r3, double r4,
-                     double& w0, double& w1, double& w2, double& w3, double& w4) {
-  const double ir = 1.0 / rho;
+/// (w0..w4) = T^-1 (r0..r4): a conservative increment to waves, given the
+/// reciprocals ir = 1 / rho and ic = 1 / c (no division here).
+inline void to_waves(double rho, double ir, double u, double v, double w, double c, double ic,
+                     double nx, double ny, double nz, double g1, double r0, double r1, double r2,
+                     double r3, double r4, double& w0, double& w1, double& w2, double& w3,
+                     double& w4) {
   const double du = (r1 - u * r0) * ir, dv = (r2 - v * r0) * ir, dw = (r3 - w * r0) * ir;
   const double dp = g1 * (r4 - u * r1 - v * r2 - w * r3 + 0.5 * (u * u + v * v + w * w) * r0);
-  const double s = r0 - dp / (c * c);
+  const double s = r0 - dp * (ic * ic);
   const double un = nx * du + ny * dv + nz * dw;
-  const double pa = dp * ir / c;
+  const double pa = dp * (ir * ic);
+  (void)c;
   w0 = nx * s + rho * (ny * dw - nz * dv);
   w1 = ny * s + rho * (nz * du - nx * dw);
   w2 = nz * s + rho * (nx * dv - ny * du);
@@ -32,16 +34,17 @@ inline void to_waves(double rho, double u, double v, double w, double c, double 
   w4 = pa - un;
 }
 
-/// (r0..r4) = T (w0..w4): waves back to a conservative increment.
-inline void from_waves(double rho, double u, double v, double w, double c, double nx, double ny,
-                       double nz, double g1, double w0, double w1, double w2, double w3, double w4,
-                       double& r0, double& r1, double& r2, double& r3, double& r4) {
+/// (r0..r4) = T (w0..w4): waves back to a conservative increment, given ir = 1 / rho,
+/// ic = 1 / c and ig1 = 1 / (gamma - 1).
+inline void from_waves(double rho, double ir, double u, double v, double w, double c, double ic,
+                       double nx, double ny, double nz, double ig1, double w0, double w1,
+                       double w2, double w3, double w4, double& r0, double& r1, double& r2,
+                       double& r3, double& r4) {
   const double un = 0.5 * (w3 - w4);
   const double dp = 0.5 * rho * c * (w3 + w4);
   const double s = nx * w0 + ny * w1 + nz * w2;
-  const double drho = s + dp / (c * c);
+  const double drho = s + dp * (ic * ic);
   // du = n un - (n x v) / rho
-  const double ir = 1.0 / rho;
   const double du = nx * un - ir * (ny * w2 - nz * w1);
   const double dv = ny * un - ir * (nz * w0 - nx * w2);
   const double dw = nz * un - ir * (nx * w1 - ny * w0);
@@ -49,7 +52,23 @@ inline void from_waves(double rho, double u, double v, double w, double c, doubl
   r1 = u * drho + rho * du;
   r2 = v * drho + rho * dv;
   r3 = w * drho + rho * dw;
-  r4 = 0.5 * (u * u + v * v + w * w) * drho + rho * (u * du + v * dv + w * dw) + dp / g1;
+  r4 = 0.5 * (u * u + v * v + w * w) * drho + rho * (u * du + v * dv + w * dw) + dp * ig1;
+}
+
+/// (w0..w4) = T^-1 (r0..r4), the reciprocals formed here.
+inline void to_waves(double rho, double u, double v, double w, double c, double nx, double ny,
+                     double nz, double g1, double r0, double r1, double r2, double r3, double r4,
+                     double& w0, double& w1, double& w2, double& w3, double& w4) {
+  to_waves(rho, 1.0 / rho, u, v, w, c, 1.0 / c, nx, ny, nz, g1, r0, r1, r2, r3, r4, w0, w1, w2,
+           w3, w4);
+}
+
+/// (r0..r4) = T (w0..w4), the reciprocals formed here.
+inline void from_waves(double rho, double u, double v, double w, double c, double nx, double ny,
+                       double nz, double g1, double w0, double w1, double w2, double w3, double w4,
+                       double& r0, double& r1, double& r2, double& r3, double& r4) {
+  from_waves(rho, 1.0 / rho, u, v, w, c, 1.0 / c, nx, ny, nz, 1.0 / g1, w0, w1, w2, w3, w4, r0, r1,
+             r2, r3, r4);
 }
 
 }  // namespace wr::characteristics

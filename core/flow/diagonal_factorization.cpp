@@ -17,11 +17,11 @@ constexpr int W = DiagonalFactorization::kLanes;
 
 void DiagonalFactorization::Bundle::resize(int n) {
   const size_t m = static_cast<size_t>(n) * W, m1 = m + W;
-  for (auto* arr :
-       {&rho, &u,  &v,  &w,  &c,  &nx, &ny, &nz, &lam, &cs, &sigma, &a,  &w0, &w1,  &w2,
-        &w3,  &w4, &lo, &di, &up, &cp, &z,  &kx, &ky,  &kz, &ksg,   &ar, &ia, &kar, &kia})
+  for (auto* arr : {&rho, &u,  &v,  &w,  &c,  &nx, &ny,  &nz, &sigma, &a,   &w0,
+                    &w1,  &w2, &w3, &w4, &cp0, &cp1, &cp2, &z0, &z1, &z2,  &kx, &ky,
+                    &kz,  &ksg, &ar, &ia, &kar, &kia})
     arr->resize(m);
-  lm.resize(m1);
+  for (auto* arr : {&lm, &lam, &cs}) arr->resize(m1);
   cell.resize(m);
 }
 
@@ -30,16 +30,18 @@ void DiagonalFactorization::to_waves(Bundle& b, int p) const {
   // grid flux, w0..w4 the conservative rhs.  On exit: the frame, U, c|S|, sigma, waves.
   const double g = gamma_, g1 = g - 1.0;
   const int o = p * W;
-  const double* __restrict ar = &b.ar[o], * __restrict iar = &b.ia[o];
+  double* __restrict ar = &b.ar[o], * __restrict iar = &b.ia[o];
   double* __restrict rho = &b.rho[o], * __restrict u = &b.u[o], * __restrict v = &b.v[o], * __restrict w = &b.w[o], * __restrict c = &b.c[o], * __restrict nx = &b.nx[o], * __restrict ny = &b.ny[o], * __restrict nz = &b.nz[o], * __restrict lam = &b.lam[o], * __restrict cs = &b.cs[o], * __restrict sigma = &b.sigma[o], * __restrict w0 = &b.w0[o], * __restrict w1 = &b.w1[o], * __restrict w2 = &b.w2[o], * __restrict w3 = &b.w3[o], * __restrict w4 = &b.w4[o];
 #pragma omp simd
   for (int l = 0; l < W; ++l) {
     const double r = rho[l], ir = 1.0 / r;
     const double uu = u[l] * ir, vv = v[l] * ir, ww = w[l] * ir;
     const double pr = g1 * (c[l] - 0.5 * r * (uu * uu + vv * vv + ww * ww));
-    const double cc = std::sqrt(g * pr * ir);
+    const double cc = std::sqrt(g * pr * ir), ic = 1.0 / cc;
     const double Sx = nx[l], Sy = ny[l], Sz = nz[l];
     const double area = ar[l], ia = iar[l];
+    ar[l] = ir;  // from here on: 1 / rho and 1 / c
+    iar[l] = ic;
     const double ex = Sx * ia, ey = Sy * ia, ez = Sz * ia;
     const double U = uu * Sx + vv * Sy + ww * Sz - lam[l];
     u[l] = uu;
@@ -52,72 +54,43 @@ void DiagonalFactorization::to_waves(Bundle& b, int p) const {
     lam[l] = U;
     cs[l] = cc * area;
     sigma[l] = std::abs(U) + cc * area;
-    characteristics::to_waves(r, uu, vv, ww, cc, ex, ey, ez, g1, w0[l], w1[l], w2[l], w3[l], w4[l],
-                              w0[l], w1[l], w2[l], w3[l], w4[l]);
+    characteristics::to_waves(r, ir, uu, vv, ww, cc, ic, ex, ey, ez, g1, w0[l], w1[l], w2[l], w3[l],
+                              w4[l], w0[l], w1[l], w2[l], w3[l], w4[l]);
   }
 }
 
 void DiagonalFactorization::solve_bundle(Bundle& b, int n, bool periodic, int lanes, bool conical,
                                          std::vector<State>& rhs, bool last_sweep) const {
-  double *lo = b.lo.data(), *di = b.di.data(), *up = b.up.data(), *cp = b.cp.data(),
-         *z = b.z.data();
-  const double *lam = b.lam.data(), *cs = b.cs.data(), *a = b.a.data(), *lm = b.lm.data();
-  for (int p = 0; p < n; ++p)
-#pragma omp simd
-    for (int l = 0; l < W; ++l) di[p * W + l] = a[p * W + l] + lm[p * W + l] + lm[(p + 1) * W + l];
-  // The matrix of the wave of speed U + s c|S|.
-  auto build = [&](double s) {
-    for (int p = 1; p < n; ++p)
-#pragma omp simd
-      for (int l = 0; l < W; ++l) {
-        const int e = p * W + l;
-        lo[e] = -0.5 * (lam[e - W] + s * cs[e - W]) - lm[e];
-      }
-    for (int p = 0; p + 1 < n; ++p)
-#pragma omp simd
-      for (int l = 0; l < W; ++l) {
-        const int e = p * W + l;
-        up[e] = 0.5 * (lam[e + W] + s * cs[e + W]) - lm[e + W];
-      }
-    const int last = (n - 1) * W;
-    for (int l = 0; l < W; ++l) {
-      lo[l] = periodic ? -0.5 * (lam[last + l] + s * cs[last + l]) - lm[l] : 0.0;
-      up[last + l] = periodic ? 0.5 * (lam[l] + s * cs[l]) - lm[n * W + l] : 0.0;
-    }
-  };
-  build(0.0);
+  const std::array<double*, 5> waves = {b.w0.data(), b.w1.data(), b.w2.data(), b.w3.data(),
+                                         b.w4.data()};
+  const std::array<double*, 3> cp = {b.cp0.data(), b.cp1.data(), b.cp2.data()},
+                               z = {b.z0.data(), b.z1.data(), b.z2.data()};
   if (periodic)
-    solve_periodic_tridiagonal<3, W>(n, lo, di, up, {b.w0.data(), b.w1.data(), b.w2.data()}, cp, z);
+    solve_wave_lines<true, W>(n, b.lam.data(), b.cs.data(), b.lm.data(), b.a.data(), waves, cp, z);
   else
-    solve_tridiagonal<3, W>(n, lo, di, up, {b.w0.data(), b.w1.data(), b.w2.data()}, cp);
-  build(1.0);
-  if (periodic)
-    solve_periodic_tridiagonal<1, W>(n, lo, di, up, {b.w3.data()}, cp, z);
-  else
-    solve_tridiagonal<1, W>(n, lo, di, up, {b.w3.data()}, cp);
-  build(-1.0);
-  if (periodic)
-    solve_periodic_tridiagonal<1, W>(n, lo, di, up, {b.w4.data()}, cp, z);
-  else
-    solve_tridiagonal<1, W>(n, lo, di, up, {b.w4.data()}, cp);
+    solve_wave_lines<false, W>(n, b.lam.data(), b.cs.data(), b.lm.data(), b.a.data(), waves, cp,
+                               z);
 
-  const double g1 = gamma_ - 1.0;
+  const double g1 = gamma_ - 1.0, ig1 = 1.0 / g1;
   for (int p = 0; p < n; ++p) {
     const int o = p * W;
     double* __restrict w0 = &b.w0[o], * __restrict w1 = &b.w1[o], * __restrict w2 = &b.w2[o], * __restrict w3 = &b.w3[o], * __restrict w4 = &b.w4[o];
     const double *rho = &b.rho[o], *u = &b.u[o], *v = &b.v[o], *w = &b.w[o], *c = &b.c[o],
-                 *nx = &b.nx[o], *ny = &b.ny[o], *nz = &b.nz[o], *ap = &a[o];
+                 *nx = &b.nx[o], *ny = &b.ny[o], *nz = &b.nz[o], *ap = &b.a[o], *ir = &b.ar[o],
+                 *ic = &b.ia[o];
     const double *kx = &b.kx[o], *ky = &b.ky[o], *kz = &b.kz[o], *ksg = &b.ksg[o], *kar = &b.kar[o],
                  *kia = &b.kia[o];
     // rhs = a T w, then (conical) the layer's step; one lane loop each way, no branch
     // inside it.
-    auto back = [&](auto conical_tag) {
+    auto back = [&](auto conical_tag, auto last_tag) {
       constexpr bool kConical = decltype(conical_tag)::value;
+      constexpr bool kLast = decltype(last_tag)::value;
 #pragma omp simd
       for (int l = 0; l < W; ++l) {
         double r0, r1, r2, r3, r4;
-        characteristics::from_waves(rho[l], u[l], v[l], w[l], c[l], nx[l], ny[l], nz[l], g1, w0[l],
-                                    w1[l], w2[l], w3[l], w4[l], r0, r1, r2, r3, r4);
+        characteristics::from_waves(rho[l], ir[l], u[l], v[l], w[l], c[l], ic[l], nx[l], ny[l],
+                                    nz[l], ig1, w0[l], w1[l], w2[l], w3[l], w4[l], r0, r1, r2, r3,
+                                    r4);
         const double al = ap[l];
         if constexpr (kConical) {
           // (aI + dF/dQ(dS_k)) dQ = a r, diagonalised in the normal of dS_k.
@@ -126,14 +99,16 @@ void DiagonalFactorization::solve_bundle(Bundle& b, int n, bool periodic, int la
           const double U = u[l] * kx[l] + v[l] * ky[l] + w[l] * kz[l] - ksg[l];
           const double ck = c[l] * area;
           double k0, k1, k2, k3, k4;
-          characteristics::to_waves(rho[l], u[l], v[l], w[l], c[l], ex, ey, ez, g1, al * r0,
-                                    al * r1, al * r2, al * r3, al * r4, k0, k1, k2, k3, k4);
+          characteristics::to_waves(rho[l], ir[l], u[l], v[l], w[l], c[l], ic[l], ex, ey, ez, g1,
+                                    al * r0, al * r1, al * r2, al * r3, al * r4, k0, k1, k2, k3,
+                                    k4);
           const double d0 = 1.0 / (al + U);
-          characteristics::from_waves(rho[l], u[l], v[l], w[l], c[l], ex, ey, ez, g1, k0 * d0,
+          characteristics::from_waves(rho[l], ir[l], u[l], v[l], w[l], c[l], ic[l], ex, ey, ez,
+                                      ig1, k0 * d0,
                                       k1 * d0, k2 * d0, k3 / (al + U + ck), k4 / (al + U - ck),
                                       w0[l], w1[l], w2[l], w3[l], w4[l]);
         } else {
-          const double sc = last_sweep ? 1.0 : al;  // the last sweep gives dQ itself
+          const double sc = kLast ? 1.0 : al;  // the last sweep gives dQ itself
           w0[l] = sc * r0;
           w1[l] = sc * r1;
           w2[l] = sc * r2;
@@ -142,10 +117,13 @@ void DiagonalFactorization::solve_bundle(Bundle& b, int n, bool periodic, int la
         }
       }
     };
+    // Each case its own lane loop: a branch inside one kept GCC from vectorising it.
     if (conical)
-      back(std::true_type{});
+      back(std::true_type{}, std::false_type{});
+    else if (last_sweep)
+      back(std::false_type{}, std::true_type{});
     else
-      back(std::false_type{});
+      back(std::false_type{}, std::false_type{});
     for (int l = 0; l < lanes; ++l) {
       State& out = rhs[b.cell[o + l]];
       out[0] = w0[l];

@@ -45,11 +45,11 @@ class DiagonalFactorization final : public Factorization {
   // Per-thread buffers of a bundle of lines: element (p, lane) at p * kLanes + lane.
   struct Bundle {
     std::vector<double> rho, u, v, w, c, nx, ny, nz;  // the transforms' frame per cell
-    std::vector<double> lam, cs, sigma, a;            // U, c |S|, spectral radius, a
+    std::vector<double> lam, cs, sigma, a;            // U, c |S| (n + 1), spectral radius, a
     std::vector<double> w0, w1, w2, w3, w4;           // characteristic increments
     std::vector<double> lm;                           // face dissipation below p (n + 1)
-    std::vector<double> lo, di, up, cp, z;            // one wave's matrix and scratch
-    std::vector<double> ar, ia;                       // |S| and 1 / |S|
+    std::vector<double> cp0, cp1, cp2, z0, z1, z2;    // the three wave systems' scratch
+    std::vector<double> ar, ia;  // |S| and 1 / |S|; after to_waves, 1 / rho and 1 / c
     std::vector<double> kx, ky, kz, ksg, kar, kia;    // conical layer: dS_k, its grid flux, |dS_k|
     std::vector<long> cell;                           // interior index per (p, lane)
     void resize(int n);

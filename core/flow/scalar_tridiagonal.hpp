@@ -93,4 +93,146 @@ inline void solve_periodic_tridiagonal(int n, const double* __restrict lo,
   }
 }
 
+/// The three wave systems of a diagonal-form sweep on W lines, built on the fly and
+/// eliminated in one pass: for the wave of speed U + s c|S| (s = 0 for w0, w1, w2,
+/// s = +1 for w3, s = -1 for w4),
+///
+///   lo[c] = -(lam[c-1] + s cs[c-1]) / 2 - lm[c],   up[c] = (lam[c+1] + s cs[c+1]) / 2 - lm[c+1],
+///   di[c] = a[c] + lm[c] + lm[c+1],
+///
+/// lam the lines' U, cs their c|S|, lm the face dissipations (n + 1 faces), a the diagonal.
+/// The same matrices and arithmetic as building them and calling solve_tridiagonal (or
+/// solve_periodic_tridiagonal: c - 1 and c + 1 wrap) three times, the same bits, without
+/// storing lo, di and up.  lam and cs hold n + 1 positions (the last one read, not used,
+/// by a plain line); lm n + 1; cp[3] and (periodic) z[3] are scratch of n * W.
+template <bool Periodic, int W>
+inline void solve_wave_lines(int n, const double* __restrict lam, const double* __restrict cs,
+                             const double* __restrict lm, const double* __restrict a,
+                             const std::array<double*, 5>& r, const std::array<double*, 3>& cp,
+                             const std::array<double*, 3>& z) {
+  constexpr double kS[3] = {0.0, 1.0, -1.0};
+  double* __restrict w0 = r[0];
+  double* __restrict w1 = r[1];
+  double* __restrict w2 = r[2];
+  double* __restrict w3 = r[3];
+  double* __restrict w4 = r[4];
+  double* __restrict c0 = cp[0];
+  double* __restrict c1 = cp[1];
+  double* __restrict c2 = cp[2];
+  double* __restrict z0 = z[0];
+  double* __restrict z1 = z[1];
+  double* __restrict z2 = z[2];
+  // Periodic: the interior system of rows 0 .. m-1, the last unknown eliminated.
+  const int m = Periodic ? n - 1 : n;
+  const int last = (n - 1) * W;
+  // Row e's coefficients from the lines' data at element b (the neighbour below or above).
+  auto lo_at = [&](int b, int e, int s) { return -0.5 * (lam[b] + kS[s] * cs[b]) - lm[e]; };
+  auto up_at = [&](int b, int e, int s) { return 0.5 * (lam[b] + kS[s] * cs[b]) - lm[e + W]; };
+  // Row 0.
+#pragma omp simd
+  for (int l = 0; l < W; ++l) {
+    const double d = a[l] + lm[l] + lm[l + W];
+    const double i0 = 1.0 / d;
+    c0[l] = up_at(l + W, l, 0) * i0;
+    c1[l] = up_at(l + W, l, 1) * i0;
+    c2[l] = up_at(l + W, l, 2) * i0;
+    w0[l] *= i0;
+    w1[l] *= i0;
+    w2[l] *= i0;
+    w3[l] *= i0;
+    w4[l] *= i0;
+    if constexpr (Periodic) {
+      z0[l] = lo_at(last + l, l, 0) * i0;
+      z1[l] = lo_at(last + l, l, 1) * i0;
+      z2[l] = lo_at(last + l, l, 2) * i0;
+    }
+  }
+  // Rows 1 .. m-1.  A plain line's last row has no upper neighbour: its cp, formed from
+  // the element past the line (lam and cs hold n + 1 positions), is never used.
+  for (int c = 1; c < m; ++c) {
+    const int o = c * W;
+    const bool z_up = Periodic && c == m - 1;  // z's start: up[m-1] in row m-1, 0 elsewhere
+#pragma omp simd
+    for (int l = 0; l < W; ++l) {
+      const int e = o + l;
+      const double d = a[e] + lm[e] + lm[e + W];
+      const double l0 = lo_at(e - W, e, 0), l1 = lo_at(e - W, e, 1), l2 = lo_at(e - W, e, 2);
+      const double i0 = 1.0 / (d - l0 * c0[e - W]);
+      const double i1 = 1.0 / (d - l1 * c1[e - W]);
+      const double i2 = 1.0 / (d - l2 * c2[e - W]);
+      const double u0 = up_at(e + W, e, 0), u1 = up_at(e + W, e, 1), u2 = up_at(e + W, e, 2);
+      c0[e] = u0 * i0;
+      c1[e] = u1 * i1;
+      c2[e] = u2 * i2;
+      w0[e] = (w0[e] - l0 * w0[e - W]) * i0;
+      w1[e] = (w1[e] - l0 * w1[e - W]) * i0;
+      w2[e] = (w2[e] - l0 * w2[e - W]) * i0;
+      w3[e] = (w3[e] - l1 * w3[e - W]) * i1;
+      w4[e] = (w4[e] - l2 * w4[e - W]) * i2;
+      if constexpr (Periodic) {
+        z0[e] = ((z_up ? u0 : 0.0) - l0 * z0[e - W]) * i0;
+        z1[e] = ((z_up ? u1 : 0.0) - l1 * z1[e - W]) * i1;
+        z2[e] = ((z_up ? u2 : 0.0) - l2 * z2[e - W]) * i2;
+      }
+    }
+  }
+  for (int c = m - 2; c >= 0; --c) {
+    const int o = c * W;
+#pragma omp simd
+    for (int l = 0; l < W; ++l) {
+      const int e = o + l;
+      w0[e] -= c0[e] * w0[e + W];
+      w1[e] -= c0[e] * w1[e + W];
+      w2[e] -= c0[e] * w2[e + W];
+      w3[e] -= c1[e] * w3[e + W];
+      w4[e] -= c2[e] * w4[e + W];
+      if constexpr (Periodic) {
+        z0[e] -= c0[e] * z0[e + W];
+        z1[e] -= c1[e] * z1[e + W];
+        z2[e] -= c2[e] * z2[e + W];
+      }
+    }
+  }
+  if constexpr (Periodic) {
+    // The last unknown of each wave, then x = y - z s.
+    const int om = m * W, oml = (m - 1) * W;
+    double s[5][W];
+#pragma omp simd
+    for (int l = 0; l < W; ++l) {
+      const int e = om + l;
+      const double d = a[e] + lm[e] + lm[e + W];
+      const double l0 = lo_at(e - W, e, 0), l1 = lo_at(e - W, e, 1), l2 = lo_at(e - W, e, 2);
+      const double u0 = up_at(l, e, 0), u1 = up_at(l, e, 1), u2 = up_at(l, e, 2);
+      const double m0 = d - l0 * z0[oml + l] - u0 * z0[l];
+      const double m1 = d - l1 * z1[oml + l] - u1 * z1[l];
+      const double m2 = d - l2 * z2[oml + l] - u2 * z2[l];
+      s[0][l] = (w0[e] - l0 * w0[oml + l] - u0 * w0[l]) / m0;
+      s[1][l] = (w1[e] - l0 * w1[oml + l] - u0 * w1[l]) / m0;
+      s[2][l] = (w2[e] - l0 * w2[oml + l] - u0 * w2[l]) / m0;
+      s[3][l] = (w3[e] - l1 * w3[oml + l] - u1 * w3[l]) / m1;
+      s[4][l] = (w4[e] - l2 * w4[oml + l] - u2 * w4[l]) / m2;
+    }
+    for (int c = 0; c < m; ++c) {
+      const int o = c * W;
+#pragma omp simd
+      for (int l = 0; l < W; ++l) {
+        const int e = o + l;
+        w0[e] -= z0[e] * s[0][l];
+        w1[e] -= z0[e] * s[1][l];
+        w2[e] -= z0[e] * s[2][l];
+        w3[e] -= z1[e] * s[3][l];
+        w4[e] -= z2[e] * s[4][l];
+      }
+    }
+#pragma omp simd
+    for (int l = 0; l < W; ++l) {
+      w0[om + l] = s[0][l];
+      w1[om + l] = s[1][l];
+      w2[om + l] = s[2][l];
+      w3[om + l] = s[3][l];
+      w4[om + l] = s[4][l];
+    }
+  }
+}
+
 }  // namespace wr
