@@ -20,35 +20,43 @@ void DiagonalFactorization::Bundle::resize(int n) {
   const size_t m = static_cast<size_t>(n) * W, m1 = m + W;
   for (auto* arr : {&rho, &u,  &v,  &w,  &c,  &nx, &ny,  &nz, &sigma, &a,   &w0,
                     &w1,  &w2, &w3, &w4, &cp0, &cp1, &cp2, &z0, &z1, &z2,  &kx, &ky,
-                    &kz,  &ksg, &ir, &ic, &kar, &kia})
+                    &kz,  &ksg, &ar, &ia, &kar, &kia})
     arr->resize(m);
   for (auto* arr : {&lm, &lam, &cs}) arr->resize(m1);
   cell.resize(m);
 }
 
 void DiagonalFactorization::to_waves(Bundle& b, int p) const {
-  // On entry: rho, 1 / rho, the velocity, c and 1 / c, nx..nz the direction S, cs |S|,
-  // sigma 1 / |S|, lam S's grid flux, w0..w4 the conservative rhs.  On exit: the unit
-  // normal, U, c|S|, sigma, waves.
-  const double g1 = gamma_ - 1.0;
+  // On entry: rho..c hold the conservative state, nx..nz the direction S, lam its
+  // grid flux, w0..w4 the conservative rhs.  On exit: the frame, U, c|S|, sigma, waves.
+  const double g = gamma_, g1 = g - 1.0;
   const int o = p * W;
-  const double* __restrict rho = &b.rho[o], * __restrict ir = &b.ir[o], * __restrict u = &b.u[o], * __restrict v = &b.v[o], * __restrict w = &b.w[o], * __restrict c = &b.c[o], * __restrict ic = &b.ic[o];
-  double* __restrict nx = &b.nx[o], * __restrict ny = &b.ny[o], * __restrict nz = &b.nz[o], * __restrict lam = &b.lam[o], * __restrict cs = &b.cs[o], * __restrict sigma = &b.sigma[o], * __restrict w0 = &b.w0[o], * __restrict w1 = &b.w1[o], * __restrict w2 = &b.w2[o], * __restrict w3 = &b.w3[o], * __restrict w4 = &b.w4[o];
+  double* __restrict ar = &b.ar[o], * __restrict iar = &b.ia[o];
+  double* __restrict rho = &b.rho[o], * __restrict u = &b.u[o], * __restrict v = &b.v[o], * __restrict w = &b.w[o], * __restrict c = &b.c[o], * __restrict nx = &b.nx[o], * __restrict ny = &b.ny[o], * __restrict nz = &b.nz[o], * __restrict lam = &b.lam[o], * __restrict cs = &b.cs[o], * __restrict sigma = &b.sigma[o], * __restrict w0 = &b.w0[o], * __restrict w1 = &b.w1[o], * __restrict w2 = &b.w2[o], * __restrict w3 = &b.w3[o], * __restrict w4 = &b.w4[o];
 #pragma omp simd
   for (int l = 0; l < W; ++l) {
-    const double uu = u[l], vv = v[l], ww = w[l], cc = c[l];
+    const double r = rho[l], ir = 1.0 / r;
+    const double uu = u[l] * ir, vv = v[l] * ir, ww = w[l] * ir;
+    const double pr = g1 * (c[l] - 0.5 * r * (uu * uu + vv * vv + ww * ww));
+    const double cc = std::sqrt(g * pr * ir), ic = 1.0 / cc;
     const double Sx = nx[l], Sy = ny[l], Sz = nz[l];
-    const double area = cs[l], ia = sigma[l];
+    const double area = ar[l], ia = iar[l];
+    ar[l] = ir;  // from here on: 1 / rho and 1 / c
+    iar[l] = ic;
     const double ex = Sx * ia, ey = Sy * ia, ez = Sz * ia;
     const double U = uu * Sx + vv * Sy + ww * Sz - lam[l];
+    u[l] = uu;
+    v[l] = vv;
+    w[l] = ww;
+    c[l] = cc;
     nx[l] = ex;
     ny[l] = ey;
     nz[l] = ez;
     lam[l] = U;
     cs[l] = cc * area;
     sigma[l] = std::abs(U) + cc * area;
-    characteristics::to_waves(rho[l], ir[l], uu, vv, ww, cc, ic[l], ex, ey, ez, g1, w0[l], w1[l],
-                              w2[l], w3[l], w4[l], w0[l], w1[l], w2[l], w3[l], w4[l]);
+    characteristics::to_waves(r, ir, uu, vv, ww, cc, ic, ex, ey, ez, g1, w0[l], w1[l], w2[l], w3[l],
+                              w4[l], w0[l], w1[l], w2[l], w3[l], w4[l]);
   }
 }
 
@@ -69,8 +77,8 @@ void DiagonalFactorization::solve_bundle(Bundle& b, int n, bool periodic, int la
     const int o = p * W;
     double* __restrict w0 = &b.w0[o], * __restrict w1 = &b.w1[o], * __restrict w2 = &b.w2[o], * __restrict w3 = &b.w3[o], * __restrict w4 = &b.w4[o];
     const double *rho = &b.rho[o], *u = &b.u[o], *v = &b.v[o], *w = &b.w[o], *c = &b.c[o],
-                 *nx = &b.nx[o], *ny = &b.ny[o], *nz = &b.nz[o], *ap = &b.a[o], *ir = &b.ir[o],
-                 *ic = &b.ic[o];
+                 *nx = &b.nx[o], *ny = &b.ny[o], *nz = &b.nz[o], *ap = &b.a[o], *ir = &b.ar[o],
+                 *ic = &b.ia[o];
     const double *kx = &b.kx[o], *ky = &b.ky[o], *kz = &b.kz[o], *ksg = &b.ksg[o], *kar = &b.kar[o],
                  *kia = &b.kia[o];
     // rhs = a T w, then (conical) the layer's step; one lane loop each way, no branch
@@ -176,35 +184,29 @@ void DiagonalFactorization::solve(const Grid& grid, const FlowField& f, const Gr
     for (auto& b : bundles_) b.resize(nmax);
   }
   if (geometry_revision_ != grid.revision()) cache_geometry(grid);
-  if (prim_.rho.size() != static_cast<size_t>(grid.cells()))
-    for (auto* x : {&prim_.rho, &prim_.ir, &prim_.u, &prim_.v, &prim_.w, &prim_.c, &prim_.ic})
-      x->assign(static_cast<size_t>(grid.cells()), 0.0);
   // The conical layer is one cell in k: its step is pointwise and fuses with the
   // j sweep.  3-D: a third sweep of k lines, the frame source left explicit (no
   // wave basis diagonalises a rotation of the momentum).
   const bool fused_k = f.kpad() == 0;
-  // Gathers cell c into position p, lane l of a bundle: the primitive state, the
-  // direction's mean face S, |S| (into cs), 1 / |S| (into sigma) and grid flux, a and
-  // the rhs.  `gather_run`: the W cells c0 .. c0 + W - 1 (lanes of consecutive cells,
-  // contiguous loads).
-  const Primitive& pv = prim_;
+  // Gathers cell (i, j, k) into position p, lane l of a bundle: the state, the
+  // direction's mean face S, |S|, 1 / |S| and grid flux, a, and the rhs.
+  // A direction's S, |S|, 1 / |S| and grid flux of cell c into element e of a bundle.
   auto put = [](std::vector<double>& x, std::vector<double>& y, std::vector<double>& z,
                 std::vector<double>& area, std::vector<double>& ia, std::vector<double>& sg, int e,
                 long c, const Direction& d) {
     x[e] = d.sx[c], y[e] = d.sy[c], z[e] = d.sz[c];
     area[e] = d.area[c], ia[e] = d.ia[c], sg[e] = d.sg[c];
   };
-  auto gather = [&](Bundle& b, int p, int l, long c, const Direction& d) {
+  auto gather = [&](Bundle& b, int p, int l, long padded, long c, const Direction& d) {
     const int e = p * W + l;
+    const State& q = f[padded];
     const State& r = rhs[c];
-    b.rho[e] = pv.rho[c];
-    b.ir[e] = pv.ir[c];
-    b.u[e] = pv.u[c];
-    b.v[e] = pv.v[c];
-    b.w[e] = pv.w[c];
-    b.c[e] = pv.c[c];
-    b.ic[e] = pv.ic[c];
-    put(b.nx, b.ny, b.nz, b.cs, b.sigma, b.lam, e, c, d);
+    b.rho[e] = q[0];
+    b.u[e] = q[1];
+    b.v[e] = q[2];
+    b.w[e] = q[3];
+    b.c[e] = q[4];
+    put(b.nx, b.ny, b.nz, b.ar, b.ia, b.lam, e, c, d);
     b.a[e] = a[c];
     b.w0[e] = r[0];
     b.w1[e] = r[1];
@@ -213,30 +215,30 @@ void DiagonalFactorization::solve(const Grid& grid, const FlowField& f, const Gr
     b.w4[e] = r[4];
     b.cell[e] = c;
   };
-  // W consecutive doubles (a constant-size copy: moves, no library call).
+  // The W consecutive cells c0 .. c0 + W - 1 (padded p0 ..): the direction's data and
+  // a by constant-size copies (moves, no library call).
   auto copy = [](double* to, const double* from) { std::memcpy(to, from, W * sizeof(double)); };
   auto put_run = [&](double* x, double* y, double* z, double* area, double* ia, double* sg,
                      long c0, const Direction& d) {
     copy(x, &d.sx[c0]), copy(y, &d.sy[c0]), copy(z, &d.sz[c0]);
     copy(area, &d.area[c0]), copy(ia, &d.ia[c0]), copy(sg, &d.sg[c0]);
   };
-  auto gather_run = [&](Bundle& b, int p, long c0, const Direction& d) {
+  auto gather_run = [&](Bundle& b, int p, long p0, long c0, const Direction& d) {
     const int o = p * W;
-    copy(&b.rho[o], &pv.rho[c0]), copy(&b.ir[o], &pv.ir[c0]), copy(&b.u[o], &pv.u[c0]);
-    copy(&b.v[o], &pv.v[c0]), copy(&b.w[o], &pv.w[c0]), copy(&b.c[o], &pv.c[c0]);
-    copy(&b.ic[o], &pv.ic[c0]), copy(&b.a[o], &a[c0]);
-    put_run(&b.nx[o], &b.ny[o], &b.nz[o], &b.cs[o], &b.sigma[o], &b.lam[o], c0, d);
+    copy(&b.a[o], &a[c0]);
+    put_run(&b.nx[o], &b.ny[o], &b.nz[o], &b.ar[o], &b.ia[o], &b.lam[o], c0, d);
     for (int l = 0; l < W; ++l) {
+      const State& q = f[p0 + l];
       const State& r = rhs[c0 + l];
-      b.w0[o + l] = r[0];
-      b.w1[o + l] = r[1];
-      b.w2[o + l] = r[2];
-      b.w3[o + l] = r[3];
-      b.w4[o + l] = r[4];
-      b.cell[o + l] = c0 + l;
+      const int e = o + l;
+      b.rho[e] = q[0], b.u[e] = q[1], b.v[e] = q[2], b.w[e] = q[3], b.c[e] = q[4];
+      b.w0[e] = r[0], b.w1[e] = r[1], b.w2[e] = r[2], b.w3[e] = r[3], b.w4[e] = r[4];
+      b.cell[e] = c0 + l;
     }
   };
-  // Interior index steps in j and k.
+  // Padded and interior index steps in j and k.
+  const long pj = f.idx(0, 1, 0) - f.idx(0, 0, 0),
+             pk = nk > 1 ? f.idx(0, 0, 1) - f.idx(0, 0, 0) : 0;
   const long cj = ni, ck = static_cast<long>(ni) * nj;
   const int bundles_i = (nj * nk + W - 1) / W, bundles_j = (ni * nk + W - 1) / W,
             bundles_k = (ni * nj + W - 1) / W;
@@ -264,45 +266,18 @@ void DiagonalFactorization::solve(const Grid& grid, const FlowField& f, const Gr
         sk[i] = fused_k ? gk[i + up] - gk[i] : 0.5 * (gk[i] + gk[i + up]);
       }
     }
-    // The cells' primitive state and reciprocals, once for the three sweeps.
-    const double g = gamma_, g1 = g - 1.0;
-#pragma omp for schedule(static)
-    for (int jk = 0; jk < nj * nk; ++jk) {
-      const int j = jk % nj, k = jk / nj;
-      const long c0 = static_cast<long>(ni) * jk;
-      const State* q = &f[f.idx(0, j, k)];
-      double* __restrict rho = &prim_.rho[c0];
-      double* __restrict ir = &prim_.ir[c0];
-      double* __restrict u = &prim_.u[c0];
-      double* __restrict v = &prim_.v[c0];
-      double* __restrict w = &prim_.w[c0];
-      double* __restrict c = &prim_.c[c0];
-      double* __restrict ic = &prim_.ic[c0];
-      // The conservative state copied apart first (the copy of the cells' 5-vectors
-      // does not vectorise; the arithmetic on the planes then does).
-      for (int i = 0; i < ni; ++i)
-        rho[i] = q[i][0], u[i] = q[i][1], v[i] = q[i][2], w[i] = q[i][3], c[i] = q[i][4];
-#pragma omp simd
-      for (int i = 0; i < ni; ++i) {
-        const double r = rho[i], iri = 1.0 / r;
-        const double uu = u[i] * iri, vv = v[i] * iri, ww = w[i] * iri;
-        const double pr = g1 * (c[i] - 0.5 * r * (uu * uu + vv * vv + ww * ww));
-        const double cc = std::sqrt(g * pr * iri);
-        ir[i] = iri, u[i] = uu, v[i] = vv, w[i] = ww, c[i] = cc, ic[i] = 1.0 / cc;
-      }
-    }
     Bundle& b = bundles_[static_cast<size_t>(omp_get_thread_num())];
     // Sweep i: periodic lines of constant (j, k), W of them a bundle.
 #pragma omp for schedule(static)
     for (int bi = 0; bi < bundles_i; ++bi) {
       const int first = bi * W, lanes = std::min(W, nj * nk - first);
-      long lc[W];  // the lines' first cells
+      long lp[W], lc[W];  // the lines' first cells, padded and interior
       for (int l = 0; l < W; ++l) {
         const int line = first + std::min(l, lanes - 1), j = line % nj, k = line / nj;
-        lc[l] = f.cell(0, j, k);
+        lp[l] = f.idx(0, j, k), lc[l] = f.cell(0, j, k);
       }
       for (int i = 0; i < ni; ++i) {
-        for (int l = 0; l < W; ++l) gather(b, i, l, lc[l] + i, di_);
+        for (int l = 0; l < W; ++l) gather(b, i, l, lp[l] + i, lc[l] + i, di_);
         to_waves(b, i);
       }
       const double* sigma = b.sigma.data();
@@ -319,22 +294,23 @@ void DiagonalFactorization::solve(const Grid& grid, const FlowField& f, const Gr
 #pragma omp for schedule(static)
     for (int bj = 0; bj < bundles_j; ++bj) {
       const int first = bj * W, lanes = std::min(W, ni * nk - first);
-      long lc[W];
+      long lp[W], lc[W];
       for (int l = 0; l < W; ++l) {
         const int line = first + std::min(l, lanes - 1), i = line % ni, k = line / ni;
-        lc[l] = f.cell(i, 0, k);
+        lp[l] = f.idx(i, 0, k), lc[l] = f.cell(i, 0, k);
       }
       const bool run = lanes == W && lc[W - 1] == lc[0] + W - 1;  // consecutive cells
       for (int j = 0; j < nj; ++j) {
         const int o = j * W;
         if (run) {
           const long c0 = lc[0] + j * cj;
-          gather_run(b, j, c0, dj_);
-          if (fused_k) put_run(&b.kx[o], &b.ky[o], &b.kz[o], &b.kar[o], &b.kia[o], &b.ksg[o], c0, dk_);
+          gather_run(b, j, lp[0] + j * pj, c0, dj_);
+          if (fused_k)
+            put_run(&b.kx[o], &b.ky[o], &b.kz[o], &b.kar[o], &b.kia[o], &b.ksg[o], c0, dk_);
         } else {
           for (int l = 0; l < W; ++l) {
             const long c = lc[l] + j * cj;
-            gather(b, j, l, c, dj_);
+            gather(b, j, l, lp[l] + j * pj, c, dj_);
             if (fused_k) put(b.kx, b.ky, b.kz, b.kar, b.kia, b.ksg, o + l, c, dk_);
           }
         }
@@ -359,16 +335,19 @@ void DiagonalFactorization::solve(const Grid& grid, const FlowField& f, const Gr
 #pragma omp for schedule(static)
       for (int bk = 0; bk < bundles_k; ++bk) {
         const int first = bk * W, lanes = std::min(W, ni * nj - first);
-        long lc[W];
+        long lp[W], lc[W];
         for (int l = 0; l < W; ++l) {
           const int line = first + std::min(l, lanes - 1), i = line % ni, j = line / ni;
-          lc[l] = f.cell(i, j, 0);
+          lp[l] = f.idx(i, j, 0), lc[l] = f.cell(i, j, 0);
         }
+        // Within a k plane the lines of a bundle are consecutive cells, unless the
+        // bundle crosses a row (padded cells are not consecutive there).
+        const bool run = lanes == W && lp[W - 1] == lp[0] + W - 1;
         for (int k = 0; k < nk; ++k) {
-          if (lanes == W)  // a bundle of k lines is W consecutive cells of each k plane
-            gather_run(b, k, lc[0] + k * ck, dk_);
+          if (run)
+            gather_run(b, k, lp[0] + k * pk, lc[0] + k * ck, dk_);
           else
-            for (int l = 0; l < W; ++l) gather(b, k, l, lc[l] + k * ck, dk_);
+            for (int l = 0; l < W; ++l) gather(b, k, l, lp[l] + k * pk, lc[l] + k * ck, dk_);
           to_waves(b, k);
         }
         const double* sigma = b.sigma.data();

@@ -45,12 +45,11 @@ class DiagonalFactorization final : public Factorization {
   // Per-thread buffers of a bundle of lines: element (p, lane) at p * kLanes + lane.
   struct Bundle {
     std::vector<double> rho, u, v, w, c, nx, ny, nz;  // the transforms' frame per cell
-                                                      // (cs, sigma: |S|, 1 / |S| until to_waves)
     std::vector<double> lam, cs, sigma, a;            // U, c |S| (n + 1), spectral radius, a
     std::vector<double> w0, w1, w2, w3, w4;           // characteristic increments
     std::vector<double> lm;                           // face dissipation below p (n + 1)
     std::vector<double> cp0, cp1, cp2, z0, z1, z2;    // the three wave systems' scratch
-    std::vector<double> ir, ic;                       // 1 / rho, 1 / c
+    std::vector<double> ar, ia;  // |S| and 1 / |S|; after to_waves, 1 / rho and 1 / c
     std::vector<double> kx, ky, kz, ksg, kar, kia;    // conical layer: dS_k, its grid flux, |dS_k|
     std::vector<long> cell;                           // interior index per (p, lane)
     void resize(int n);
@@ -73,14 +72,7 @@ class DiagonalFactorization final : public Factorization {
   };
   void cache_geometry(const Grid& grid);
 
-  /// The cells' density, velocity and speed of sound and the reciprocals 1 / rho and
-  /// 1 / c, per interior cell: formed once per solve for the three sweeps.
-  struct Primitive {
-    std::vector<double> rho, ir, u, v, w, c, ic;
-  };
-
   std::vector<Bundle> bundles_;
-  Primitive prim_;
   Direction di_, dj_, dk_;  // i, j, k (3-D: the mean k face; conical: dS_k)
   long geometry_revision_ = -1;
 };
