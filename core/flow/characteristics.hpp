@@ -37,9 +37,9 @@ inline void to_waves(double rho, double ir, double u, double v, double w, double
 /// (r0..r4) = T (w0..w4): waves back to a conservative increment, given ir = 1 / rho,
 /// ic = 1 / c and ig1 = 1 / (gamma - 1).
 inline void from_waves(double rho, double ir, double u, double v, double w, double c, double ic,
-                       double nx, double ny, double nz, double ig1, double w0, double w1,
-                       double w2, double w3, double w4, double& r0, double& r1, double& r2,
-                       double& r3, double& r4) {
+                       double nx, double ny, double nz, double ig1, double w0, double w1, double w2,
+                       double w3, double w4, double& r0, double& r1, double& r2, double& r3,
+                       double& r4) {
   const double un = 0.5 * (w3 - w4);
   const double dp = 0.5 * rho * c * (w3 + w4);
   const double s = nx * w0 + ny * w1 + nz * w2;
@@ -59,8 +59,8 @@ inline void from_waves(double rho, double ir, double u, double v, double w, doub
 inline void to_waves(double rho, double u, double v, double w, double c, double nx, double ny,
                      double nz, double g1, double r0, double r1, double r2, double r3, double r4,
                      double& w0, double& w1, double& w2, double& w3, double& w4) {
-  to_waves(rho, 1.0 / rho, u, v, w, c, 1.0 / c, nx, ny, nz, g1, r0, r1, r2, r3, r4, w0, w1, w2,
-           w3, w4);
+  to_waves(rho, 1.0 / rho, u, v, w, c, 1.0 / c, nx, ny, nz, g1, r0, r1, r2, r3, r4, w0, w1, w2, w3,
+           w4);
 }
 
 /// (r0..r4) = T (w0..w4), the reciprocals formed here.

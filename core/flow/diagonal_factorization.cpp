@@ -18,9 +18,9 @@ constexpr int W = DiagonalFactorization::kLanes;
 
 void DiagonalFactorization::Bundle::resize(int n) {
   const size_t m = static_cast<size_t>(n) * W, m1 = m + W;
-  for (auto* arr : {&rho, &u,  &v,  &w,  &c,  &nx, &ny,  &nz, &sigma, &a,   &w0,
-                    &w1,  &w2, &w3, &w4, &cp0, &cp1, &cp2, &z0, &z1, &z2,  &kx, &ky,
-                    &kz,  &ksg, &ar, &ia, &kar, &kia})
+  for (auto* arr :
+       {&rho, &u,   &v,   &w,  &c,  &nx, &ny, &nz, &sigma, &a,   &w0, &w1, &w2,  &w3, &w4,
+        &cp0, &cp1, &cp2, &z0, &z1, &z2, &kx, &ky, &kz,    &ksg, &ar, &ia, &kar, &kia})
     arr->resize(m);
   for (auto* arr : {&lm, &lam, &cs}) arr->resize(m1);
   cell.resize(m);
@@ -63,14 +63,13 @@ void DiagonalFactorization::to_waves(Bundle& b, int p) const {
 void DiagonalFactorization::solve_bundle(Bundle& b, int n, bool periodic, int lanes, bool conical,
                                          std::vector<State>& rhs, bool last_sweep) const {
   const std::array<double*, 5> waves = {b.w0.data(), b.w1.data(), b.w2.data(), b.w3.data(),
-                                         b.w4.data()};
+                                        b.w4.data()};
   const std::array<double*, 3> cp = {b.cp0.data(), b.cp1.data(), b.cp2.data()},
                                z = {b.z0.data(), b.z1.data(), b.z2.data()};
   if (periodic)
     solve_wave_lines<true, W>(n, b.lam.data(), b.cs.data(), b.lm.data(), b.a.data(), waves, cp, z);
   else
-    solve_wave_lines<false, W>(n, b.lam.data(), b.cs.data(), b.lm.data(), b.a.data(), waves, cp,
-                               z);
+    solve_wave_lines<false, W>(n, b.lam.data(), b.cs.data(), b.lm.data(), b.a.data(), waves, cp, z);
 
   const double g1 = gamma_ - 1.0, ig1 = 1.0 / g1;
   for (int p = 0; p < n; ++p) {
@@ -104,10 +103,9 @@ void DiagonalFactorization::solve_bundle(Bundle& b, int n, bool periodic, int la
                                     al * r0, al * r1, al * r2, al * r3, al * r4, k0, k1, k2, k3,
                                     k4);
           const double d0 = 1.0 / (al + U);
-          characteristics::from_waves(rho[l], ir[l], u[l], v[l], w[l], c[l], ic[l], ex, ey, ez,
-                                      ig1, k0 * d0,
-                                      k1 * d0, k2 * d0, k3 / (al + U + ck), k4 / (al + U - ck),
-                                      w0[l], w1[l], w2[l], w3[l], w4[l]);
+          characteristics::from_waves(rho[l], ir[l], u[l], v[l], w[l], c[l], ic[l], ex, ey, ez, ig1,
+                                      k0 * d0, k1 * d0, k2 * d0, k3 / (al + U + ck),
+                                      k4 / (al + U - ck), w0[l], w1[l], w2[l], w3[l], w4[l]);
         } else {
           const double sc = kLast ? 1.0 : al;  // the last sweep gives dQ itself
           w0[l] = sc * r0;
@@ -218,8 +216,8 @@ void DiagonalFactorization::solve(const Grid& grid, const FlowField& f, const Gr
   // The W consecutive cells c0 .. c0 + W - 1 (padded p0 ..): the direction's data and
   // a by constant-size copies (moves, no library call).
   auto copy = [](double* to, const double* from) { std::memcpy(to, from, W * sizeof(double)); };
-  auto put_run = [&](double* x, double* y, double* z, double* area, double* ia, double* sg,
-                     long c0, const Direction& d) {
+  auto put_run = [&](double* x, double* y, double* z, double* area, double* ia, double* sg, long c0,
+                     const Direction& d) {
     copy(x, &d.sx[c0]), copy(y, &d.sy[c0]), copy(z, &d.sz[c0]);
     copy(area, &d.area[c0]), copy(ia, &d.ia[c0]), copy(sg, &d.sg[c0]);
   };

@@ -50,8 +50,8 @@ class DiagonalFactorization final : public Factorization {
     std::vector<double> lm;                           // face dissipation below p (n + 1)
     std::vector<double> cp0, cp1, cp2, z0, z1, z2;    // the three wave systems' scratch
     std::vector<double> ar, ia;  // |S| and 1 / |S|; after to_waves, 1 / rho and 1 / c
-    std::vector<double> kx, ky, kz, ksg, kar, kia;    // conical layer: dS_k, its grid flux, |dS_k|
-    std::vector<long> cell;                           // interior index per (p, lane)
+    std::vector<double> kx, ky, kz, ksg, kar, kia;  // conical layer: dS_k, its grid flux, |dS_k|
+    std::vector<long> cell;                         // interior index per (p, lane)
     void resize(int n);
   };
   /// Transforms the gathered conservative rhs (in w0..w4) of position p to waves.

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 
 #include "core/flow/central_residual.hpp"
 #include "core/flow/gas.hpp"
@@ -44,6 +45,70 @@ Residual::Residual(const FlowField& layout, const SolverOptions& options, double
   if (layout.kpad() > 0) scaled_k_.assign(padded, 0.0);
 }
 
+template <bool ThreeD>
+void Residual::cell_rows(const FlowField& f, const Vec3& omega) {
+  const int ni = f.ni(), nj = f.nj(), nk = f.nk(), kp = f.kpad();
+  const double g = gamma_, g1 = g - 1.0, wx = omega[0], wy = omega[1], wz = omega[2];
+#pragma omp for schedule(static)
+  for (int j = -2; j < nj + 2; ++j)
+    for (int k = -kp; k < nk + kp; ++k) {
+      const long c0 = f.idx(-2, j, k);
+      const int n = ni + 4;
+      const double* __restrict q = f[c0].data();  // cells' 5-vectors, contiguous
+      const double* __restrict si = si_mean_[c0].data();
+      const double* __restrict sj = sj_mean_[c0].data();
+      const double* __restrict mi = mi_mean_[c0].data();
+      const double* __restrict mj = mj_mean_[c0].data();
+      const double* __restrict sk = ThreeD ? sk_mean_[c0].data() : nullptr;
+      const double* __restrict mk = ThreeD ? mk_mean_[c0].data() : nullptr;
+      const double *ni_ = &si_norm_[c0], *nj_ = &sj_norm_[c0];
+      const double* nk_ = ThreeD ? &sk_norm_[c0] : nullptr;
+      double *p = &p_[c0], *ux = &ux_[c0], *uy = &uy_[c0], *uz = &uz_[c0];
+      double *q0 = &q0_[c0], *q1 = &q1_[c0], *q2 = &q2_[c0], *q3 = &q3_[c0], *q4 = &q4_[c0],
+             *h = &h_[c0];
+      double *lami = &lam_i_[c0], *lamj = &lam_j_[c0], *sci = &scaled_i_[c0], *scj = &scaled_j_[c0];
+      double* lamk = ThreeD ? &lam_k_[c0] : nullptr;
+      double* sck = ThreeD ? &scaled_k_[c0] : nullptr;
+      // The state's planes first (a plain copy: GCC does not vectorise the 5-strided
+      // loads together with the arithmetic), then the arithmetic on planes.
+      for (int i = 0; i < n; ++i)
+        q0[i] = q[5 * i], q1[i] = q[5 * i + 1], q2[i] = q[5 * i + 2], q3[i] = q[5 * i + 3],
+        q4[i] = q[5 * i + 4];
+#pragma omp simd
+      for (int i = 0; i < n; ++i) {
+        const double r = q0[i], m1 = q1[i], m2 = q2[i], m3 = q3[i], e = q4[i];
+        const double ir = 1.0 / r;
+        const double u = m1 * ir, v = m2 * ir, w = m3 * ir;
+        // gas::pressure's arithmetic
+        const double pr = g1 * (e - 0.5 * (m1 * m1 + m2 * m2 + m3 * m3) / r);
+        p[i] = pr, ux[i] = u, uy[i] = v, uz[i] = w;
+        h[i] = e + pr;
+        const double cs = std::sqrt(g * pr * ir);
+        const int t = 3 * i;
+        const double sgi = wx * mi[t] + wy * mi[t + 1] + wz * mi[t + 2];
+        const double sgj = wx * mj[t] + wy * mj[t + 1] + wz * mj[t + 2];
+        const double li = std::abs(u * si[t] + v * si[t + 1] + w * si[t + 2] - sgi) + cs * ni_[i];
+        const double lj = std::abs(u * sj[t] + v * sj[t + 1] + w * sj[t + 2] - sgj) + cs * nj_[i];
+        lami[i] = li, lamj[i] = lj;
+        if constexpr (ThreeD) {
+          const double sgk = wx * mk[t] + wy * mk[t + 1] + wz * mk[t + 2];
+          const double lk = std::abs(u * sk[t] + v * sk[t + 1] + w * sk[t + 2] - sgk) + cs * nk_[i];
+          lamk[i] = lk;
+          const double a = std::sqrt(li), b = std::sqrt(lj), c = std::sqrt(lk);
+          sci[i] = li + a * (b + c);
+          scj[i] = lj + b * (a + c);
+          sck[i] = lk + c * (a + b);
+        } else {
+          // lambda_i (1 + sqrt(lambda_j / lambda_i)) = lambda_i + sqrt(lambda_i lambda_j):
+          // one root, no division.
+          const double s = std::sqrt(li * lj);
+          sci[i] = li + s;
+          scj[i] = lj + s;
+        }
+      }
+    }
+}
+
 void Residual::cell_terms(const Grid& grid_, const FlowField& f, const GridFluxes& gf,
                           const Vec3& omega, bool scaled) {
   const int ni = grid_.ni(), nj = grid_.nj(), nk = grid_.nk();
@@ -81,6 +146,14 @@ void Residual::cell_terms(const Grid& grid_, const FlowField& f, const GridFluxe
   const Vec3 zero = Vec3::Zero();
   const bool deforming = gf.moving && !(gf.gi.empty() && gf.gj.empty());
   const bool planes = !q0_.empty();
+  if (planes && scaled && sigma == 0.5 && !deforming) {
+    // The central scheme's usual case, a row at a time in one vectorised loop.
+    if (three_d)
+      cell_rows<true>(f, omega);
+    else
+      cell_rows<false>(f, omega);
+    return;
+  }
 #pragma omp for schedule(static)
   for (int j = -2; j < nj + 2; ++j)
     for (int k = -kp; k < nk + kp; ++k)
@@ -142,9 +215,14 @@ void Residual::cell_terms(const Grid& grid_, const FlowField& f, const GridFluxe
         if (scaled) {
           // Direction scaling (Martinelli): lambda_i (1 + (lambda_j / lambda_i)^sigma), once per
           // cell. sigma = 0.5 (the default) by sqrt: pow took a tenth of the iteration.
-          const double ri = sigma == 0.5 ? std::sqrt(lj / li) : std::pow(lj / li, sigma);
-          scaled_i_[c] = li * (1.0 + ri);
-          scaled_j_[c] = lj * (1.0 + (sigma == 0.5 ? 1.0 / ri : std::pow(li / lj, sigma)));
+          if (sigma == 0.5) {  // as cell_rows: lambda_i + sqrt(lambda_i lambda_j)
+            const double s = std::sqrt(li * lj);
+            scaled_i_[c] = li + s;
+            scaled_j_[c] = lj + s;
+          } else {
+            scaled_i_[c] = li * (1.0 + std::pow(lj / li, sigma));
+            scaled_j_[c] = lj * (1.0 + std::pow(li / lj, sigma));
+          }
         }
       }
 }
@@ -206,35 +284,76 @@ void Residual::add_conical_faces_and_source(const Grid& grid_, const FlowField& 
   const double wx = omega[0], wy = omega[1], wz = omega[2];
   const long layer = static_cast<long>(ni) * nj;
 #pragma omp for schedule(static)
-  for (int j = 0; j < nj; ++j)
-    for (int i = 0; i < ni; ++i) {
-      const long c = f.idx(i, j, 0), e = f.cell(i, j, 0);
-      const State& qc = f[c];
-      const double g0 = wx * mk0x_[e] + wy * mk0y_[e] + wz * mk0z_[e] + (deform ? gf.gk[e] : 0.0);
-      const double g1 =
-          wx * mk1x_[e] + wy * mk1y_[e] + wz * mk1z_[e] + (deform ? gf.gk[e + layer] : 0.0);
-      const double dsg = g1 - g0;
-      const double ux = ux_[c], uy = uy_[c], uz = uz_[c];
-      const double p = p_[c];
-      const double Sx = dkx_[e], Sy = dky_[e], Sz = dkz_[e];
-      const double Un = ux * Sx + uy * Sy + uz * Sz;
-      const double vol = grid_.volume(i, j, 0);
-      // omega x (rho u)
-      const double mx = qc[1], my = qc[2], mz = qc[3];
-      const double cx = wy * mz - wz * my, cy = wz * mx - wx * mz, cz = wx * my - wy * mx;
-      State& r = R[e];
-      const double a = Un - dsg;
-      r[0] += a * qc[0];
-      r[1] += a * qc[1];
-      r[2] += a * qc[2];
-      r[3] += a * qc[3];
-      r[4] += a * qc[4];
-      r[1] += p * Sx + vol * cx;
-      r[2] += p * Sy + vol * cy;
-      r[3] += p * Sz + vol * cz;
-      r[4] += p * Un;
-      lam_k_[c] = std::abs(Un - dsg) + std::sqrt(cg * p / qc[0] * dk2_[e]);
+  for (int j = 0; j < nj; ++j) {
+    // A row of cells in one vectorised loop: the cells' 5-vectors (state, residual) by
+    // stride, the rest from planes.
+    const long c0 = f.idx(0, j, 0), e0 = f.cell(0, j, 0);
+    const double* __restrict q = f[c0].data();
+    double* __restrict r = R[e0].data();
+    const double *ux = &ux_[c0], *uy = &uy_[c0], *uz = &uz_[c0], *pp = &p_[c0];
+    const double *sx = &dkx_[e0], *sy = &dky_[e0], *sz = &dkz_[e0], *s2 = &dk2_[e0];
+    const double *m0x = &mk0x_[e0], *m0y = &mk0y_[e0], *m0z = &mk0z_[e0];
+    const double *m1x = &mk1x_[e0], *m1y = &mk1y_[e0], *m1z = &mk1z_[e0];
+    const double* vol = &grid_.volume(0, j, 0);
+    const double* gk0 = deform ? &gf.gk[e0] : nullptr;
+    const double* gk1 = deform ? &gf.gk[e0 + layer] : nullptr;
+    double* lk = &lam_k_[c0];
+    // In chunks: the arithmetic vectorised into a chunk's buffers, then added to the
+    // cells' 5-vectors (5-strided: a plain loop).
+    constexpr int kChunk = 64;
+    for (int i0 = 0; i0 < ni; i0 += kChunk) {
+      const int m = std::min(kChunk, ni - i0);
+      double ta[kChunk], t1[kChunk], t2[kChunk], t3[kChunk], t4[kChunk];
+      double rq[kChunk], mxq[kChunk], myq[kChunk], mzq[kChunk];
+      for (int t = 0; t < m; ++t) {
+        const double* qi = q + 5 * (i0 + t);
+        rq[t] = qi[0], mxq[t] = qi[1], myq[t] = qi[2], mzq[t] = qi[3];
+      }
+      // Each case its own loop (a conditional load is control flow to the vectoriser).
+      auto terms = [&](auto deform_tag) {
+        constexpr bool kDeform = decltype(deform_tag)::value;
+#pragma omp simd
+        for (int t = 0; t < m; ++t) {
+          const int i = i0 + t;
+          const double g0 = wx * m0x[i] + wy * m0y[i] + wz * m0z[i] + (kDeform ? gk0[i] : 0.0);
+          const double g1 = wx * m1x[i] + wy * m1y[i] + wz * m1z[i] + (kDeform ? gk1[i] : 0.0);
+          const double dsg = g1 - g0;
+          const double p = pp[i];
+          const double Sx = sx[i], Sy = sy[i], Sz = sz[i];
+          const double Un = ux[i] * Sx + uy[i] * Sy + uz[i] * Sz;
+          const double v = vol[i];
+          const double rho = rq[t], mx = mxq[t], my = myq[t], mz = mzq[t];
+          // omega x (rho u)
+          const double cx = wy * mz - wz * my, cy = wz * mx - wx * mz, cz = wx * my - wy * mx;
+          ta[t] = Un - dsg;
+          t1[t] = p * Sx + v * cx;
+          t2[t] = p * Sy + v * cy;
+          t3[t] = p * Sz + v * cz;
+          t4[t] = p * Un;
+          lk[i] = std::abs(Un - dsg) + std::sqrt(cg * p / rho * s2[i]);
+        }
+      };
+      if (deform)
+        terms(std::true_type{});
+      else
+        terms(std::false_type{});
+      for (int t = 0; t < m; ++t) {
+        const int i = i0 + t;
+        const double av = ta[t];
+        double* ri = r + 5 * i;
+        const double* qi = q + 5 * i;
+        ri[0] += av * qi[0];
+        ri[1] += av * qi[1];
+        ri[2] += av * qi[2];
+        ri[3] += av * qi[3];
+        ri[4] += av * qi[4];
+        ri[1] += t1[t];
+        ri[2] += t2[t];
+        ri[3] += t3[t];
+        ri[4] += t4[t];
+      }
     }
+  }
 }
 
 }  // namespace wr

@@ -47,6 +47,10 @@ class Residual {
   /// also the direction-scaled radii lambda_i (1 + (lambda_j / lambda_i)^sigma).
   void cell_terms(const Grid& grid, const FlowField& f, const GridFluxes& gf, const Vec3& omega,
                   bool scaled);
+  /// cell_terms() of the central scheme on a rigid grid with sigma = 0.5, a row at a
+  /// time in one vectorised loop.
+  template <bool ThreeD>
+  void cell_rows(const FlowField& f, const Vec3& omega);
   /// The slip wall's pressure flux (0, p_w S, p_w sg) of face (i, 0, k), subtracted.
   void add_wall_face(const Grid& grid, const FlowField& f, const GridFluxes& gf, const Vec3& omega,
                      int i, int k, std::vector<State>& R) const;

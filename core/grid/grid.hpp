@@ -113,7 +113,7 @@ class Grid {
   }
 
   const Vec3& point(int i, int j, int k) const { return points_[pidx(wrap(i), j, k)]; }
-  double volume(int i, int j, int k) const { return vol_[cidx(i, j, k)]; }
+  const double& volume(int i, int j, int k) const { return vol_[cidx(i, j, k)]; }
   const Vec3& centroid(int i, int j, int k) const { return centre_[cidx(i, j, k)]; }
   // Face i (between cells i-1 and i), j face (between j-1 and j), k face.
   const Vec3& face_i(int i, int j, int k) const { return si_[cidx(wrap(i), j, k)]; }
