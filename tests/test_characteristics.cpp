@@ -64,6 +64,32 @@ TEST(Characteristics, TransformsAreInverse) {
   for (int k = 0; k < 5; ++k) EXPECT_NEAR(back[k], r[k], 1e-14);
 }
 
+// The halves on their own: conservative <-> primitive and primitive <-> waves are
+// inverse pairs, and the primitive increment is the linearised one (d p from the gas).
+TEST(Characteristics, PrimitiveHalvesAreInverseAndLinearise) {
+  const double rho = 1.3, c = 0.9;
+  const Vec3 u(0.8, -0.2, 0.5), n = Vec3(0.3, -0.7, 0.2).normalized();
+  const double g1 = kGamma - 1.0, ir = 1.0 / rho, ic = 1.0 / c;
+  const double d[5] = {0.1, -0.4, 0.25, 0.7, -1.1};
+  double r[5], back[5], w[5], dd[5];
+  characteristics::to_conservative(rho, u.x(), u.y(), u.z(), 1.0 / g1, d[0], d[1], d[2], d[3], d[4],
+                                   r[0], r[1], r[2], r[3], r[4]);
+  characteristics::to_primitive(ir, u.x(), u.y(), u.z(), g1, r[0], r[1], r[2], r[3], r[4],
+                                back[0], back[1], back[2], back[3], back[4]);
+  for (int k = 0; k < 5; ++k) EXPECT_NEAR(back[k], d[k], 1e-14) << k;
+  characteristics::primitive_to_waves(rho, ir, ic, n.x(), n.y(), n.z(), d[0], d[1], d[2], d[3],
+                                      d[4], w[0], w[1], w[2], w[3], w[4]);
+  characteristics::waves_to_primitive(rho, ir, c, ic, n.x(), n.y(), n.z(), w[0], w[1], w[2], w[3],
+                                      w[4], dd[0], dd[1], dd[2], dd[3], dd[4]);
+  for (int k = 0; k < 5; ++k) EXPECT_NEAR(dd[k], d[k], 1e-14) << k;
+  // d p of a small conservative step, against the gas's pressure difference.
+  const double p0 = rho * c * c / kGamma;
+  const State q = gas::conservative(rho, u, p0, kGamma);
+  const double h = 1e-7;
+  const State qh = q + h * Eigen::Map<const State>(r);
+  EXPECT_NEAR((gas::pressure(qh, kGamma) - gas::pressure(q, kGamma)) / h, d[4], 1e-6);
+}
+
 struct Tri {
   std::vector<double> lo, di, up, r1, r2;
 };

@@ -26,6 +26,7 @@ void DiagonalFactorization::Bundle::resize(int n) {
   cell.resize(m);
 }
 
+template <bool Primitive>
 void DiagonalFactorization::to_waves(Bundle& b, int p) const {
   // On entry: rho..c hold the conservative state, nx..nz the direction S, lam its
   // grid flux, w0..w4 the conservative rhs.  On exit: the frame, U, c|S|, sigma, waves.
@@ -55,13 +56,17 @@ void DiagonalFactorization::to_waves(Bundle& b, int p) const {
     lam[l] = U;
     cs[l] = cc * area;
     sigma[l] = std::abs(U) + cc * area;
-    characteristics::to_waves(r, ir, uu, vv, ww, cc, ic, ex, ey, ez, g1, w0[l], w1[l], w2[l], w3[l],
-                              w4[l], w0[l], w1[l], w2[l], w3[l], w4[l]);
+    if constexpr (Primitive)  // w0..w4 hold the last sweep's primitive increment
+      characteristics::primitive_to_waves(r, ir, ic, ex, ey, ez, w0[l], w1[l], w2[l], w3[l], w4[l],
+                                          w0[l], w1[l], w2[l], w3[l], w4[l]);
+    else
+      characteristics::to_waves(r, ir, uu, vv, ww, cc, ic, ex, ey, ez, g1, w0[l], w1[l], w2[l],
+                                w3[l], w4[l], w0[l], w1[l], w2[l], w3[l], w4[l]);
   }
 }
 
-void DiagonalFactorization::solve_bundle(Bundle& b, int n, bool periodic, int lanes, bool conical,
-                                         std::vector<State>& rhs, bool last_sweep) const {
+void DiagonalFactorization::solve_bundle(Bundle& b, int n, bool periodic, int lanes, int mode,
+                                         std::vector<State>& rhs) const {
   const std::array<double*, 5> waves = {b.w0.data(), b.w1.data(), b.w2.data(), b.w3.data(),
                                         b.w4.data()};
   const std::array<double*, 3> cp = {b.cp0.data(), b.cp1.data(), b.cp2.data()},
@@ -71,7 +76,7 @@ void DiagonalFactorization::solve_bundle(Bundle& b, int n, bool periodic, int la
   else
     solve_wave_lines<false, W>(n, b.lam.data(), b.cs.data(), b.lm.data(), b.a.data(), waves, cp, z);
 
-  const double g1 = gamma_ - 1.0, ig1 = 1.0 / g1;
+  const double ig1 = 1.0 / (gamma_ - 1.0);
   for (int p = 0; p < n; ++p) {
     const int o = p * W;
     double* __restrict w0 = &b.w0[o], * __restrict w1 = &b.w1[o], * __restrict w2 = &b.w2[o], * __restrict w3 = &b.w3[o], * __restrict w4 = &b.w4[o];
@@ -80,49 +85,50 @@ void DiagonalFactorization::solve_bundle(Bundle& b, int n, bool periodic, int la
                  *ic = &b.ia[o];
     const double *kx = &b.kx[o], *ky = &b.ky[o], *kz = &b.kz[o], *ksg = &b.ksg[o], *kar = &b.kar[o],
                  *kia = &b.kia[o];
-    // rhs = a T w, then (conical) the layer's step; one lane loop each way, no branch
-    // inside it.
-    auto back = [&](auto conical_tag, auto last_tag) {
-      constexpr bool kConical = decltype(conical_tag)::value;
-      constexpr bool kLast = decltype(last_tag)::value;
+    // What a sweep hands on: a T w as a primitive increment (to the next sweep); the
+    // conical layer's step on a T w, conservative; or (the 3-D k sweep, the last) T w
+    // itself, conservative.  One lane loop each, no branch inside it (a branch kept GCC
+    // from vectorising).
+    auto back = [&](auto mode_tag) {
+      constexpr int kMode = decltype(mode_tag)::value;
 #pragma omp simd
       for (int l = 0; l < W; ++l) {
-        double r0, r1, r2, r3, r4;
-        characteristics::from_waves(rho[l], ir[l], u[l], v[l], w[l], c[l], ic[l], nx[l], ny[l],
-                                    nz[l], ig1, w0[l], w1[l], w2[l], w3[l], w4[l], r0, r1, r2, r3,
-                                    r4);
+        double d0, d1, d2, d3, d4;
+        characteristics::waves_to_primitive(rho[l], ir[l], c[l], ic[l], nx[l], ny[l], nz[l], w0[l],
+                                            w1[l], w2[l], w3[l], w4[l], d0, d1, d2, d3, d4);
         const double al = ap[l];
-        if constexpr (kConical) {
+        if constexpr (kMode == kConicalStep) {
           // (aI + dF/dQ(dS_k)) dQ = a r, diagonalised in the normal of dS_k.
           const double area = kar[l], ia = kia[l];
           const double ex = kx[l] * ia, ey = ky[l] * ia, ez = kz[l] * ia;
           const double U = u[l] * kx[l] + v[l] * ky[l] + w[l] * kz[l] - ksg[l];
           const double ck = c[l] * area;
           double k0, k1, k2, k3, k4;
-          characteristics::to_waves(rho[l], ir[l], u[l], v[l], w[l], c[l], ic[l], ex, ey, ez, g1,
-                                    al * r0, al * r1, al * r2, al * r3, al * r4, k0, k1, k2, k3,
-                                    k4);
-          const double d0 = 1.0 / (al + U);
-          characteristics::from_waves(rho[l], ir[l], u[l], v[l], w[l], c[l], ic[l], ex, ey, ez, ig1,
-                                      k0 * d0, k1 * d0, k2 * d0, k3 / (al + U + ck),
-                                      k4 / (al + U - ck), w0[l], w1[l], w2[l], w3[l], w4[l]);
+          characteristics::primitive_to_waves(rho[l], ir[l], ic[l], ex, ey, ez, al * d0, al * d1,
+                                              al * d2, al * d3, al * d4, k0, k1, k2, k3, k4);
+          const double i0 = 1.0 / (al + U);
+          characteristics::waves_to_primitive(rho[l], ir[l], c[l], ic[l], ex, ey, ez, k0 * i0,
+                                              k1 * i0, k2 * i0, k3 / (al + U + ck),
+                                              k4 / (al + U - ck), d0, d1, d2, d3, d4);
+        }
+        if constexpr (kMode == kPrimitiveOut) {
+          w0[l] = al * d0;
+          w1[l] = al * d1;
+          w2[l] = al * d2;
+          w3[l] = al * d3;
+          w4[l] = al * d4;
         } else {
-          const double sc = kLast ? 1.0 : al;  // the last sweep gives dQ itself
-          w0[l] = sc * r0;
-          w1[l] = sc * r1;
-          w2[l] = sc * r2;
-          w3[l] = sc * r3;
-          w4[l] = sc * r4;
+          characteristics::to_conservative(rho[l], u[l], v[l], w[l], ig1, d0, d1, d2, d3, d4, w0[l],
+                                           w1[l], w2[l], w3[l], w4[l]);
         }
       }
     };
-    // Each case its own lane loop: a branch inside one kept GCC from vectorising it.
-    if (conical)
-      back(std::true_type{}, std::false_type{});
-    else if (last_sweep)
-      back(std::false_type{}, std::true_type{});
+    if (mode == kConicalStep)
+      back(std::integral_constant<int, kConicalStep>{});
+    else if (mode == kLastOut)
+      back(std::integral_constant<int, kLastOut>{});
     else
-      back(std::false_type{}, std::false_type{});
+      back(std::integral_constant<int, kPrimitiveOut>{});
     for (int l = 0; l < lanes; ++l) {
       State& out = rhs[b.cell[o + l]];
       out[0] = w0[l];
@@ -276,7 +282,7 @@ void DiagonalFactorization::solve(const Grid& grid, const FlowField& f, const Gr
       }
       for (int i = 0; i < ni; ++i) {
         for (int l = 0; l < W; ++l) gather(b, i, l, lp[l] + i, lc[l] + i, di_);
-        to_waves(b, i);
+        to_waves<false>(b, i);
       }
       const double* sigma = b.sigma.data();
       double* lm = b.lm.data();
@@ -286,7 +292,7 @@ void DiagonalFactorization::solve(const Grid& grid, const FlowField& f, const Gr
         for (int l = 0; l < W; ++l)
           lm[i * W + l] = eimp * 0.5 * (sigma[(i - 1) * W + l] + sigma[i * W + l]);
       for (int l = 0; l < W; ++l) lm[ni * W + l] = lm[l];
-      solve_bundle(b, ni, true, lanes, false, rhs);
+      solve_bundle(b, ni, true, lanes, kPrimitiveOut, rhs);
     }
     // Sweep j: lines of constant (i, k) from the wall to the far field.
 #pragma omp for schedule(static)
@@ -312,7 +318,7 @@ void DiagonalFactorization::solve(const Grid& grid, const FlowField& f, const Gr
             if (fused_k) put(b.kx, b.ky, b.kz, b.kar, b.kia, b.ksg, o + l, c, dk_);
           }
         }
-        to_waves(b, j);
+        to_waves<true>(b, j);
       }
       const double* sigma = b.sigma.data();
       double* lm = b.lm.data();
@@ -324,7 +330,7 @@ void DiagonalFactorization::solve(const Grid& grid, const FlowField& f, const Gr
         for (int l = 0; l < W; ++l)
           lm[j * W + l] = eimp * 0.5 * (sigma[(j - 1) * W + l] + sigma[j * W + l]);
       for (int l = 0; l < W; ++l) lm[nj * W + l] = eimp * sigma[(nj - 1) * W + l];
-      solve_bundle(b, nj, false, lanes, fused_k, rhs);
+      solve_bundle(b, nj, false, lanes, fused_k ? kConicalStep : kPrimitiveOut, rhs);
     }
     if (!fused_k) {
       // Sweep k (3-D): lines of constant (i, j) from the inflow to the exit; the end
@@ -346,7 +352,7 @@ void DiagonalFactorization::solve(const Grid& grid, const FlowField& f, const Gr
             gather_run(b, k, lp[0] + k * pk, lc[0] + k * ck, dk_);
           else
             for (int l = 0; l < W; ++l) gather(b, k, l, lp[l] + k * pk, lc[l] + k * ck, dk_);
-          to_waves(b, k);
+          to_waves<true>(b, k);
         }
         const double* sigma = b.sigma.data();
         double* lm = b.lm.data();
@@ -356,7 +362,7 @@ void DiagonalFactorization::solve(const Grid& grid, const FlowField& f, const Gr
           for (int l = 0; l < W; ++l)
             lm[k * W + l] = eimp * 0.5 * (sigma[(k - 1) * W + l] + sigma[k * W + l]);
         for (int l = 0; l < W; ++l) lm[nk * W + l] = eimp * sigma[(nk - 1) * W + l];
-        solve_bundle(b, nk, false, lanes, false, rhs, true);
+        solve_bundle(b, nk, false, lanes, kLastOut, rhs);
       }
     }
   }

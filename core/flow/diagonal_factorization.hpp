@@ -54,13 +54,17 @@ class DiagonalFactorization final : public Factorization {
     std::vector<long> cell;                         // interior index per (p, lane)
     void resize(int n);
   };
-  /// Transforms the gathered conservative rhs (in w0..w4) of position p to waves.
+  /// Transforms the gathered rhs (in w0..w4) of position p to waves: a conservative
+  /// increment, or with `Primitive` the last sweep's primitive one.
+  template <bool Primitive>
   void to_waves(Bundle& b, int p) const;
-  /// Solves the three wave systems of a gathered bundle, then rhs = a T w (and,
-  /// with `conical`, the conical layer's step) for the lanes below `lanes`; with
-  /// `last_sweep` (the 3-D k sweep), rhs = T w.
-  void solve_bundle(Bundle& b, int n, bool periodic, int lanes, bool conical,
-                    std::vector<State>& rhs, bool last_sweep = false) const;
+  /// What solve_bundle leaves in rhs: a T w as a primitive increment (for the next
+  /// sweep), the conical layer's step on a T w (conservative), or T w (the 3-D k sweep).
+  enum { kPrimitiveOut = 0, kConicalStep = 1, kLastOut = 2 };
+  /// Solves the three wave systems of a gathered bundle and writes rhs as `mode` says
+  /// for the lanes below `lanes`.
+  void solve_bundle(Bundle& b, int n, bool periodic, int lanes, int mode,
+                    std::vector<State>& rhs) const;
 
   /// A direction's cell-mean face vectors S, |S| and 1 / |S| per interior cell (for
   /// the conical layer: the k faces' difference dS_k), the grid fluxes of its faces'
