@@ -23,7 +23,6 @@ void DiagonalFactorization::Bundle::resize(int n) {
         &cp0, &cp1, &cp2, &z0, &z1, &z2, &kx, &ky, &kz,    &ksg, &ar, &ia, &kar, &kia})
     arr->resize(m);
   for (auto* arr : {&lm, &lam, &cs}) arr->resize(m1);
-  cell.resize(m);
 }
 
 template <bool Primitive>
@@ -66,7 +65,7 @@ void DiagonalFactorization::to_waves(Bundle& b, int p) const {
 }
 
 void DiagonalFactorization::solve_bundle(Bundle& b, int n, bool periodic, int lanes, int mode,
-                                         std::vector<State>& rhs) const {
+                                         const long* lc, long step, std::vector<State>& rhs) const {
   const std::array<double*, 5> waves = {b.w0.data(), b.w1.data(), b.w2.data(), b.w3.data(),
                                         b.w4.data()};
   const std::array<double*, 3> cp = {b.cp0.data(), b.cp1.data(), b.cp2.data()},
@@ -130,7 +129,7 @@ void DiagonalFactorization::solve_bundle(Bundle& b, int n, bool periodic, int la
     else
       back(std::integral_constant<int, kPrimitiveOut>{});
     for (int l = 0; l < lanes; ++l) {
-      State& out = rhs[b.cell[o + l]];
+      State& out = rhs[lc[l] + p * step];
       out[0] = w0[l];
       out[1] = w1[l];
       out[2] = w2[l];
@@ -217,7 +216,6 @@ void DiagonalFactorization::solve(const Grid& grid, const FlowField& f, const Gr
     b.w2[e] = r[2];
     b.w3[e] = r[3];
     b.w4[e] = r[4];
-    b.cell[e] = c;
   };
   // The W consecutive cells c0 .. c0 + W - 1 (padded p0 ..): the direction's data and
   // a by constant-size copies (moves, no library call).
@@ -237,7 +235,6 @@ void DiagonalFactorization::solve(const Grid& grid, const FlowField& f, const Gr
       const int e = o + l;
       b.rho[e] = q[0], b.u[e] = q[1], b.v[e] = q[2], b.w[e] = q[3], b.c[e] = q[4];
       b.w0[e] = r[0], b.w1[e] = r[1], b.w2[e] = r[2], b.w3[e] = r[3], b.w4[e] = r[4];
-      b.cell[e] = c0 + l;
     }
   };
   // Padded and interior index steps in j and k.
@@ -292,7 +289,7 @@ void DiagonalFactorization::solve(const Grid& grid, const FlowField& f, const Gr
         for (int l = 0; l < W; ++l)
           lm[i * W + l] = eimp * 0.5 * (sigma[(i - 1) * W + l] + sigma[i * W + l]);
       for (int l = 0; l < W; ++l) lm[ni * W + l] = lm[l];
-      solve_bundle(b, ni, true, lanes, kPrimitiveOut, rhs);
+      solve_bundle(b, ni, true, lanes, kPrimitiveOut, lc, 1, rhs);
     }
     // Sweep j: lines of constant (i, k) from the wall to the far field.
 #pragma omp for schedule(static)
@@ -330,7 +327,7 @@ void DiagonalFactorization::solve(const Grid& grid, const FlowField& f, const Gr
         for (int l = 0; l < W; ++l)
           lm[j * W + l] = eimp * 0.5 * (sigma[(j - 1) * W + l] + sigma[j * W + l]);
       for (int l = 0; l < W; ++l) lm[nj * W + l] = eimp * sigma[(nj - 1) * W + l];
-      solve_bundle(b, nj, false, lanes, fused_k ? kConicalStep : kPrimitiveOut, rhs);
+      solve_bundle(b, nj, false, lanes, fused_k ? kConicalStep : kPrimitiveOut, lc, cj, rhs);
     }
     if (!fused_k) {
       // Sweep k (3-D): lines of constant (i, j) from the inflow to the exit; the end
@@ -362,7 +359,7 @@ void DiagonalFactorization::solve(const Grid& grid, const FlowField& f, const Gr
           for (int l = 0; l < W; ++l)
             lm[k * W + l] = eimp * 0.5 * (sigma[(k - 1) * W + l] + sigma[k * W + l]);
         for (int l = 0; l < W; ++l) lm[nk * W + l] = eimp * sigma[(nk - 1) * W + l];
-        solve_bundle(b, nk, false, lanes, kLastOut, rhs);
+        solve_bundle(b, nk, false, lanes, kLastOut, lc, ck, rhs);
       }
     }
   }

@@ -51,7 +51,6 @@ class DiagonalFactorization final : public Factorization {
     std::vector<double> cp0, cp1, cp2, z0, z1, z2;    // the three wave systems' scratch
     std::vector<double> ar, ia;  // |S| and 1 / |S|; after to_waves, 1 / rho and 1 / c
     std::vector<double> kx, ky, kz, ksg, kar, kia;  // conical layer: dS_k, its grid flux, |dS_k|
-    std::vector<long> cell;                         // interior index per (p, lane)
     void resize(int n);
   };
   /// Transforms the gathered rhs (in w0..w4) of position p to waves: a conservative
@@ -62,8 +61,8 @@ class DiagonalFactorization final : public Factorization {
   /// sweep), the conical layer's step on a T w (conservative), or T w (the 3-D k sweep).
   enum { kPrimitiveOut = 0, kConicalStep = 1, kLastOut = 2 };
   /// Solves the three wave systems of a gathered bundle and writes rhs as `mode` says
-  /// for the lanes below `lanes`.
-  void solve_bundle(Bundle& b, int n, bool periodic, int lanes, int mode,
+  /// for the lanes below `lanes`: lane l's position p is cell lc[l] + p step.
+  void solve_bundle(Bundle& b, int n, bool periodic, int lanes, int mode, const long* lc, long step,
                     std::vector<State>& rhs) const;
 
   /// A direction's cell-mean face vectors S, |S| and 1 / |S| per interior cell (for
