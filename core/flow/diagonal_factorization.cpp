@@ -26,12 +26,19 @@ void DiagonalFactorization::Bundle::resize(int n) {
 }
 
 template <bool Primitive>
-void DiagonalFactorization::to_waves(Bundle& b, int p) const {
-  // On entry: rho..c hold the conservative state, nx..nz the direction S, lam its
-  // grid flux, w0..w4 the conservative rhs.  On exit: the frame, U, c|S|, sigma, waves.
+void DiagonalFactorization::to_waves(Bundle& b, int p, const Geometry& gm) const {
+  // On entry: rho..c hold the conservative state, w0..w4 the rhs; gm the lanes'
+  // direction S, |S|, 1 / |S| and grid flux.  On exit: the frame (velocity, c, 1 / rho
+  // and 1 / c in ar and ia, the unit normal in nx..nz), U, c|S|, sigma, waves.
   const double g = gamma_, g1 = g - 1.0;
   const int o = p * W;
   double* __restrict ar = &b.ar[o], * __restrict iar = &b.ia[o];
+  const double* __restrict gx = gm.sx;
+  const double* __restrict gy = gm.sy;
+  const double* __restrict gz = gm.sz;
+  const double* __restrict garea = gm.area;
+  const double* __restrict gia = gm.ia;
+  const double* __restrict gsg = gm.sg;
   double* __restrict rho = &b.rho[o], * __restrict u = &b.u[o], * __restrict v = &b.v[o], * __restrict w = &b.w[o], * __restrict c = &b.c[o], * __restrict nx = &b.nx[o], * __restrict ny = &b.ny[o], * __restrict nz = &b.nz[o], * __restrict lam = &b.lam[o], * __restrict cs = &b.cs[o], * __restrict sigma = &b.sigma[o], * __restrict w0 = &b.w0[o], * __restrict w1 = &b.w1[o], * __restrict w2 = &b.w2[o], * __restrict w3 = &b.w3[o], * __restrict w4 = &b.w4[o];
 #pragma omp simd
   for (int l = 0; l < W; ++l) {
@@ -39,12 +46,12 @@ void DiagonalFactorization::to_waves(Bundle& b, int p) const {
     const double uu = u[l] * ir, vv = v[l] * ir, ww = w[l] * ir;
     const double pr = g1 * (c[l] - 0.5 * r * (uu * uu + vv * vv + ww * ww));
     const double cc = std::sqrt(g * pr * ir), ic = 1.0 / cc;
-    const double Sx = nx[l], Sy = ny[l], Sz = nz[l];
-    const double area = ar[l], ia = iar[l];
+    const double Sx = gx[l], Sy = gy[l], Sz = gz[l];
+    const double area = garea[l], ia = gia[l];
     ar[l] = ir;  // from here on: 1 / rho and 1 / c
     iar[l] = ic;
     const double ex = Sx * ia, ey = Sy * ia, ez = Sz * ia;
-    const double U = uu * Sx + vv * Sy + ww * Sz - lam[l];
+    const double U = uu * Sx + vv * Sy + ww * Sz - gsg[l];
     u[l] = uu;
     v[l] = vv;
     w[l] = ww;
@@ -65,7 +72,8 @@ void DiagonalFactorization::to_waves(Bundle& b, int p) const {
 }
 
 void DiagonalFactorization::solve_bundle(Bundle& b, int n, bool periodic, int lanes, int mode,
-                                         const long* lc, long step, std::vector<State>& rhs) const {
+                                         const long* lc, long step, bool run,
+                                         std::vector<State>& rhs) const {
   const std::array<double*, 5> waves = {b.w0.data(), b.w1.data(), b.w2.data(), b.w3.data(),
                                         b.w4.data()};
   const std::array<double*, 3> cp = {b.cp0.data(), b.cp1.data(), b.cp2.data()},
@@ -82,8 +90,11 @@ void DiagonalFactorization::solve_bundle(Bundle& b, int n, bool periodic, int la
     const double *rho = &b.rho[o], *u = &b.u[o], *v = &b.v[o], *w = &b.w[o], *c = &b.c[o],
                  *nx = &b.nx[o], *ny = &b.ny[o], *nz = &b.nz[o], *ap = &b.a[o], *ir = &b.ar[o],
                  *ic = &b.ia[o];
-    const double *kx = &b.kx[o], *ky = &b.ky[o], *kz = &b.kz[o], *ksg = &b.ksg[o], *kar = &b.kar[o],
-                 *kia = &b.kia[o];
+    // The conical layer's dS_k: a run's read in place, else gathered.
+    const long c0 = lc[0] + p * step;
+    const double *kx = run ? &dk_.sx[c0] : &b.kx[o], *ky = run ? &dk_.sy[c0] : &b.ky[o],
+                 *kz = run ? &dk_.sz[c0] : &b.kz[o], *ksg = run ? &dk_.sg[c0] : &b.ksg[o],
+                 *kar = run ? &dk_.area[c0] : &b.kar[o], *kia = run ? &dk_.ia[c0] : &b.kia[o];
     // What a sweep hands on: a T w as a primitive increment (to the next sweep); the
     // conical layer's step on a T w, conservative; or (the 3-D k sweep, the last) T w
     // itself, conservative.  One lane loop each, no branch inside it (a branch kept GCC
@@ -209,7 +220,7 @@ void DiagonalFactorization::solve(const Grid& grid, const FlowField& f, const Gr
     b.v[e] = q[2];
     b.w[e] = q[3];
     b.c[e] = q[4];
-    put(b.nx, b.ny, b.nz, b.ar, b.ia, b.lam, e, c, d);
+    put(b.cp0, b.cp1, b.cp2, b.z0, b.z1, b.z2, e, c, d);  // scratch until the line solves
     b.a[e] = a[c];
     b.w0[e] = r[0];
     b.w1[e] = r[1];
@@ -217,18 +228,12 @@ void DiagonalFactorization::solve(const Grid& grid, const FlowField& f, const Gr
     b.w3[e] = r[3];
     b.w4[e] = r[4];
   };
-  // The W consecutive cells c0 .. c0 + W - 1 (padded p0 ..): the direction's data and
-  // a by constant-size copies (moves, no library call).
+  // The W consecutive cells c0 .. c0 + W - 1 (padded p0 ..): a by a constant-size copy
+  // (moves, no library call); the direction's data is read in place.
   auto copy = [](double* to, const double* from) { std::memcpy(to, from, W * sizeof(double)); };
-  auto put_run = [&](double* x, double* y, double* z, double* area, double* ia, double* sg, long c0,
-                     const Direction& d) {
-    copy(x, &d.sx[c0]), copy(y, &d.sy[c0]), copy(z, &d.sz[c0]);
-    copy(area, &d.area[c0]), copy(ia, &d.ia[c0]), copy(sg, &d.sg[c0]);
-  };
-  auto gather_run = [&](Bundle& b, int p, long p0, long c0, const Direction& d) {
+  auto gather_run = [&](Bundle& b, int p, long p0, long c0) {
     const int o = p * W;
     copy(&b.a[o], &a[c0]);
-    put_run(&b.nx[o], &b.ny[o], &b.nz[o], &b.ar[o], &b.ia[o], &b.lam[o], c0, d);
     for (int l = 0; l < W; ++l) {
       const State& q = f[p0 + l];
       const State& r = rhs[c0 + l];
@@ -236,6 +241,15 @@ void DiagonalFactorization::solve(const Grid& grid, const FlowField& f, const Gr
       b.rho[e] = q[0], b.u[e] = q[1], b.v[e] = q[2], b.w[e] = q[3], b.c[e] = q[4];
       b.w0[e] = r[0], b.w1[e] = r[1], b.w2[e] = r[2], b.w3[e] = r[3], b.w4[e] = r[4];
     }
+  };
+  // The geometry to_waves reads: a generic gather's (in the bundle's scratch), or a run's
+  // W consecutive cells of the direction's own arrays.
+  auto gathered = [](Bundle& b, int p) {
+    const int o = p * W;
+    return Geometry{&b.cp0[o], &b.cp1[o], &b.cp2[o], &b.z0[o], &b.z1[o], &b.z2[o]};
+  };
+  auto of_cells = [](const Direction& d, long c0) {
+    return Geometry{&d.sx[c0], &d.sy[c0], &d.sz[c0], &d.area[c0], &d.ia[c0], &d.sg[c0]};
   };
   // Padded and interior index steps in j and k.
   const long pj = f.idx(0, 1, 0) - f.idx(0, 0, 0),
@@ -279,7 +293,7 @@ void DiagonalFactorization::solve(const Grid& grid, const FlowField& f, const Gr
       }
       for (int i = 0; i < ni; ++i) {
         for (int l = 0; l < W; ++l) gather(b, i, l, lp[l] + i, lc[l] + i, di_);
-        to_waves<false>(b, i);
+        to_waves<false>(b, i, gathered(b, i));
       }
       const double* sigma = b.sigma.data();
       double* lm = b.lm.data();
@@ -289,7 +303,7 @@ void DiagonalFactorization::solve(const Grid& grid, const FlowField& f, const Gr
         for (int l = 0; l < W; ++l)
           lm[i * W + l] = eimp * 0.5 * (sigma[(i - 1) * W + l] + sigma[i * W + l]);
       for (int l = 0; l < W; ++l) lm[ni * W + l] = lm[l];
-      solve_bundle(b, ni, true, lanes, kPrimitiveOut, lc, 1, rhs);
+      solve_bundle(b, ni, true, lanes, kPrimitiveOut, lc, 1, false, rhs);
     }
     // Sweep j: lines of constant (i, k) from the wall to the far field.
 #pragma omp for schedule(static)
@@ -303,19 +317,18 @@ void DiagonalFactorization::solve(const Grid& grid, const FlowField& f, const Gr
       const bool run = lanes == W && lc[W - 1] == lc[0] + W - 1;  // consecutive cells
       for (int j = 0; j < nj; ++j) {
         const int o = j * W;
-        if (run) {
+        if (run) {  // the geometry read in place, here and in the conical step
           const long c0 = lc[0] + j * cj;
-          gather_run(b, j, lp[0] + j * pj, c0, dj_);
-          if (fused_k)
-            put_run(&b.kx[o], &b.ky[o], &b.kz[o], &b.kar[o], &b.kia[o], &b.ksg[o], c0, dk_);
+          gather_run(b, j, lp[0] + j * pj, c0);
+          to_waves<true>(b, j, of_cells(dj_, c0));
         } else {
           for (int l = 0; l < W; ++l) {
             const long c = lc[l] + j * cj;
             gather(b, j, l, lp[l] + j * pj, c, dj_);
             if (fused_k) put(b.kx, b.ky, b.kz, b.kar, b.kia, b.ksg, o + l, c, dk_);
           }
+          to_waves<true>(b, j, gathered(b, j));
         }
-        to_waves<true>(b, j);
       }
       const double* sigma = b.sigma.data();
       double* lm = b.lm.data();
@@ -327,7 +340,7 @@ void DiagonalFactorization::solve(const Grid& grid, const FlowField& f, const Gr
         for (int l = 0; l < W; ++l)
           lm[j * W + l] = eimp * 0.5 * (sigma[(j - 1) * W + l] + sigma[j * W + l]);
       for (int l = 0; l < W; ++l) lm[nj * W + l] = eimp * sigma[(nj - 1) * W + l];
-      solve_bundle(b, nj, false, lanes, fused_k ? kConicalStep : kPrimitiveOut, lc, cj, rhs);
+      solve_bundle(b, nj, false, lanes, fused_k ? kConicalStep : kPrimitiveOut, lc, cj, run, rhs);
     }
     if (!fused_k) {
       // Sweep k (3-D): lines of constant (i, j) from the inflow to the exit; the end
@@ -345,11 +358,13 @@ void DiagonalFactorization::solve(const Grid& grid, const FlowField& f, const Gr
         // bundle crosses a row (padded cells are not consecutive there).
         const bool run = lanes == W && lp[W - 1] == lp[0] + W - 1;
         for (int k = 0; k < nk; ++k) {
-          if (run)
-            gather_run(b, k, lp[0] + k * pk, lc[0] + k * ck, dk_);
-          else
+          if (run) {
+            gather_run(b, k, lp[0] + k * pk, lc[0] + k * ck);
+            to_waves<true>(b, k, of_cells(dk_, lc[0] + k * ck));
+          } else {
             for (int l = 0; l < W; ++l) gather(b, k, l, lp[l] + k * pk, lc[l] + k * ck, dk_);
-          to_waves<true>(b, k);
+            to_waves<true>(b, k, gathered(b, k));
+          }
         }
         const double* sigma = b.sigma.data();
         double* lm = b.lm.data();
@@ -359,7 +374,7 @@ void DiagonalFactorization::solve(const Grid& grid, const FlowField& f, const Gr
           for (int l = 0; l < W; ++l)
             lm[k * W + l] = eimp * 0.5 * (sigma[(k - 1) * W + l] + sigma[k * W + l]);
         for (int l = 0; l < W; ++l) lm[nk * W + l] = eimp * sigma[(nk - 1) * W + l];
-        solve_bundle(b, nk, false, lanes, kLastOut, lc, ck, rhs);
+        solve_bundle(b, nk, false, lanes, kLastOut, lc, ck, run, rhs);
       }
     }
   }

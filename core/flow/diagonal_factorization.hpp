@@ -55,15 +55,20 @@ class DiagonalFactorization final : public Factorization {
   };
   /// Transforms the gathered rhs (in w0..w4) of position p to waves: a conservative
   /// increment, or with `Primitive` the last sweep's primitive one.
+  /// W lanes' direction data: S, |S|, 1 / |S| and grid flux.
+  struct Geometry {
+    const double *sx, *sy, *sz, *area, *ia, *sg;
+  };
   template <bool Primitive>
-  void to_waves(Bundle& b, int p) const;
+  void to_waves(Bundle& b, int p, const Geometry& gm) const;
   /// What solve_bundle leaves in rhs: a T w as a primitive increment (for the next
   /// sweep), the conical layer's step on a T w (conservative), or T w (the 3-D k sweep).
   enum { kPrimitiveOut = 0, kConicalStep = 1, kLastOut = 2 };
   /// Solves the three wave systems of a gathered bundle and writes rhs as `mode` says
   /// for the lanes below `lanes`: lane l's position p is cell lc[l] + p step.
+  /// With `run` the lanes are consecutive cells (the conical layer's data read in place).
   void solve_bundle(Bundle& b, int n, bool periodic, int lanes, int mode, const long* lc, long step,
-                    std::vector<State>& rhs) const;
+                    bool run, std::vector<State>& rhs) const;
 
   /// A direction's cell-mean face vectors S, |S| and 1 / |S| per interior cell (for
   /// the conical layer: the k faces' difference dS_k), the grid fluxes of its faces'
