@@ -183,6 +183,20 @@ void DiagonalFactorization::cache_geometry(const Grid& grid) {
              conical ? Vec3(grid.face_k(i, j, k + 1) - grid.face_k(i, j, k))
                      : Vec3(0.5 * (grid.face_k(i, j, k) + grid.face_k(i, j, k + 1))));
       }
+  // The i lines' geometry once more, in the layout of their bundles (line L's cell i at
+  // ((L / W) ni + i) W + L % W; a short last bundle repeats its last line), so that the
+  // i sweep reads it in place.  The grid fluxes there are formed per solve.
+  const int lines = nj * nk, bundles = (lines + W - 1) / W;
+  const size_t laid = static_cast<size_t>(bundles) * ni * W;
+  for (auto* a : {&ib_.sx, &ib_.sy, &ib_.sz, &ib_.area, &ib_.ia, &ib_.sg}) a->assign(laid, 0.0);
+  for (int L = 0; L < bundles * W; ++L) {
+    const long c = static_cast<long>(ni) * std::min(L, lines - 1);
+    for (int i = 0; i < ni; ++i) {
+      const size_t e = (static_cast<size_t>(L / W) * ni + i) * W + L % W;
+      ib_.sx[e] = di_.sx[c + i], ib_.sy[e] = di_.sy[c + i], ib_.sz[e] = di_.sz[c + i];
+      ib_.area[e] = di_.area[c + i], ib_.ia[e] = di_.ia[c + i];
+    }
+  }
   geometry_revision_ = grid.revision();
 }
 
@@ -211,7 +225,7 @@ void DiagonalFactorization::solve(const Grid& grid, const FlowField& f, const Gr
     x[e] = d.sx[c], y[e] = d.sy[c], z[e] = d.sz[c];
     area[e] = d.area[c], ia[e] = d.ia[c], sg[e] = d.sg[c];
   };
-  auto gather = [&](Bundle& b, int p, int l, long padded, long c, const Direction& d) {
+  auto gather = [&](Bundle& b, int p, int l, long padded, long c, const Direction* d) {
     const int e = p * W + l;
     const State& q = f[padded];
     const State& r = rhs[c];
@@ -220,7 +234,7 @@ void DiagonalFactorization::solve(const Grid& grid, const FlowField& f, const Gr
     b.v[e] = q[2];
     b.w[e] = q[3];
     b.c[e] = q[4];
-    put(b.cp0, b.cp1, b.cp2, b.z0, b.z1, b.z2, e, c, d);  // scratch until the line solves
+    if (d) put(b.cp0, b.cp1, b.cp2, b.z0, b.z1, b.z2, e, c, *d);  // scratch until the solves
     b.a[e] = a[c];
     b.w0[e] = r[0];
     b.w1[e] = r[1];
@@ -280,6 +294,13 @@ void DiagonalFactorization::solve(const Grid& grid, const FlowField& f, const Gr
         sj[i] = 0.5 * (gj[i] + gj[i + ni]);
         sk[i] = fused_k ? gk[i + up] - gk[i] : 0.5 * (gk[i] + gk[i + up]);
       }
+      // The i lines' grid flux in their bundles' layout (the last line fills a short
+      // last bundle's idle lanes).
+      const int last_lane = jk + 1 < nj * nk ? jk % W : W - 1;
+      for (int l = jk % W; l <= last_lane; ++l) {
+        double* ib = ib_.sg.data() + static_cast<size_t>(jk / W) * ni * W + l;
+        for (int i = 0; i < ni; ++i) ib[i * W] = si[i];
+      }
     }
     Bundle& b = bundles_[static_cast<size_t>(omp_get_thread_num())];
     // Sweep i: periodic lines of constant (j, k), W of them a bundle.
@@ -292,8 +313,11 @@ void DiagonalFactorization::solve(const Grid& grid, const FlowField& f, const Gr
         lp[l] = f.idx(0, j, k), lc[l] = f.cell(0, j, k);
       }
       for (int i = 0; i < ni; ++i) {
-        for (int l = 0; l < W; ++l) gather(b, i, l, lp[l] + i, lc[l] + i, di_);
-        to_waves<false>(b, i, gathered(b, i));
+        for (int l = 0; l < W; ++l) gather(b, i, l, lp[l] + i, lc[l] + i, nullptr);
+        const size_t e = (static_cast<size_t>(bi) * ni + i) * W;
+        to_waves<false>(
+            b, i,
+            Geometry{&ib_.sx[e], &ib_.sy[e], &ib_.sz[e], &ib_.area[e], &ib_.ia[e], &ib_.sg[e]});
       }
       const double* sigma = b.sigma.data();
       double* lm = b.lm.data();
@@ -324,7 +348,7 @@ void DiagonalFactorization::solve(const Grid& grid, const FlowField& f, const Gr
         } else {
           for (int l = 0; l < W; ++l) {
             const long c = lc[l] + j * cj;
-            gather(b, j, l, lp[l] + j * pj, c, dj_);
+            gather(b, j, l, lp[l] + j * pj, c, &dj_);
             if (fused_k) put(b.kx, b.ky, b.kz, b.kar, b.kia, b.ksg, o + l, c, dk_);
           }
           to_waves<true>(b, j, gathered(b, j));
@@ -362,7 +386,7 @@ void DiagonalFactorization::solve(const Grid& grid, const FlowField& f, const Gr
             gather_run(b, k, lp[0] + k * pk, lc[0] + k * ck);
             to_waves<true>(b, k, of_cells(dk_, lc[0] + k * ck));
           } else {
-            for (int l = 0; l < W; ++l) gather(b, k, l, lp[l] + k * pk, lc[l] + k * ck, dk_);
+            for (int l = 0; l < W; ++l) gather(b, k, l, lp[l] + k * pk, lc[l] + k * ck, &dk_);
             to_waves<true>(b, k, gathered(b, k));
           }
         }

@@ -82,6 +82,7 @@ class DiagonalFactorization final : public Factorization {
 
   std::vector<Bundle> bundles_;
   Direction di_, dj_, dk_;  // i, j, k (3-D: the mean k face; conical: dS_k)
+  Direction ib_;            // the i lines' S, |S|, 1 / |S| and grid flux in bundle layout
   long geometry_revision_ = -1;
 };
 
