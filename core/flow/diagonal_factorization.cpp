@@ -45,7 +45,8 @@ void DiagonalFactorization::to_waves(Bundle& b, int p, const Geometry& gm) const
     const double r = rho[l], ir = 1.0 / r;
     const double uu = u[l] * ir, vv = v[l] * ir, ww = w[l] * ir;
     const double pr = g1 * (c[l] - 0.5 * r * (uu * uu + vv * vv + ww * ww));
-    const double cc = std::sqrt(g * pr * ir), ic = 1.0 / cc;
+    // 1 / c = c / c^2: the root and the division side by side, not one after the other.
+    const double c2 = g * pr * ir, cc = std::sqrt(c2), ic = cc * (1.0 / c2);
     const double Sx = gx[l], Sy = gy[l], Sz = gz[l];
     const double area = garea[l], ia = gia[l];
     ar[l] = ir;  // from here on: 1 / rho and 1 / c
