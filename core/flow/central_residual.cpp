@@ -293,7 +293,9 @@ void CentralResidual::evaluate(const Grid& grid_, const FlowField& f, const Grid
         }
     }
 
-    // The cell-ordered residual.
+    // The conical faces and frame source into the planes, then the cell-ordered residual.
+    double* const planes[5] = {r0, r1, r2, r3, r4};
+    add_conical_faces_and_source(grid_, f, gf, omega, R, planes);
     const long cells = f.cells();
 #pragma omp for schedule(static)
     for (long c = 0; c < cells; ++c) {
@@ -304,7 +306,6 @@ void CentralResidual::evaluate(const Grid& grid_, const FlowField& f, const Grid
       r[3] = r3[c];
       r[4] = r4[c];
     }
-    add_conical_faces_and_source(grid_, f, gf, omega, R);
   }
 }
 

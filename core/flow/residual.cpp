@@ -240,7 +240,7 @@ void Residual::add_wall_face(const Grid& grid_, const FlowField& f, const GridFl
 
 void Residual::add_conical_faces_and_source(const Grid& grid_, const FlowField& f,
                                             const GridFluxes& gf, const Vec3& omega,
-                                            std::vector<State>& R) {
+                                            std::vector<State>& R, double* const* planes) {
   const int ni = grid_.ni(), nj = grid_.nj(), nk = grid_.nk();
   const double cg = gamma_;
   // k faces (conical similarity: both faces carry the cell's own state) and the
@@ -249,6 +249,24 @@ void Residual::add_conical_faces_and_source(const Grid& grid_, const FlowField& 
   // radius for the local time step.
   if (f.kpad() > 0) {
     // 3-D: the k faces are the scheme's; only the frame source here.
+    if (planes) {
+      const double wx = omega[0], wy = omega[1], wz = omega[2];
+      double *p1 = planes[1], *p2 = planes[2], *p3 = planes[3];
+#pragma omp for schedule(static)
+      for (int j = 0; j < nj; ++j)
+        for (int k = 0; k < nk; ++k) {
+          const long e0 = f.cell(0, j, k);
+          const double* __restrict q = f[f.idx(0, j, k)].data();
+          const double* vol = &grid_.volume(0, j, k);
+          for (int i = 0; i < ni; ++i) {  // as omega.cross(m) times the volume
+            const double mx = q[5 * i + 1], my = q[5 * i + 2], mz = q[5 * i + 3], v = vol[i];
+            p1[e0 + i] += v * (wy * mz - wz * my);
+            p2[e0 + i] += v * (wz * mx - wx * mz);
+            p3[e0 + i] += v * (wx * my - wy * mx);
+          }
+        }
+      return;
+    }
 #pragma omp for schedule(static)
     for (int j = 0; j < nj; ++j)
       for (int k = 0; k < nk; ++k)
@@ -304,10 +322,10 @@ void Residual::add_conical_faces_and_source(const Grid& grid_, const FlowField& 
     for (int i0 = 0; i0 < ni; i0 += kChunk) {
       const int m = std::min(kChunk, ni - i0);
       double ta[kChunk], t1[kChunk], t2[kChunk], t3[kChunk], t4[kChunk];
-      double rq[kChunk], mxq[kChunk], myq[kChunk], mzq[kChunk];
+      double rq[kChunk], mxq[kChunk], myq[kChunk], mzq[kChunk], eq[kChunk];
       for (int t = 0; t < m; ++t) {
         const double* qi = q + 5 * (i0 + t);
-        rq[t] = qi[0], mxq[t] = qi[1], myq[t] = qi[2], mzq[t] = qi[3];
+        rq[t] = qi[0], mxq[t] = qi[1], myq[t] = qi[2], mzq[t] = qi[3], eq[t] = qi[4];
       }
       // Each case its own loop (a conditional load is control flow to the vectoriser).
       auto terms = [&](auto deform_tag) {
@@ -337,6 +355,20 @@ void Residual::add_conical_faces_and_source(const Grid& grid_, const FlowField& 
         terms(std::true_type{});
       else
         terms(std::false_type{});
+      if (planes) {  // the central scheme's planes, before they are written to R
+        double *p0 = planes[0] + e0 + i0, *p1 = planes[1] + e0 + i0, *p2 = planes[2] + e0 + i0,
+               *p3 = planes[3] + e0 + i0, *p4 = planes[4] + e0 + i0;
+#pragma omp simd
+        for (int t = 0; t < m; ++t) {
+          const double av = ta[t];
+          p0[t] += av * rq[t];
+          p1[t] = (p1[t] + av * mxq[t]) + t1[t];
+          p2[t] = (p2[t] + av * myq[t]) + t2[t];
+          p3[t] = (p3[t] + av * mzq[t]) + t3[t];
+          p4[t] = (p4[t] + av * eq[t]) + t4[t];
+        }
+        continue;
+      }
       for (int t = 0; t < m; ++t) {
         const int i = i0 + t;
         const double av = ta[t];

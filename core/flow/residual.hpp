@@ -56,8 +56,12 @@ class Residual {
                      int i, int k, std::vector<State>& R) const;
   /// The k faces of the conical layer and the frame source, added to R (after
   /// cell_terms()); also their spectral radius.  3-D: the frame source alone.
+  /// With `planes` (five planes of the interior cells, the central scheme's sums) they
+  /// are added there instead, before R is written from them: the same sums in the same
+  /// order.
   void add_conical_faces_and_source(const Grid& grid, const FlowField& f, const GridFluxes& gf,
-                                    const Vec3& omega, std::vector<State>& R);
+                                    const Vec3& omega, std::vector<State>& R,
+                                    double* const* planes = nullptr);
 
   SolverOptions options_;
   double gamma_;
