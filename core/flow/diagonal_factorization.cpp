@@ -18,9 +18,8 @@ constexpr int W = DiagonalFactorization::kLanes;
 
 void DiagonalFactorization::Bundle::resize(int n) {
   const size_t m = static_cast<size_t>(n) * W, m1 = m + W;
-  for (auto* arr :
-       {&rho, &u,   &v,   &w,  &c,  &nx, &ny, &nz, &sigma, &a,   &w0, &w1, &w2,  &w3, &w4,
-        &cp0, &cp1, &cp2, &z0, &z1, &z2, &kx, &ky, &kz,    &ksg, &ar, &ia, &kar, &kia})
+  for (auto* arr : {&rho, &u,   &v,   &w,  &c,  &nx, &ny, &nz, &a,  &w0,  &w1, &w2, &w3,  &w4,
+                    &cp0, &cp1, &cp2, &z0, &z1, &z2, &kx, &ky, &kz, &ksg, &ar, &ia, &kar, &kia})
     arr->resize(m);
   for (auto* arr : {&lm, &lam, &cs}) arr->resize(m1);
 }
@@ -29,7 +28,9 @@ template <bool Primitive>
 void DiagonalFactorization::to_waves(Bundle& b, int p, const Geometry& gm) const {
   // On entry: rho..c hold the conservative state, w0..w4 the rhs; gm the lanes'
   // direction S, |S|, 1 / |S| and grid flux.  On exit: the frame (velocity, c, 1 / rho
-  // and 1 / c in ar and ia, the unit normal in nx..nz), U, c|S|, sigma, waves.
+  // and 1 / c in ar and ia, the unit normal in nx..nz), U, c|S|, waves, and the
+  // spectral radius sigma in lm one position up (the faces' dissipation formed from it
+  // in place).
   const double g = gamma_, g1 = g - 1.0;
   const int o = p * W;
   double* __restrict ar = &b.ar[o], * __restrict iar = &b.ia[o];
@@ -39,7 +40,7 @@ void DiagonalFactorization::to_waves(Bundle& b, int p, const Geometry& gm) const
   const double* __restrict garea = gm.area;
   const double* __restrict gia = gm.ia;
   const double* __restrict gsg = gm.sg;
-  double* __restrict rho = &b.rho[o], * __restrict u = &b.u[o], * __restrict v = &b.v[o], * __restrict w = &b.w[o], * __restrict c = &b.c[o], * __restrict nx = &b.nx[o], * __restrict ny = &b.ny[o], * __restrict nz = &b.nz[o], * __restrict lam = &b.lam[o], * __restrict cs = &b.cs[o], * __restrict sigma = &b.sigma[o], * __restrict w0 = &b.w0[o], * __restrict w1 = &b.w1[o], * __restrict w2 = &b.w2[o], * __restrict w3 = &b.w3[o], * __restrict w4 = &b.w4[o];
+  double* __restrict rho = &b.rho[o], * __restrict u = &b.u[o], * __restrict v = &b.v[o], * __restrict w = &b.w[o], * __restrict c = &b.c[o], * __restrict nx = &b.nx[o], * __restrict ny = &b.ny[o], * __restrict nz = &b.nz[o], * __restrict lam = &b.lam[o], * __restrict cs = &b.cs[o], * __restrict sigma = &b.lm[o + W], * __restrict w0 = &b.w0[o], * __restrict w1 = &b.w1[o], * __restrict w2 = &b.w2[o], * __restrict w3 = &b.w3[o], * __restrict w4 = &b.w4[o];
 #pragma omp simd
   for (int l = 0; l < W; ++l) {
     const double r = rho[l], ir = 1.0 / r;
@@ -70,6 +71,20 @@ void DiagonalFactorization::to_waves(Bundle& b, int p, const Geometry& gm) const
       characteristics::to_waves(r, ir, uu, vv, ww, cc, ic, ex, ey, ez, g1, w0[l], w1[l], w2[l],
                                 w3[l], w4[l], w0[l], w1[l], w2[l], w3[l], w4[l]);
   }
+}
+
+void DiagonalFactorization::face_dissipation(Bundle& b, int n, bool periodic, double eimp) {
+  // On entry lm[p + 1] holds position p's spectral radius; face p (between positions
+  // p - 1 and p) takes eimp times their mean, going up so that each sigma is read
+  // before it is replaced.  The ends: periodic, face 0 = face n between n - 1 and 0;
+  // else each end cell's own radius.
+  double* lm = b.lm.data();
+  for (int l = 0; l < W; ++l)
+    lm[l] = periodic ? eimp * 0.5 * (lm[n * W + l] + lm[W + l]) : eimp * lm[W + l];
+  for (int p = 1; p < n; ++p)
+#pragma omp simd
+    for (int l = 0; l < W; ++l) lm[p * W + l] = eimp * 0.5 * (lm[p * W + l] + lm[(p + 1) * W + l]);
+  for (int l = 0; l < W; ++l) lm[n * W + l] = periodic ? lm[l] : eimp * lm[n * W + l];
 }
 
 void DiagonalFactorization::solve_bundle(Bundle& b, int n, bool periodic, int lanes, int mode,
@@ -320,14 +335,9 @@ void DiagonalFactorization::solve(const Grid& grid, const FlowField& f, const Gr
             b, i,
             Geometry{&ib_.sx[e], &ib_.sy[e], &ib_.sz[e], &ib_.area[e], &ib_.ia[e], &ib_.sg[e]});
       }
-      const double* sigma = b.sigma.data();
-      double* lm = b.lm.data();
-      for (int l = 0; l < W; ++l) lm[l] = eimp * 0.5 * (sigma[(ni - 1) * W + l] + sigma[l]);
-      for (int i = 1; i < ni; ++i)
-#pragma omp simd
-        for (int l = 0; l < W; ++l)
-          lm[i * W + l] = eimp * 0.5 * (sigma[(i - 1) * W + l] + sigma[i * W + l]);
-      for (int l = 0; l < W; ++l) lm[ni * W + l] = lm[l];
+      // Face dissipation in place: position p's sigma is at lm[p + 1], face p of
+      // cells p - 1 and p (periodic: face 0 = face ni) takes their mean.
+      face_dissipation(b, ni, true, eimp);
       solve_bundle(b, ni, true, lanes, kPrimitiveOut, lc, 1, false, rhs);
     }
     // Sweep j: lines of constant (i, k) from the wall to the far field.
@@ -355,16 +365,9 @@ void DiagonalFactorization::solve(const Grid& grid, const FlowField& f, const Gr
           to_waves<true>(b, j, gathered(b, j));
         }
       }
-      const double* sigma = b.sigma.data();
-      double* lm = b.lm.data();
       // The wall cell: its own spectral radius on the diagonal in place of the
       // slip Jacobian (an explicit wall alone lets the iteration overshoot there).
-      for (int l = 0; l < W; ++l) lm[l] = eimp * sigma[l];
-      for (int j = 1; j < nj; ++j)
-#pragma omp simd
-        for (int l = 0; l < W; ++l)
-          lm[j * W + l] = eimp * 0.5 * (sigma[(j - 1) * W + l] + sigma[j * W + l]);
-      for (int l = 0; l < W; ++l) lm[nj * W + l] = eimp * sigma[(nj - 1) * W + l];
+      face_dissipation(b, nj, false, eimp);
       solve_bundle(b, nj, false, lanes, fused_k ? kConicalStep : kPrimitiveOut, lc, cj, run, rhs);
     }
     if (!fused_k) {
@@ -391,14 +394,7 @@ void DiagonalFactorization::solve(const Grid& grid, const FlowField& f, const Gr
             to_waves<true>(b, k, gathered(b, k));
           }
         }
-        const double* sigma = b.sigma.data();
-        double* lm = b.lm.data();
-        for (int l = 0; l < W; ++l) lm[l] = eimp * sigma[l];
-        for (int k = 1; k < nk; ++k)
-#pragma omp simd
-          for (int l = 0; l < W; ++l)
-            lm[k * W + l] = eimp * 0.5 * (sigma[(k - 1) * W + l] + sigma[k * W + l]);
-        for (int l = 0; l < W; ++l) lm[nk * W + l] = eimp * sigma[(nk - 1) * W + l];
+        face_dissipation(b, nk, false, eimp);
         solve_bundle(b, nk, false, lanes, kLastOut, lc, ck, run, rhs);
       }
     }

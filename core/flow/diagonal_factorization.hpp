@@ -45,7 +45,7 @@ class DiagonalFactorization final : public Factorization {
   // Per-thread buffers of a bundle of lines: element (p, lane) at p * kLanes + lane.
   struct Bundle {
     std::vector<double> rho, u, v, w, c, nx, ny, nz;  // the transforms' frame per cell
-    std::vector<double> lam, cs, sigma, a;            // U, c |S| (n + 1), spectral radius, a
+    std::vector<double> lam, cs, a;                   // U, c |S| (n + 1), a
     std::vector<double> w0, w1, w2, w3, w4;           // characteristic increments
     std::vector<double> lm;                           // face dissipation below p (n + 1)
     std::vector<double> cp0, cp1, cp2, z0, z1, z2;    // the three wave systems' scratch
@@ -61,6 +61,9 @@ class DiagonalFactorization final : public Factorization {
   };
   template <bool Primitive>
   void to_waves(Bundle& b, int p, const Geometry& gm) const;
+  /// The faces' implicit dissipation lm (n + 1 faces) from the positions' spectral
+  /// radii, which to_waves leaves in lm one position up.
+  static void face_dissipation(Bundle& b, int n, bool periodic, double eimp);
   /// What solve_bundle leaves in rhs: a T w as a primitive increment (for the next
   /// sweep), the conical layer's step on a T w (conservative), or T w (the 3-D k sweep).
   enum { kPrimitiveOut = 0, kConicalStep = 1, kLastOut = 2 };
