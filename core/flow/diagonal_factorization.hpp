@@ -22,7 +22,11 @@
 //
 // Lines are solved kLanes at a time (adjacent lines side by side in memory,
 // structure of arrays), so that the transforms and the recurrences vectorise
-// across lines; a short last bundle repeats its last line in the idle lanes.
+// across lines; a short last bundle repeats its last line in the idle lanes.  The
+// three wave systems are built on the fly and solved in one pass; the geometry is
+// read in place (the i lines' from a copy in their bundles' layout); a sweep hands
+// a T w on as a primitive increment, so that a cell's transforms between sweeps skip
+// the conservative form.  The bundles' traffic bounds the cost: few arrays per bundle.
 #pragma once
 
 #include <vector>
@@ -48,17 +52,19 @@ class DiagonalFactorization final : public Factorization {
     std::vector<double> lam, cs, a;                   // U, c |S| (n + 1), a
     std::vector<double> w0, w1, w2, w3, w4;           // characteristic increments
     std::vector<double> lm;                           // face dissipation below p (n + 1)
-    std::vector<double> cp0, cp1, cp2, z0, z1, z2;    // the three wave systems' scratch
-    std::vector<double> ar, ia;  // |S| and 1 / |S|; after to_waves, 1 / rho and 1 / c
+    // The three wave systems' scratch (before them: a generic gather's S, |S|, 1 / |S|
+    // and grid flux).
+    std::vector<double> cp0, cp1, cp2, z0, z1, z2;
+    std::vector<double> ar, ia;  // 1 / rho and 1 / c (from to_waves)
     std::vector<double> kx, ky, kz, ksg, kar, kia;  // conical layer: dS_k, its grid flux, |dS_k|
     void resize(int n);
   };
-  /// Transforms the gathered rhs (in w0..w4) of position p to waves: a conservative
-  /// increment, or with `Primitive` the last sweep's primitive one.
   /// W lanes' direction data: S, |S|, 1 / |S| and grid flux.
   struct Geometry {
     const double *sx, *sy, *sz, *area, *ia, *sg;
   };
+  /// Transforms the gathered rhs (in w0..w4) of position p to waves: a conservative
+  /// increment, or with `Primitive` the last sweep's primitive one.
   template <bool Primitive>
   void to_waves(Bundle& b, int p, const Geometry& gm) const;
   /// The faces' implicit dissipation lm (n + 1 faces) from the positions' spectral
