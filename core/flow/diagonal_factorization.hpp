@@ -55,7 +55,7 @@ class DiagonalFactorization final : public Factorization {
     // The three wave systems' scratch (before them: a generic gather's S, |S|, 1 / |S|
     // and grid flux).
     std::vector<double> cp0, cp1, cp2, z0, z1, z2;
-    std::vector<double> ar, ia;  // 1 / rho and 1 / c (from to_waves)
+    std::vector<double> ar, ia;                     // 1 / rho and 1 / c (from to_waves)
     std::vector<double> kx, ky, kz, ksg, kar, kia;  // conical layer: dS_k, its grid flux, |dS_k|
     void resize(int n);
   };
