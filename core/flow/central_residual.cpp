@@ -123,9 +123,11 @@ void CentralResidual::evaluate(const Grid& grid_, const FlowField& f, const Grid
       for (auto* a : {&r.lamf, &r.f0, &r.f1, &r.f2, &r.f3, &r.f4}) a->assign(line, 0.0);
   }
   const double k2 = options_.k2, k4 = options_.k4;
+  // Without a barrier: the sensors' loop (which reads none of them) ends with the
+  // barrier before the faces' loops read them.
   auto grid_fluxes = [&](FacePlanes& fp, const std::vector<double>& deform) {
     grid_flux_planes(omega, fp.mx.data(), fp.my.data(), fp.mz.data(), deform, gf.moving,
-                     static_cast<long>(fp.sg.size()), fp.sg.data());
+                     static_cast<long>(fp.sg.size()), fp.sg.data(), false);
   };
   const StatePlanes Pi{q0_.data(), q1_.data(), q2_.data(), q3_.data(), q4_.data(),  h_.data(),
                        p_.data(),  ux_.data(), uy_.data(), uz_.data(), nu_i_.data()};
@@ -173,8 +175,9 @@ void CentralResidual::evaluate(const Grid& grid_, const FlowField& f, const Grid
 
     // i faces: lines of constant (j, k); face fc between cells fc - 1 and fc, the
     // residual of cell i the flux of face i + 1 less that of face i (face ni = face 0).
-#pragma omp for schedule(static)
-    for (int jk = 0; jk < nj * nk; ++jk) {
+    // On the conical layer without a barrier: the j faces' fluxes that follow read none
+    // of the sums, and their loop ends with the barrier before the sums are added to.
+    auto i_row = [&](int jk) {
       const int j = jk % nj, k = jk / nj;
       const long c0 = idx(0, j, k), at = static_cast<long>(ni) * jk, out = cell(0, j, k);
       const double* sc = scaled_i_.data() + c0;
@@ -190,6 +193,13 @@ void CentralResidual::evaluate(const Grid& grid_, const FlowField& f, const Grid
         r3[out + i] = F3[i + 1] - F3[i];
         r4[out + i] = F4[i + 1] - F4[i];
       }
+    };
+    if (three_d) {
+#pragma omp for schedule(static)
+      for (int jk = 0; jk < nj * nk; ++jk) i_row(jk);
+    } else {
+#pragma omp for schedule(static) nowait
+      for (int jk = 0; jk < nj * nk; ++jk) i_row(jk);
     }
 
     // j faces: rows of constant (j, k) from the wall (or pole or cut) to the far field.
@@ -266,7 +276,10 @@ void CentralResidual::evaluate(const Grid& grid_, const FlowField& f, const Grid
         if (!j_row(0, fc, 0, ni, g0 + o, g1 + o, g2 + o, g3 + o, g4 + o))
           for (long c = o; c < o + ni; ++c) g0[c] = g1[c] = g2[c] = g3[c] = g4[c] = 0.0;
       }
-#pragma omp for schedule(static)
+      // Without a barrier: the conical faces' loop next adds to the same rows, shared
+      // out the same way (a static schedule over the same nj rows), so each thread
+      // finds its own rows done.
+#pragma omp for schedule(static) nowait
       for (int j = 0; j < nj; ++j) {
         const long o = static_cast<long>(ni) * j, out = cell(0, j, 0);
         add_row(out, ni, -1.0, g0 + o, g1 + o, g2 + o, g3 + o, g4 + o);

@@ -291,13 +291,14 @@ void DiagonalFactorization::solve(const Grid& grid, const FlowField& f, const Gr
   {
     // The faces' grid fluxes, omega . moment plus the deformation's share (as
     // GridFluxes gives them), then the cells' means (conical k: the difference).
-    auto face_fluxes = [&](Direction& d, const std::vector<double>& deform) {
+    // The three directions' loops without a barrier between them (one after the last).
+    auto face_fluxes = [&](Direction& d, const std::vector<double>& deform, bool wait) {
       grid_flux_planes(omega, d.mx.data(), d.my.data(), d.mz.data(), deform, gf.moving,
-                       static_cast<long>(d.g.size()), d.g.data());
+                       static_cast<long>(d.g.size()), d.g.data(), wait);
     };
-    face_fluxes(di_, gf.gi);
-    face_fluxes(dj_, gf.gj);
-    face_fluxes(dk_, gf.gk);
+    face_fluxes(di_, gf.gi, false);
+    face_fluxes(dj_, gf.gj, false);
+    face_fluxes(dk_, gf.gk, true);
 #pragma omp for schedule(static)
     for (int jk = 0; jk < nj * nk; ++jk) {
       const int j = jk % nj, k = jk / nj;

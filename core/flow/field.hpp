@@ -75,15 +75,23 @@ struct GridFluxes {
 /// The grid fluxes of n faces from planes of their moments M, as GridFluxes gives them:
 /// omega . M plus the deformation's share (`deform`, per face, when `moving` and not
 /// empty).  A work-shared loop (omp for): called inside a parallel region, its faces are
-/// shared among the threads.
+/// shared among the threads.  With `wait` false the threads go on without a barrier
+/// (the caller's next barrier must come before sg is read).
 inline void grid_flux_planes(const Vec3& omega, const double* mx, const double* my,
                              const double* mz, const std::vector<double>& deform, bool moving,
-                             long n, double* sg) {
+                             long n, double* sg, bool wait = true) {
   const double wx = omega[0], wy = omega[1], wz = omega[2];
   const bool def = moving && !deform.empty();
-#pragma omp for schedule(static)
-  for (long c = 0; c < n; ++c)
+  auto face = [&](long c) {
     sg[c] = wx * mx[c] + wy * my[c] + wz * mz[c] + (def ? deform[c] : 0.0);
+  };
+  if (wait) {
+#pragma omp for schedule(static)
+    for (long c = 0; c < n; ++c) face(c);
+  } else {
+#pragma omp for schedule(static) nowait
+    for (long c = 0; c < n; ++c) face(c);
+  }
 }
 
 }  // namespace wr
