@@ -167,10 +167,11 @@ void FlowSolver::residual(const RollState& s, std::vector<State>& R) {
 // current CFL (S a per-cell source, or none); the RMS density residual (R + V S) / V.
 double FlowSolver::assemble_pseudo_time(const RollState& s, const std::vector<State>* source) {
   residual(s, R_);
-  local_time_steps(grid_, field_, *residual_, cfl_now_, dtau_);
   const int ni = grid_.ni(), nj = grid_.nj();
   const double sum = ordered_sum(nj * grid_.nk(), row_sums_, [&](int row) {
     const int j = row % nj, k = row / nj;
+    // The row's local time steps in the same parallel loop (one fork-join less).
+    local_time_steps_row(grid_, field_, *residual_, cfl_now_, j, k, dtau_);
     double part = 0.0;
     for (int i = 0; i < ni; ++i) {
       const long c = cell(i, j, k);
@@ -421,8 +422,8 @@ double FlowSolver::unsteady_step(double dt, const std::function<RollState(int)>&
   for (int m = 0; m < options_.subiterations; ++m) {
     const RollState s_new = frame(m);
     residual(s_new, R_);
-    local_time_steps(grid_, field_, *residual_, cfl_now_, dtau_);
-    const double r = time_.assemble(grid_, field_, R_, dtau_, dt, diag_, dq_, row_sums_);
+    const double r =
+        time_.assemble(grid_, field_, *residual_, R_, cfl_now_, dtau_, dt, diag_, dq_, row_sums_);
     if (m == 0) r_first = r;
     r_last = r;
     factorization_->solve(grid_, field_, gf_, s_new.omega(), diag_, dq_);

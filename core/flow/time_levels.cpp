@@ -10,15 +10,19 @@ namespace wr {
 
 void local_time_steps(const Grid& grid_, const FlowField& f, const Residual& res, double cfl,
                       std::vector<double>& dtau) {
-  const int ni = grid_.ni(), nj = grid_.nj(), nk = grid_.nk();
+  const int nj = grid_.nj(), nk = grid_.nk();
 #pragma omp parallel for schedule(static)
   for (int j = 0; j < nj; ++j)
-    for (int k = 0; k < nk; ++k)
-      for (int i = 0; i < ni; ++i) {
-        const long c = f.idx(i, j, k);
-        const double lam = res.lambda_i(c) + res.lambda_j(c) + res.lambda_k(c);
-        dtau[f.cell(i, j, k)] = cfl * grid_.volume(i, j, k) / lam;
-      }
+    for (int k = 0; k < nk; ++k) local_time_steps_row(grid_, f, res, cfl, j, k, dtau);
+}
+
+void local_time_steps_row(const Grid& grid_, const FlowField& f, const Residual& res, double cfl,
+                          int j, int k, std::vector<double>& dtau) {
+  for (int i = 0; i < grid_.ni(); ++i) {
+    const long c = f.idx(i, j, k);
+    const double lam = res.lambda_i(c) + res.lambda_j(c) + res.lambda_k(c);
+    dtau[f.cell(i, j, k)] = cfl * grid_.volume(i, j, k) / lam;
+  }
 }
 
 void DualTime::begin_grid_motion(const Grid& grid_) {
@@ -76,13 +80,15 @@ void DualTime::begin_step(const Grid& grid_, const FlowField& f, double dt, Grid
   }
 }
 
-double DualTime::assemble(const Grid& grid_, const FlowField& f, const std::vector<State>& R,
-                          const std::vector<double>& dtau, double dt, std::vector<double>& diag,
-                          std::vector<State>& dq, std::vector<double>& row_sums) const {
+double DualTime::assemble(const Grid& grid_, const FlowField& f, const Residual& res,
+                          const std::vector<State>& R, double cfl, std::vector<double>& dtau,
+                          double dt, std::vector<double>& diag, std::vector<State>& dq,
+                          std::vector<double>& row_sums) const {
   const int ni = grid_.ni(), nj = grid_.nj(), nk = grid_.nk();
   const double c0 = bdf2_ ? 1.5 : 1.0, c1 = bdf2_ ? -2.0 : -1.0, c2 = bdf2_ ? 0.5 : 0.0;
   const double sum = ordered_sum(nj * nk, row_sums, [&](int row) {
     const int j = row % nj, k = row / nj;
+    local_time_steps_row(grid_, f, res, cfl, j, k, dtau);  // one parallel loop for both
     double sum_row = 0.0;
     for (int i = 0; i < ni; ++i) {
       const long c = f.cell(i, j, k);

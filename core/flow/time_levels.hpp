@@ -13,15 +13,18 @@
 
 #include <vector>
 
-#include "core/flow/residual.hpp"
 #include "core/flow/field.hpp"
+#include "core/flow/residual.hpp"
 #include "core/grid/swept_volumes.hpp"
 
 namespace wr {
 
 /// dtau per interior cell from the residual's spectral radii (its last evaluate()).
-void local_time_steps(const Grid& grid, const FlowField& field, const Residual& residual, double cfl,
-                      std::vector<double>& dtau);
+void local_time_steps(const Grid& grid, const FlowField& field, const Residual& residual,
+                      double cfl, std::vector<double>& dtau);
+/// The same for the cells of row (j, k) alone, for a loop over rows that needs them.
+void local_time_steps_row(const Grid& grid, const FlowField& field, const Residual& residual,
+                          double cfl, int j, int k, std::vector<double>& dtau);
 
 class DualTime {
  public:
@@ -29,10 +32,13 @@ class DualTime {
   /// on a deforming grid, sets the volumes of the levels and the grid fluxes `gf`.
   void begin_step(const Grid& grid, const FlowField& field, double dt, GridFluxes& gf);
   /// The unsteady residual R + (c0 V Q + c1 V^n Q^n + c2 V^{n-1} Q^{n-1}) / dt
-  /// into dq (negated), the diagonal a into diag; returns the RMS density residual.
-  double assemble(const Grid& grid, const FlowField& field, const std::vector<State>& R,
-                  const std::vector<double>& dtau, double dt, std::vector<double>& diag,
-                  std::vector<State>& dq, std::vector<double>& row_sums) const;
+  /// into dq (negated), the local time steps at `cfl` into dtau (from the residual's
+  /// spectral radii, row by row in the same loop) and the diagonal a into diag;
+  /// returns the RMS density residual.
+  double assemble(const Grid& grid, const FlowField& field, const Residual& residual,
+                  const std::vector<State>& R, double cfl, std::vector<double>& dtau, double dt,
+                  std::vector<double>& diag, std::vector<State>& dq,
+                  std::vector<double>& row_sums) const;
   /// Ends the step: level n+1 is reached (its volumes become level n's).
   void end_step(const Grid& grid, GridFluxes& gf);
 
