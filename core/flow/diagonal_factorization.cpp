@@ -19,7 +19,7 @@ constexpr int W = DiagonalFactorization::kLanes;
 void DiagonalFactorization::Bundle::resize(int n) {
   const size_t m = static_cast<size_t>(n) * W, m1 = m + W;
   for (auto* arr : {&rho, &u,   &v,   &w,  &c,  &nx, &ny, &nz, &a,  &w0,  &w1, &w2, &w3,  &w4,
-                    &cp0, &cp1, &cp2, &z0, &z1, &z2, &kx, &ky, &kz, &ksg, &ar, &ia, &kar, &kia})
+                    &cp0, &cp1, &cp2, &z0, &z1, &z2, &kx, &ky, &kz, &ksg, &ir, &ic, &kar, &kia})
     arr->resize(m);
   for (auto* arr : {&lm, &lam, &cs}) arr->resize(m1);
 }
@@ -28,12 +28,12 @@ template <bool Primitive>
 void DiagonalFactorization::to_waves(Bundle& b, int p, const Geometry& gm) const {
   // On entry: rho..c hold the conservative state, w0..w4 the rhs; gm the lanes'
   // direction S, |S|, 1 / |S| and grid flux.  On exit: the frame (velocity, c, 1 / rho
-  // and 1 / c in ar and ia, the unit normal in nx..nz), U, c|S|, waves, and the
+  // and 1 / c in ir and ic, the unit normal in nx..nz), U, c|S|, waves, and the
   // spectral radius sigma in lm one position up (the faces' dissipation formed from it
   // in place).
   const double g = gamma_, g1 = g - 1.0;
   const int o = p * W;
-  double* __restrict ar = &b.ar[o], * __restrict iar = &b.ia[o];
+  double* __restrict irb = &b.ir[o], * __restrict icb = &b.ic[o];
   const double* __restrict gx = gm.sx;
   const double* __restrict gy = gm.sy;
   const double* __restrict gz = gm.sz;
@@ -50,8 +50,8 @@ void DiagonalFactorization::to_waves(Bundle& b, int p, const Geometry& gm) const
     const double c2 = g * pr * ir, cc = std::sqrt(c2), ic = cc * (1.0 / c2);
     const double Sx = gx[l], Sy = gy[l], Sz = gz[l];
     const double area = garea[l], ia = gia[l];
-    ar[l] = ir;  // from here on: 1 / rho and 1 / c
-    iar[l] = ic;
+    irb[l] = ir;
+    icb[l] = ic;
     const double ex = Sx * ia, ey = Sy * ia, ez = Sz * ia;
     const double U = uu * Sx + vv * Sy + ww * Sz - gsg[l];
     u[l] = uu;
@@ -104,8 +104,8 @@ void DiagonalFactorization::solve_bundle(Bundle& b, int n, bool periodic, int la
     const int o = p * W;
     double* __restrict w0 = &b.w0[o], * __restrict w1 = &b.w1[o], * __restrict w2 = &b.w2[o], * __restrict w3 = &b.w3[o], * __restrict w4 = &b.w4[o];
     const double *rho = &b.rho[o], *u = &b.u[o], *v = &b.v[o], *w = &b.w[o], *c = &b.c[o],
-                 *nx = &b.nx[o], *ny = &b.ny[o], *nz = &b.nz[o], *ap = &b.a[o], *ir = &b.ar[o],
-                 *ic = &b.ia[o];
+                 *nx = &b.nx[o], *ny = &b.ny[o], *nz = &b.nz[o], *ap = &b.a[o], *ir = &b.ir[o],
+                 *ic = &b.ic[o];
     // The conical layer's dS_k: a run's read in place, else gathered.
     const long c0 = lc[0] + p * step;
     const double *kx = run ? &dk_.sx[c0] : &b.kx[o], *ky = run ? &dk_.sy[c0] : &b.ky[o],
@@ -170,20 +170,28 @@ void DiagonalFactorization::cache_geometry(const Grid& grid) {
   const int ni = grid.ni(), nj = grid.nj(), nk = grid.nk();
   const bool conical = grid.is_conical();
   const size_t cells = static_cast<size_t>(grid.cells());
-  auto size = [&](Direction& d, size_t faces) {
-    for (auto* a : {&d.sx, &d.sy, &d.sz, &d.area, &d.ia, &d.sg}) a->assign(cells, 0.0);
+  // The i lines' S, |S| and 1 / |S| are kept in the layout of their bundles only (line
+  // L's cell i at ((L / W) ni + i) W + L % W; a short last bundle repeats its last line),
+  // so that the i sweep reads them in place; their grid fluxes there are formed per solve.
+  const int lines = nj * nk, bundles = (lines + W - 1) / W;
+  const size_t laid = static_cast<size_t>(bundles) * ni * W;
+  auto size = [&](Direction& d, size_t per_cell, size_t faces) {
+    for (auto* a : {&d.sx, &d.sy, &d.sz, &d.area, &d.ia}) a->assign(per_cell, 0.0);
+    d.sg.assign(cells, 0.0);
     for (auto* a : {&d.mx, &d.my, &d.mz, &d.g}) a->assign(faces, 0.0);
   };
   auto moment = [](Direction& d, long f, const Vec3& m) {
     d.mx[f] = m[0], d.my[f] = m[1], d.mz[f] = m[2];
   };
-  auto mean = [](Direction& d, long c, const Vec3& S) {
+  auto mean = [](Direction& d, size_t e, const Vec3& S) {
     const double area = std::sqrt(S[0] * S[0] + S[1] * S[1] + S[2] * S[2]);
-    d.sx[c] = S[0], d.sy[c] = S[1], d.sz[c] = S[2], d.area[c] = area, d.ia[c] = 1.0 / area;
+    d.sx[e] = S[0], d.sy[e] = S[1], d.sz[e] = S[2], d.area[e] = area, d.ia[e] = 1.0 / area;
   };
-  size(di_, cells);
-  size(dj_, static_cast<size_t>(ni) * (nj + 1) * nk);
-  size(dk_, static_cast<size_t>(ni) * nj * (nk + 1));
+  size(di_, 0, cells);
+  size(ib_, laid, 0);
+  ib_.sg.assign(laid, 0.0);
+  size(dj_, cells, static_cast<size_t>(ni) * (nj + 1) * nk);
+  size(dk_, cells, static_cast<size_t>(ni) * nj * (nk + 1));
   for (int k = 0; k <= nk; ++k)
     for (int j = 0; j <= nj; ++j)
       for (int i = 0; i < ni; ++i) {
@@ -193,26 +201,15 @@ void DiagonalFactorization::cache_geometry(const Grid& grid) {
         moment(dj_, i + ni * (j + (nj + 1L) * k), grid.moment_j(i, j, k));
         if (j == nj) continue;
         moment(di_, c, grid.moment_i(i, j, k));
-        mean(di_, c, 0.5 * (grid.face_i(i, j, k) + grid.face_i(i + 1, j, k)));
+        const Vec3 Si = 0.5 * (grid.face_i(i, j, k) + grid.face_i(i + 1, j, k));
+        const int L = j + nj * k, last = L + 1 < lines ? L % W : W - 1;
+        for (int l = L % W; l <= last; ++l)
+          mean(ib_, (static_cast<size_t>(L / W) * ni + i) * W + l, Si);
         mean(dj_, c, 0.5 * (grid.face_j(i, j, k) + grid.face_j(i, j + 1, k)));
         mean(dk_, c,
              conical ? Vec3(grid.face_k(i, j, k + 1) - grid.face_k(i, j, k))
                      : Vec3(0.5 * (grid.face_k(i, j, k) + grid.face_k(i, j, k + 1))));
       }
-  // The i lines' geometry once more, in the layout of their bundles (line L's cell i at
-  // ((L / W) ni + i) W + L % W; a short last bundle repeats its last line), so that the
-  // i sweep reads it in place.  The grid fluxes there are formed per solve.
-  const int lines = nj * nk, bundles = (lines + W - 1) / W;
-  const size_t laid = static_cast<size_t>(bundles) * ni * W;
-  for (auto* a : {&ib_.sx, &ib_.sy, &ib_.sz, &ib_.area, &ib_.ia, &ib_.sg}) a->assign(laid, 0.0);
-  for (int L = 0; L < bundles * W; ++L) {
-    const long c = static_cast<long>(ni) * std::min(L, lines - 1);
-    for (int i = 0; i < ni; ++i) {
-      const size_t e = (static_cast<size_t>(L / W) * ni + i) * W + L % W;
-      ib_.sx[e] = di_.sx[c + i], ib_.sy[e] = di_.sy[c + i], ib_.sz[e] = di_.sz[c + i];
-      ib_.area[e] = di_.area[c + i], ib_.ia[e] = di_.ia[c + i];
-    }
-  }
   geometry_revision_ = grid.revision();
 }
 

@@ -55,7 +55,7 @@ class DiagonalFactorization final : public Factorization {
     // The three wave systems' scratch (before them: a generic gather's S, |S|, 1 / |S|
     // and grid flux).
     std::vector<double> cp0, cp1, cp2, z0, z1, z2;
-    std::vector<double> ar, ia;                     // 1 / rho and 1 / c (from to_waves)
+    std::vector<double> ir, ic;                     // 1 / rho and 1 / c (from to_waves)
     std::vector<double> kx, ky, kz, ksg, kar, kia;  // conical layer: dS_k, its grid flux, |dS_k|
     void resize(int n);
   };
@@ -81,7 +81,8 @@ class DiagonalFactorization final : public Factorization {
 
   /// A direction's cell-mean face vectors S, |S| and 1 / |S| per interior cell (for
   /// the conical layer: the k faces' difference dS_k), the grid fluxes of its faces'
-  /// rotation (omega . face moment) and of the cells (per solve).
+  /// rotation (omega . face moment) and of the cells (per solve).  The i direction
+  /// keeps S, |S| and 1 / |S| in ib_ alone (di_ has its faces and cells' grid fluxes).
   struct Direction {
     std::vector<double> sx, sy, sz, area, ia;  // per cell
     std::vector<double> mx, my, mz, g;         // per face: moment, grid flux
@@ -91,7 +92,7 @@ class DiagonalFactorization final : public Factorization {
 
   std::vector<Bundle> bundles_;
   Direction di_, dj_, dk_;  // i, j, k (3-D: the mean k face; conical: dS_k)
-  Direction ib_;            // the i lines' S, |S|, 1 / |S| and grid flux in bundle layout
+  Direction ib_;            // the i lines' S, |S|, 1 / |S| and grid flux, in their bundles' layout
   long geometry_revision_ = -1;
 };
 
