@@ -45,6 +45,26 @@ Residual::Residual(const FlowField& layout, const SolverOptions& options, double
   if (layout.kpad() > 0) scaled_k_.assign(padded, 0.0);
 }
 
+namespace {
+
+// Martinelli's direction scaling at sigma = 0.5, without division:
+//   lambda_i (1 + sqrt(lambda_j / lambda_i)) = lambda_i + sqrt(lambda_i lambda_j)  (one root);
+//   3-D: lambda_i (1 + sqrt(lambda_j / lambda_i) + sqrt(lambda_k / lambda_i))
+//        = lambda_i + sqrt(lambda_i) (sqrt(lambda_j) + sqrt(lambda_k))              (three roots).
+inline void scaled_radii(double li, double lj, double& si, double& sj) {
+  const double s = std::sqrt(li * lj);
+  si = li + s;
+  sj = lj + s;
+}
+inline void scaled_radii(double li, double lj, double lk, double& si, double& sj, double& sk) {
+  const double a = std::sqrt(li), b = std::sqrt(lj), c = std::sqrt(lk);
+  si = li + a * (b + c);
+  sj = lj + b * (a + c);
+  sk = lk + c * (a + b);
+}
+
+}  // namespace
+
 template <bool ThreeD>
 void Residual::cell_rows(const FlowField& f, const Vec3& omega) {
   const int ni = f.ni(), nj = f.nj(), nk = f.nk(), kp = f.kpad();
@@ -94,16 +114,9 @@ void Residual::cell_rows(const FlowField& f, const Vec3& omega) {
           const double sgk = wx * mk[t] + wy * mk[t + 1] + wz * mk[t + 2];
           const double lk = std::abs(u * sk[t] + v * sk[t + 1] + w * sk[t + 2] - sgk) + cs * nk_[i];
           lamk[i] = lk;
-          const double a = std::sqrt(li), b = std::sqrt(lj), c = std::sqrt(lk);
-          sci[i] = li + a * (b + c);
-          scj[i] = lj + b * (a + c);
-          sck[i] = lk + c * (a + b);
+          scaled_radii(li, lj, lk, sci[i], scj[i], sck[i]);
         } else {
-          // lambda_i (1 + sqrt(lambda_j / lambda_i)) = lambda_i + sqrt(lambda_i lambda_j):
-          // one root, no division.
-          const double s = std::sqrt(li * lj);
-          sci[i] = li + s;
-          scj[i] = lj + s;
+          scaled_radii(li, lj, sci[i], scj[i]);
         }
       }
     }
@@ -196,13 +209,7 @@ void Residual::cell_terms(const Grid& grid_, const FlowField& f, const GridFluxe
           lam_k_[c] = lk;
           if (scaled) {
             if (sigma == 0.5) {
-              // lambda_i (1 + sqrt(lambda_j / lambda_i) + sqrt(lambda_k / lambda_i))
-              //   = lambda_i + sqrt(lambda_i) (sqrt(lambda_j) + sqrt(lambda_k)): three roots, no
-              //   division.
-              const double si = std::sqrt(li), sj = std::sqrt(lj), sk = std::sqrt(lk);
-              scaled_i_[c] = li + si * (sj + sk);
-              scaled_j_[c] = lj + sj * (si + sk);
-              scaled_k_[c] = lk + sk * (si + sj);
+              scaled_radii(li, lj, lk, scaled_i_[c], scaled_j_[c], scaled_k_[c]);
             } else {
               auto ratio = [&](double x, double y) { return std::pow(x / y, sigma); };
               scaled_i_[c] = li * (1.0 + ratio(lj, li) + ratio(lk, li));
@@ -215,10 +222,8 @@ void Residual::cell_terms(const Grid& grid_, const FlowField& f, const GridFluxe
         if (scaled) {
           // Direction scaling (Martinelli): lambda_i (1 + (lambda_j / lambda_i)^sigma), once per
           // cell. sigma = 0.5 (the default) by sqrt: pow took a tenth of the iteration.
-          if (sigma == 0.5) {  // as cell_rows: lambda_i + sqrt(lambda_i lambda_j)
-            const double s = std::sqrt(li * lj);
-            scaled_i_[c] = li + s;
-            scaled_j_[c] = lj + s;
+          if (sigma == 0.5) {
+            scaled_radii(li, lj, scaled_i_[c], scaled_j_[c]);
           } else {
             scaled_i_[c] = li * (1.0 + std::pow(lj / li, sigma));
             scaled_j_[c] = lj * (1.0 + std::pow(li / lj, sigma));
