@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <complex>
+#include <cstdio>
 
 #include "core/dynamics/flap_feedback.hpp"
 #include "core/dynamics/roll_dynamics.hpp"
@@ -128,6 +129,58 @@ TEST(FlapFeedback, StillBeforeItsStartAndRestartsBitForBit) {
     ASSERT_EQ(x.angle, y.angle);
     ASSERT_EQ(x.rate, y.rate);
   }
+}
+
+// The sampled law driven by theta = a sin(w t) settles to the continuous law's response
+// G(w) (FeedbackGains::response): the flap's first harmonic over whole periods after the
+// lag's transient, a constant allowed (the integral's start leaves one).  The sampled law
+// lags the continuous one by about half a step, so the gap is first order in dt.
+double response_gap(const FeedbackGains& g, double w, double dt) {
+  const double a = 0.1, T = 2.0 * kPi / w;
+  const int per = static_cast<int>(std::lround(T / dt));
+  const double h = T / per;
+  FlapFeedback law(g, h);
+  double s1 = 0.0, c1 = 0.0, n = 0.0;
+  const int settle = 12, analysed = 4;
+  for (int i = 0; i < (settle + analysed) * per; ++i) {
+    const double t = i * h;
+    law.advance(t, a * std::sin(w * t), a * w * std::cos(w * t));
+    if (i >= settle * per) {
+      // The flap at t + h (the step's end): the trapezoid sum of its projections.
+      const double te = t + h, f = law.state().flap.angle;
+      s1 += f * std::sin(w * te);
+      c1 += f * std::cos(w * te);
+      n += 1.0;
+    }
+  }
+  const std::complex<double> measured(2.0 * s1 / n / a,
+                                      2.0 * c1 / n / a);  // Im(G e^{iwt}) = ReG sin + ImG cos
+  return std::abs(measured - g.response(w)) / std::abs(g.response(w));
+}
+
+TEST(FlapFeedback, SinusoidalRollGivesTheLawsFrequencyResponse) {
+  FeedbackGains g;
+  g.kp = 0.8;
+  g.kd = -1.3;
+  g.ki = 0.4;
+  g.delay = 0.15;
+  g.lag = 0.2;
+  for (double w : {0.7, 1.6, 4.0}) {
+    const double e1 = response_gap(g, w, 2e-3), e2 = response_gap(g, w, 1e-3);
+    std::printf("w %.1f: |G| %.4f, gap %.2e at dt 2e-3, %.2e at 1e-3\n", w, std::abs(g.response(w)),
+                e1, e2);
+    EXPECT_LT(e1, 0.6 * w * 2e-3) << "w " << w;  // about half a step's lag: w dt / 2
+    // First order in the step: halving it halves the gap.
+    EXPECT_GT(e1 / e2, 1.6) << "w " << w;
+    EXPECT_LT(e1 / e2, 2.4) << "w " << w;
+  }
+  // The pure gains: Kp alone is -Kp, Kd alone -i w Kd.
+  FeedbackGains p;
+  p.kp = 0.5;
+  EXPECT_NEAR(std::abs(p.response(2.0) + 0.5), 0.0, 1e-15);
+  FeedbackGains d;
+  d.kd = 0.5;
+  EXPECT_NEAR(std::abs(d.response(2.0) - std::complex<double>(0.0, -1.0)), 0.0, 1e-15);
 }
 
 TEST(FlapFeedback, BadSettingsAreOneLineErrors) {

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <complex>
+#include <functional>
 
 #include "core/coupling/simulation.hpp"
 #include "core/flow/harmonic_balance.hpp"
@@ -655,6 +656,109 @@ TEST(HarmonicBalance, BadInputIsRefusedNamingTheKey) {
   SimulationOptions still = flaps;
   still.flaps.law.frequency = 0.0;
   EXPECT_EQ(key_of(still), "flaps.frequency");
+}
+
+// A free wing with feedback flaps (Eq. 15, the flaps following theta21 = -Kd theta'
+// through a lag): the cycle of a given amplitude on 24 x 20 (K = 1).  The reconstructed
+// period must satisfy the march's own Eq. 15 (wing_flap_acceleration: the flaps'
+// inertial reaction with the march's sign) at the first harmonic; the flaps' history is
+// the law's response to the roll's first harmonic; and with zero gains the flaps stay
+// still and the cycle is the flapless one.  Limits that bind, an open-loop law and the
+// nonlinear Eq. 14 are refused in one line.
+SimulationOptions free_feedback(double kd) {
+  SimulationOptions o = forced(2.0, 2.0);
+  o.motion.kind = MotionKind::free_roll;
+  o.dynamics.roll = RollDynamics{0.02, 0.0, 0.0};
+  o.dynamics.coupling = Coupling::subiterated;
+  o.time.dt = 0.0025;
+  o.time.t_end = 40.0;
+  o.time_method = SimulationOptions::TimeMethod::harmonic_balance;
+  o.harmonic_balance.harmonics = 1;
+  o.harmonic_balance.residual_drop = 6.0;
+  o.harmonic_balance.anderson = 5;
+  o.cycle_amplitude_deg = 10.0;
+  o.flaps.enabled = true;
+  o.flaps.feedback = true;
+  o.flaps.gains.kd = kd;
+  o.flaps.gains.lag = 0.2;
+  o.flaps.gains.max_angle = deg2rad(15.0);
+  return o;
+}
+
+TEST(HarmonicBalance, AFreeWingsFeedbackFlapsCycleSatisfiesEquation15) {
+  const SimulationOptions o = free_feedback(-0.3);
+  CoupledSimulation sim(o);
+  ASSERT_EQ(sim.run(), RunStatus::finished);
+  const RunSummary s = sim.summary();
+  ASSERT_TRUE(s.harmonic_balance_cycle && s.harmonic_balance_cycle->converged);
+  const FreeCycle& c = *s.harmonic_balance_cycle;
+  const double A = c.amplitude, w = c.frequency, lambda = c.damping;
+  const std::complex<double> G = o.flaps.gains.response(w);
+  const WingFlapProperties p = o.flap_mass();
+  const RollHistory& h = sim.history();
+  ASSERT_TRUE(h.has_flaps());
+  ASSERT_GT(h.size(), 20u);
+  // First harmonics over the period (the samples t = 0 .. T, the last one dropped).
+  double r_sin = 0.0, r_cos = 0.0, a_sin = 0.0, f_worst = 0.0;
+  const size_t n = h.size() - 1;
+  for (size_t m = 0; m < n; ++m) {
+    const double t = h.t[m];
+    const FlapMotion f{h.flap[m], h.flap_rate[m], h.flap_acc[m]};
+    const double acc = wing_flap_acceleration(p, FlapModel::linear, lambda, 0.0, h.theta[m],
+                                              h.rate[m], h.cr[m], f);
+    r_sin += (h.acceleration[m] - acc) * std::sin(w * t);
+    r_cos += (h.acceleration[m] - acc) * std::cos(w * t);
+    a_sin += h.acceleration[m] * std::sin(w * t);
+    const double law = A * (G.real() * std::sin(w * t) + G.imag() * std::cos(w * t));
+    f_worst = std::max(f_worst, std::abs(h.flap[m] - law));
+  }
+  const double residual = std::hypot(r_sin, r_cos) / std::abs(a_sin);
+  // Without the flaps' inertial reaction in the balance the same cycle would miss Eq. 15
+  // by the reaction's share: the check above can tell.
+  const double reaction =
+      std::abs(p.coupling() * w * w * std::abs(G) * A) / (p.composite_inertia() * w * w * A);
+  std::printf(
+      "feedback flaps, 10-degree cycle: w %.5f, lambda %.5f, flap %.3f deg (|G| %.4f, phase "
+      "%.2f deg), Eq. 15's first-harmonic residual %.2e of theta'' (the flaps' reaction %.2e)\n",
+      w, lambda, rad2deg(std::abs(G) * A), std::abs(G), rad2deg(std::arg(G)), residual, reaction);
+  EXPECT_LT(residual, 1e-4);
+  EXPECT_LT(f_worst, 1e-12);
+  EXPECT_NEAR(*s.flap_max_deg, rad2deg(std::abs(G) * A), 1e-9);
+  EXPECT_GT(reaction, 100.0 * 1e-4);
+
+  // Zero gains: the flaps stay still, and the cycle is the flapless one.
+  SimulationOptions still = free_feedback(0.0), none = free_feedback(0.0);
+  none.flaps = FlapOptions{};
+  CoupledSimulation a(still), b(none);
+  ASSERT_EQ(a.run(), RunStatus::finished);
+  ASSERT_EQ(b.run(), RunStatus::finished);
+  const FreeCycle ca = *a.summary().harmonic_balance_cycle,
+                  cb = *b.summary().harmonic_balance_cycle;
+  EXPECT_NEAR(ca.frequency, cb.frequency, 1e-9 * cb.frequency);
+  EXPECT_NEAR(ca.damping, cb.damping, 1e-9 * std::abs(cb.damping));
+  // The rate feedback changes the sustaining damping.
+  EXPECT_GT(std::abs(lambda - cb.damping), 1e-3 * std::abs(cb.damping));
+
+  // Bad input: limits that bind on the cycle, an open-loop law, Eq. 14.
+  auto key_of = [](const std::function<void()>& f) {
+    try {
+      f();
+    } catch (const InputError& e) {
+      return e.key();
+    }
+    return std::string();
+  };
+  SimulationOptions tight = free_feedback(-0.3);
+  tight.flaps.gains.max_angle = deg2rad(1.0);
+  EXPECT_EQ(key_of([&] { CoupledSimulation(tight).run(); }), "flaps.max_angle_deg");
+  SimulationOptions open = free_feedback(-0.3);
+  open.flaps.feedback = false;
+  open.flaps.law.amplitude = deg2rad(2.0);
+  open.flaps.law.frequency = 2.0;
+  EXPECT_EQ(key_of([&] { open.validate(); }), "flaps.law");
+  SimulationOptions eq14 = free_feedback(-0.3);
+  eq14.flaps.model = FlapModel::nonlinear;
+  EXPECT_EQ(key_of([&] { eq14.validate(); }), "flaps.model");
 }
 
 }  // namespace

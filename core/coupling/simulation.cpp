@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <complex>
 #include <cstdio>
 #include <ctime>
 #include <sstream>
@@ -141,11 +142,24 @@ void SimulationOptions::validate() const {
       throw InputError("solver.time_method",
                        "harmonic balance solves a periodic motion: it needs solver.steady = false");
     if (motion.kind == MotionKind::free_roll) {
-      if (flaps.enabled)
-        throw InputError("flaps.enabled",
-                         "harmonic balance of a free wing with flaps is not built (the flaps' law "
-                         "has a frequency "
-                         "of its own, so the response is not periodic in the cycle's)");
+      // A free wing with flaps: the closed loop's cycle, the flaps following the roll.
+      if (flaps.enabled && !flaps.feedback)
+        throw InputError("flaps.law",
+                         "harmonic balance of a free wing takes the feedback law only (an "
+                         "open-loop law has a frequency of its own, so the response is not "
+                         "periodic in the cycle's)");
+      if (flaps.enabled && flaps.model != FlapModel::linear)
+        throw InputError("flaps.model",
+                         "harmonic balance of a free wing with flaps takes the linear Eq. 15 "
+                         "(model = \"linear\")");
+      if (flaps.enabled && solver.impose_symmetry)
+        throw InputError("solver.impose_symmetry",
+                         "harmonic balance holds a half-wave symmetric flow on a rigid grid only "
+                         "(the flaps' instance grids are not exact mirror images)");
+      if (flaps.enabled && cycle_harmonics_in_flow)
+        throw InputError("dynamics.cycle_harmonics_in_flow",
+                         "the flaps follow the roll's first harmonic: the roll's higher "
+                         "harmonics stay out of the flow with flaps");
       if (!(cycle_amplitude_deg >= 0.0 && cycle_amplitude_deg < 90.0))
         throw InputError("dynamics.cycle_amplitude_deg",
                          "harmonic balance of a free wing: the cycle's amplitude in (0, 90) "
@@ -558,26 +572,26 @@ RunStatus CoupledSimulation::run_harmonic_balance(const std::atomic<bool>* stop)
   int total_iterations = 0, solves = 0;
   std::vector<double> cr, cn;
   MotionOptions motion = o.motion;
-  // Flaps: the periodic motion is theirs, theta21 = A sin(k (t - t0)) over the whole
-  // period (no start).  Each instance's grid is the march's own: the ND equations
-  // marched at about the study's dt (a whole number of steps between instances) from
-  // the undeformed grid through three periods of the sine, the last one sampled at the
-  // instances (the deformation lags the wall by its diffusion; its transient has gone
-  // where the displacement is not negligible: docs/validation.md section 32).
+  // Flaps: each instance's grid is the march's own for the periodic deflection
+  // theta21(t) of period T: the ND equations marched at about the study's dt (a whole
+  // number of steps between instances) from the undeformed grid through three periods,
+  // the last one sampled at the instances (the deformation lags the wall by its
+  // diffusion; its transient has gone where the displacement is not negligible:
+  // docs/validation.md section 32).  The held wing's flaps follow their sine
+  // A sin(k (t - t0)) over the whole period (no start); a free wing's follow the
+  // feedback law's steady response to the cycle's roll, theta21 = Im(G(w) A e^{i w t}).
   std::function<std::vector<Vec3>(double)> flap_points;
   std::vector<std::vector<Vec3>> instance_points;
-  if (o.flaps.enabled) {
-    const FlapLaw& law = o.flaps.law;
+  auto deform_instances = [&](const std::function<double(double)>& deflection, double T) {
     const int N = 2 * o.harmonic_balance.harmonics + 1;
-    const double T = 2.0 * kPi / law.frequency;
     const int per = std::max(1, static_cast<int>(std::ceil(T / N / o.time.dt)));
     const double h = T / (N * per);
     FlapDeformer deformer(base_, o.geometry.semi_span(), o.flow.mach, o.flaps.deformation);
     const int periods = 3;
-    instance_points.resize(static_cast<size_t>(N));
+    instance_points.assign(static_cast<size_t>(N), {});
     for (long s = 1; s <= static_cast<long>(periods) * N * per; ++s) {
       const double t = static_cast<double>(s) * h;
-      deformer.advance(law.amplitude * std::sin(law.frequency * (t - law.t0)), h);
+      deformer.advance(deflection(t), h);
       const long in_last = s - static_cast<long>(periods - 1) * N * per;  // the last period's step
       if (in_last >= 0 && in_last % per == 0 && in_last / per < N)
         instance_points[static_cast<size_t>(in_last / per)] = deformer.points();
@@ -588,7 +602,19 @@ RunStatus CoupledSimulation::run_harmonic_balance(const std::atomic<bool>* stop)
       const long m = std::lround(t / T * N);
       return instance_points[static_cast<size_t>(((m % N) + N) % N)];
     };
+  };
+  if (o.flaps.enabled && !free) {
+    const FlapLaw& law = o.flaps.law;
+    deform_instances(
+        [&law](double t) { return law.amplitude * std::sin(law.frequency * (t - law.t0)); },
+        2.0 * kPi / law.frequency);
   }
+  // A free wing's feedback flaps: the law's response G at the cycle's frequency, and
+  // the flaps' inertial reaction in Eq. 15, -A_c theta21'' = A_c w^2 theta21, which adds
+  // A_c w^2 Re G to the balance's Cr_theta and A_c w Im G to its Cr_thetadot.
+  const bool feedback = free && o.flaps.enabled;
+  const double coupling = feedback ? o.flap_mass().coupling() : 0.0;
+  std::complex<double> flap_G(0.0, 0.0);
   double cold_first = 0.0, cold_goal = 0.0;
   // The periodic flow of the roll theta = A sin(w t) (the forced motion, or the free
   // wing's cycle being sought): its instances, loads and first harmonics.
@@ -621,6 +647,34 @@ RunStatus CoupledSimulation::run_harmonic_balance(const std::atomic<bool>* stop)
       add_roll_harmonics(shape, cr, o.dynamics.roll.inertia, lambda, o.dynamics.roll.stiffness,
                          start_symmetric_.value_or(false));
       roll = [shape](double t) { return cycle_roll(shape, t); };
+    }
+    if (feedback) {
+      // The law's limits must not bind on the cycle: harmonic balance takes it linear.
+      const FeedbackGains& g = o.flaps.gains;
+      flap_G = g.response(w);
+      const std::complex<double> iw(0.0, w);
+      const double command = std::abs(g.kp + iw * g.kd + (g.ki != 0.0 ? g.ki / iw : 0.0)) * A;
+      const double flap = std::abs(flap_G) * A, rate = flap * w;
+      auto binds = [&](const char* key, const std::string& what) {
+        throw InputError(key, what + " at the iterate's amplitude " + std::to_string(rad2deg(A)) +
+                                  " deg and frequency " + std::to_string(w) +
+                                  ": harmonic balance takes the feedback law where its limits do "
+                                  "not bind (march this study)");
+      };
+      if (command > g.max_angle || flap > g.max_angle)
+        binds("flaps.max_angle_deg",
+              "the flap command reaches " + std::to_string(rad2deg(std::max(command, flap))) +
+                  " deg, past the limit " + std::to_string(rad2deg(g.max_angle)));
+      if (rate > g.max_rate)
+        binds("flaps.max_rate_deg", "the flap rate reaches " + std::to_string(rad2deg(rate)) +
+                                        " deg per unit time, past the limit " +
+                                        std::to_string(rad2deg(g.max_rate)));
+      const std::complex<double> G = flap_G;
+      deform_instances(
+          [A, w, G](double t) {
+            return A * (G.real() * std::sin(w * t) + G.imag() * std::cos(w * t));
+          },
+          2.0 * kPi / w);
     }
     hb_ = std::make_unique<HarmonicBalance>(solver_->grid(), o.flow, o.solver, *solver_, roll, w,
                                             ho, flap_points);
@@ -657,6 +711,9 @@ RunStatus CoupledSimulation::run_harmonic_balance(const std::atomic<bool>* stop)
     const ForcedRollDerivatives d = instance_derivatives(*hb_, cr, A, w, 0.0, !interrupted);
     hb_derivatives_ = d;
     if (interrupted) throw Interrupted("harmonic balance interrupted");
+    if (feedback)
+      return std::make_pair(d.Cr_theta + coupling * w * w * flap_G.real(),
+                            d.Cr_thetadot + coupling * w * flap_G.imag());
     return std::make_pair(d.Cr_theta, d.Cr_thetadot);
   };
   try {
@@ -665,10 +722,29 @@ RunStatus CoupledSimulation::run_harmonic_balance(const std::atomic<bool>* stop)
       const double w0 = o.cycle_frequency_guess > 0.0 ? o.cycle_frequency_guess
                         : k > 0.0                     ? std::sqrt(k / I)
                                                       : 1.5;
-      hb_cycle_ = o.cycle_amplitude_deg > 0.0
-                      ? free_cycle_at_amplitude(periodic, I, k, deg2rad(o.cycle_amplitude_deg), w0)
-                      : free_cycle_at_damping(periodic, I, k, o.dynamics.roll.damping,
-                                              deg2rad(o.cycle_amplitude_guess_deg), w0);
+      try {
+        hb_cycle_ =
+            o.cycle_amplitude_deg > 0.0
+                ? free_cycle_at_amplitude(periodic, I, k, deg2rad(o.cycle_amplitude_deg), w0)
+                : free_cycle_at_damping(periodic, I, k, o.dynamics.roll.damping,
+                                        deg2rad(o.cycle_amplitude_guess_deg), w0);
+      } catch (const Interrupted&) {
+        throw;
+      } catch (const DivergenceError&) {
+        throw;
+      } catch (const InputError&) {
+        throw;
+      } catch (const std::runtime_error& e) {
+        if (!feedback) throw;
+        throw InputError(
+            "flaps.max_angle_deg",
+            std::string("the cycle's flap deflection folds the grid (") + e.what() + ")");
+      }
+      if (feedback) {
+        // The law's response at the cycle's own frequency (the last flow solve's).
+        flap_G = o.flaps.gains.response(hb_cycle_->frequency);
+        hb_flap_response_ = flap_G;
+      }
     } else if (o.flaps.enabled) {
       try {
         periodic(0.0, o.flaps.law.frequency);
@@ -715,7 +791,12 @@ RunStatus CoupledSimulation::run_harmonic_balance(const std::atomic<bool>* stop)
       double acc = 0.0;
       const RollState st = hb_cycle_ ? cycle_roll(*hb_cycle_, t, &acc) : motion.at(t, &acc);
       FlapMotion f{0.0, 0.0, 0.0};
-      if (o.flaps.enabled) {
+      if (feedback && hb_cycle_) {
+        // The flaps' first harmonic, Im(G A e^{i w t}).
+        const std::complex<double> z =
+            flap_G * hb_cycle_->amplitude * std::exp(std::complex<double>(0.0, w * t));
+        f = {z.imag(), (std::complex<double>(0.0, w) * z).imag(), (-w * w * z).imag()};
+      } else if (o.flaps.enabled) {
         const FlapLaw& law = o.flaps.law;
         const double ph = law.frequency * (t - law.t0);
         f = {law.amplitude * std::sin(ph), law.amplitude * law.frequency * std::cos(ph),
@@ -882,11 +963,15 @@ RunSummary CoupledSimulation::summary() const {
       r.nd_residual_max = nd_worst_;
       r.grid_min_volume_ratio = grid_quality(solver_->grid(), base_).min_volume_ratio;
       if (hb_) {
-        // The period's instances: their deflections and their grids.
-        const double A = std::abs(o.flaps.law.amplitude);
+        // The period's instances: their deflections and their grids (a free wing's
+        // feedback flaps: the law's response to the cycle's first harmonic, acting
+        // throughout the period).
+        const double A = hb_flap_response_ && hb_cycle_
+                             ? std::abs(*hb_flap_response_) * hb_cycle_->amplitude
+                             : std::abs(o.flaps.law.amplitude);
         r.flap_effort = 0.5 * A * A * 2.0 * kPi / hb_->omega();
         r.flap_max_deg = rad2deg(A);
-        r.flap_t0 = o.flaps.law.t0;
+        r.flap_t0 = hb_flap_response_ ? 0.0 : o.flaps.law.t0;
         double worst = 1.0;
         for (int m = 0; m < hb_->instances(); ++m)
           worst = std::min(worst, grid_quality(hb_->solver(m).grid(), base_).min_volume_ratio);

@@ -18,6 +18,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <complex>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -299,6 +300,9 @@ class CoupledSimulation {
   std::optional<HarmonicBalanceReport> hb_report_;
   std::optional<ForcedRollDerivatives> hb_derivatives_, hb_flap_derivatives_;
   std::optional<FreeCycle> hb_cycle_;
+  /// A free wing's feedback flaps: the law's response at the cycle's frequency (theta21 =
+  /// Im(G A e^{i w t})).
+  std::optional<std::complex<double>> hb_flap_response_;
 };
 
 }  // namespace wr

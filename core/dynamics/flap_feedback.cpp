@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 #include <string>
 
 #include "core/types.hpp"
@@ -19,6 +20,13 @@ void FeedbackGains::validate() const {
     throw InputError("flaps.max_angle_deg", "the flap angle limit must be positive, got " + std::to_string(max_angle * 180.0 / kPi) + " deg");
   if (!(max_rate > 0.0))
     throw InputError("flaps.max_rate_deg", "the flap rate limit must be positive, got " + std::to_string(max_rate * 180.0 / kPi) + " deg per unit time");
+}
+
+std::complex<double> FeedbackGains::response(double w) const {
+  if (!(w > 0.0))
+    throw std::invalid_argument("FeedbackGains::response: the frequency must be positive");
+  const std::complex<double> iw(0.0, w);
+  return -(kp + iw * kd + ki / iw) * std::exp(-iw * delay) / (1.0 + iw * lag);
 }
 
 FlapFeedback::FlapFeedback(const FeedbackGains& gains, double dt) : gains_(gains), dt_(dt) {

@@ -15,6 +15,7 @@
 // for bit.  Pure: no I/O.  Angles in rad, time in L / a_inf.
 #pragma once
 
+#include <complex>
 #include <limits>
 #include <vector>
 
@@ -30,6 +31,12 @@ struct FeedbackGains {
   double max_rate = std::numeric_limits<double>::infinity();   // rad per unit time
   double t0 = 0.0;                      // the control's start
   void validate() const;  // InputError naming the flaps.* key
+  /// The law's steady response to a sinusoidal roll, its limits not reached: with
+  /// theta = Im(a e^{i w t}) the flap settles to theta21 = Im(G a e^{i w t}),
+  ///   G(w) = -(Kp + i w Kd + Ki / (i w)) e^{-i w delay} / (1 + i w lag)
+  /// (the integral of a zero-mean roll taken with zero mean: the loop's settled state).
+  /// The continuous law; the sampled one of FlapFeedback adds half a step's lag.
+  std::complex<double> response(double w) const;
 };
 
 struct FeedbackSample {
