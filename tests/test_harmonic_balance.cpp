@@ -604,6 +604,42 @@ TEST(HarmonicBalance, TheFlapsPeriodicFlowMatchesTheTimeMarchOnACoarseGrid) {
   EXPECT_GT(std::abs(ref_delta), 1e-3);
   EXPECT_NEAR(k2.Cr_theta, ref_delta, 0.01 * std::abs(ref_delta));
   EXPECT_NEAR(k2.Cr_thetadot, ref_dot, 0.01 * std::abs(ref_dot));
+
+  // Held half-wave symmetric (2K + 2 instances, K + 1 solved): the second half's grids are
+  // the mirror images of the first's (the undeformed grid is its own), and the flap
+  // derivatives agree with the march as closely.
+  SimulationOptions hs = h;
+  hs.solver.impose_symmetry = true;
+  CoupledSimulation sym(hs);
+  ASSERT_EQ(sym.run(), RunStatus::finished);
+  const RunSummary ss = sym.summary();
+  ASSERT_TRUE(ss.flap_derivatives && ss.flap_derivatives->ok);
+  EXPECT_EQ(ss.harmonic_balance_instances.value_or(0), 6);
+  const HarmonicBalance& hb = *sym.harmonic_balance();
+  const Grid& g0 = hb.solver(0).grid();
+  const int ni = g0.ni();
+  auto mirror_gap = [&](const Grid& a, const Grid& b) {  // max |mirror(a) - b|
+    double worst = 0.0;
+    for (int k = 0; k <= a.nk(); ++k)
+      for (int j = 0; j <= a.nj(); ++j)
+        for (int i = 0; i < ni; ++i) {
+          const Vec3& p = a.point(ni / 2 - i, j, k);
+          worst = std::max(worst, (Vec3(p.x(), -p.y(), p.z()) - b.point(i, j, k)).norm());
+        }
+    return worst;
+  };
+  CoupledSimulation plain(o);
+  EXPECT_LT(mirror_gap(plain.grid(), plain.grid()), 1e-12);
+  for (int m = 0; m < 3; ++m) {
+    EXPECT_EQ(mirror_gap(hb.solver(m).grid(), hb.solver(m + 3).grid()), 0.0) << m;
+    if (m > 0) {
+      EXPECT_GT(mirror_gap(hb.solver(m).grid(), hb.solver(m).grid()), 1e-4) << m;
+    }
+  }
+  const ForcedRollDerivatives& ks = *ss.flap_derivatives;
+  std::printf("flaps held half-wave symmetric, K 2: %.6f %.6f\n", ks.Cr_theta, ks.Cr_thetadot);
+  EXPECT_NEAR(ks.Cr_theta, ref_delta, 0.01 * std::abs(ref_delta));
+  EXPECT_NEAR(ks.Cr_thetadot, ref_dot, 0.01 * std::abs(ref_dot));
 }
 
 TEST(HarmonicBalance, BadInputIsRefusedNamingTheKey) {
@@ -639,7 +675,7 @@ TEST(HarmonicBalance, BadInputIsRefusedNamingTheKey) {
   EXPECT_EQ(key_of(free), "");
   free.cycle_amplitude_deg = -1.0;
   EXPECT_EQ(key_of(free), "dynamics.cycle_amplitude_deg");
-  // Flaps: the held wing's sine only.
+  // Flaps: the held wing's sine, or a free wing's feedback law.
   SimulationOptions flaps = flapped(2.0, 2.0);
   flaps.time_method = SimulationOptions::TimeMethod::harmonic_balance;
   EXPECT_EQ(key_of(flaps), "");
@@ -648,8 +684,15 @@ TEST(HarmonicBalance, BadInputIsRefusedNamingTheKey) {
   EXPECT_EQ(key_of(decaying), "flaps.law");
   SimulationOptions feedback = flaps;
   feedback.flaps.feedback = true;
+  feedback.flaps.gains.max_angle = deg2rad(15.0);
   feedback.motion.kind = MotionKind::free_roll;
-  EXPECT_EQ(key_of(feedback), "flaps.enabled");
+  EXPECT_EQ(key_of(feedback), "");
+  SimulationOptions open_loop = flaps;
+  open_loop.motion.kind = MotionKind::free_roll;
+  EXPECT_EQ(key_of(open_loop), "flaps.law");
+  SimulationOptions held_feedback = flaps;
+  held_feedback.flaps.feedback = true;
+  EXPECT_EQ(key_of(held_feedback), "flaps.law");
   SimulationOptions triggered = flaps;
   triggered.flaps.trigger_after = 0.5;
   EXPECT_EQ(key_of(triggered), "flaps.trigger_after");

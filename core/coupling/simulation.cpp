@@ -152,10 +152,6 @@ void SimulationOptions::validate() const {
         throw InputError("flaps.model",
                          "harmonic balance of a free wing with flaps takes the linear Eq. 15 "
                          "(model = \"linear\")");
-      if (flaps.enabled && solver.impose_symmetry)
-        throw InputError("solver.impose_symmetry",
-                         "harmonic balance holds a half-wave symmetric flow on a rigid grid only "
-                         "(the flaps' instance grids are not exact mirror images)");
       if (flaps.enabled && cycle_harmonics_in_flow)
         throw InputError("dynamics.cycle_harmonics_in_flow",
                          "the flaps follow the roll's first harmonic: the roll's higher "
@@ -171,11 +167,6 @@ void SimulationOptions::validate() const {
         throw InputError("dynamics.cycle_frequency_guess", "must lie in [0, 1000)");
     } else if (flaps.enabled) {
       // The flaps' sine is the periodic motion, on the held wing.
-      if (solver.impose_symmetry)
-        throw InputError("solver.impose_symmetry",
-                         "harmonic balance holds a half-wave symmetric flow on a rigid grid only "
-                         "(the flaps' instance "
-                         "grids are not exact mirror images)");
       if (motion.kind != MotionKind::fixed)
         throw InputError(
             "motion.kind",
@@ -569,12 +560,12 @@ RunStatus CoupledSimulation::run_harmonic_balance(const std::atomic<bool>* stop)
   const std::clock_t cpu0 = std::clock();
   const bool free = o.motion.kind == MotionKind::free_roll;
   bool interrupted = false;
-  int total_iterations = 0, solves = 0;
+  int total_iterations = 0, solves = 0, breakdowns = 0;
   std::vector<double> cr, cn;
   MotionOptions motion = o.motion;
   // Flaps: each instance's grid is the march's own for the periodic deflection
   // theta21(t) of period T: the ND equations marched at about the study's dt (a whole
-  // number of steps between instances) from the undeformed grid through three periods,
+  // number of steps between instances, at most 8) from the undeformed grid through three periods,
   // the last one sampled at the instances (the deformation lags the wall by its
   // diffusion; its transient has gone where the displacement is not negligible:
   // docs/validation.md section 32).  The held wing's flaps follow their sine
@@ -583,8 +574,14 @@ RunStatus CoupledSimulation::run_harmonic_balance(const std::atomic<bool>* stop)
   std::function<std::vector<Vec3>(double)> flap_points;
   std::vector<std::vector<Vec3>> instance_points;
   auto deform_instances = [&](const std::function<double(double)>& deflection, double T) {
-    const int N = 2 * o.harmonic_balance.harmonics + 1;
-    const int per = std::max(1, static_cast<int>(std::ceil(T / N / o.time.dt)));
+    // The instances: 2K + 1, or held half-wave symmetric 2K + 2 (the second half's grids
+    // then the first half's mirror images, set by HarmonicBalance).
+    const int N = 2 * o.harmonic_balance.harmonics + (o.solver.impose_symmetry ? 2 : 1);
+    // The ND steps between instances: the study's dt, but at most 8 (the deformation
+    // follows the wall nearly at once: 8 steps move the flaps' derivatives by 0.03 % and
+    // a free cycle by 2e-5 against the study's dt, docs/validation.md section 32, and
+    // the march through three periods was most of a flow solve's cost).
+    const int per = std::clamp(static_cast<int>(std::ceil(T / N / o.time.dt)), 1, 8);
     const double h = T / (N * per);
     FlapDeformer deformer(base_, o.geometry.semi_span(), o.flow.mach, o.flaps.deformation);
     const int periods = 3;
@@ -700,6 +697,7 @@ RunStatus CoupledSimulation::run_harmonic_balance(const std::atomic<bool>* stop)
       cold_goal = hb_report_->residual_first * std::pow(10.0, -o.harmonic_balance.residual_drop);
     }
     total_iterations += hb_report_->iterations;
+    breakdowns += hb_report_->anderson_breakdowns;
     const int n = hb_->instances();
     cr.assign(static_cast<size_t>(n), 0.0);
     cn.assign(static_cast<size_t>(n), 0.0);
@@ -773,6 +771,14 @@ RunStatus CoupledSimulation::run_harmonic_balance(const std::atomic<bool>* stop)
   march_cpu_s_ += static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;
   marched_ = true;
   if (hb_report_) hb_report_->iterations = total_iterations;
+  if (breakdowns > 0) {
+    const std::string line =
+        "harmonic balance: Anderson acceleration broke down (a combination not physical) in " +
+        std::to_string(breakdowns) + " of " + std::to_string(solves) +
+        " flow solve(s); the plain iteration finished them";
+    warnings_.push_back(line);
+    if (observers_.warning) observers_.warning(line);
+  }
   // A free cycle's roll with its higher harmonics (first order, from the last flow's
   // moment at the instances, which is that of the cycle found).
   // A mirror-symmetric steady start (and no flaps: refused) makes the cycle half-wave

@@ -76,10 +76,6 @@ HarmonicBalance::HarmonicBalance(const Grid& grid, const FlowConditions& flow,
                      "harmonic balance needs a periodic motion (frequency > 0)");
   half_wave_ = solver.impose_symmetry;
   if (half_wave_) {
-    if (deform)
-      throw InputError("solver.impose_symmetry",
-                       "harmonic balance holds a half-wave symmetric flow on a rigid grid only "
-                       "(the flaps' instance grids are not exact mirror images)");
     if (grid.ni() % 2 != 0)
       throw InputError("solver.impose_symmetry", "needs an even number of cells around (grid.ni)");
   }
@@ -116,8 +112,23 @@ HarmonicBalance::HarmonicBalance(const Grid& grid, const FlowConditions& flow,
   if (deform) {
     // Each instance's points, and their velocities: the spectral derivative of the
     // displacements from `grid` (a component that never moves has exactly zero rate).
+    // Held half-wave symmetric, the second half's grids are the exact mirror images of
+    // the first's (point i of a ring to point ni/2 - i, y -> -y), as their flows are.
     std::vector<std::vector<Vec3>> X(static_cast<size_t>(n));
-    for (int m = 0; m < n; ++m) X[static_cast<size_t>(m)] = deform(times_[static_cast<size_t>(m)]);
+    for (int m = 0; m < solved_; ++m)
+      X[static_cast<size_t>(m)] = deform(times_[static_cast<size_t>(m)]);
+    for (int m = solved_; m < n; ++m) {
+      const std::vector<Vec3>& Xs = X[static_cast<size_t>(m - solved_)];
+      std::vector<Vec3>& Xm = X[static_cast<size_t>(m)];
+      Xm.resize(Xs.size());
+      const int ni = grid.ni();
+      for (int k = 0; k < grid.nk() + 1; ++k)
+        for (int j = 0; j <= grid.nj(); ++j)
+          for (int i = 0; i < ni; ++i) {
+            const Vec3& q = Xs[static_cast<size_t>(grid.point_index(ni / 2 - i, j, k))];
+            Xm[static_cast<size_t>(grid.point_index(i, j, k))] = Vec3(q.x(), -q.y(), q.z());
+          }
+    }
     const std::vector<Vec3>& X0 = grid.points();
     for (int m = 0; m < n; ++m) {
       std::vector<Vec3> v(X0.size(), Vec3::Zero());
@@ -163,8 +174,9 @@ double HarmonicBalance::iterate(double cfl, int it) {
         if (m != i) acc += D_(i, m) * q[static_cast<size_t>(m)][static_cast<size_t>(c)];
       source[static_cast<size_t>(c)] = acc;
     }
-    r = std::max(r, solvers_[static_cast<size_t>(i)]->harmonic_balance_residual(
-                        frames_[static_cast<size_t>(i)], source, cfl));
+    const double ri = solvers_[static_cast<size_t>(i)]->harmonic_balance_residual(
+        frames_[static_cast<size_t>(i)], source, cfl);
+    if (!(ri <= r)) r = ri;  // a NaN kept, not lost to std::max
   }
   if (!std::isfinite(r)) {
     std::ostringstream os;
@@ -282,17 +294,35 @@ struct AndersonData {
   std::function<double(int)> step;  // one iteration from the solvers' state; the residual
   std::function<void(const double*)> load;
   std::function<void(double*)> store;
+  std::function<bool()> physical;  // every instance's loaded state (rho, p > 0, finite)
   int it = 0;
   bool done = false;
+  bool breakdown = false;    // KINSOL's combination came back not finite or not physical
+  std::vector<double> last;  // the last image (a finite field to restart from)
   std::exception_ptr error;
 };
 
 int anderson_map(N_Vector u, N_Vector g, void* user) {
   auto* d = static_cast<AndersonData*>(user);
   try {
-    d->load(N_VGetArrayPointer_OpenMP(u));
+    const double* in = N_VGetArrayPointer_OpenMP(u);
+    const long size = N_VGetLength_OpenMP(u);
+    bool finite = true;
+#pragma omp parallel for schedule(static) reduction(&& : finite)
+    for (long i = 0; i < size; ++i) finite = finite && std::isfinite(in[i]);
+    if (!finite) {
+      d->breakdown = true;
+      return -1;
+    }
+    d->load(in);
+    if (!d->physical()) {
+      d->breakdown = true;
+      return -1;
+    }
     const bool done = d->step(d->it++) <= 0.0;
-    d->store(N_VGetArrayPointer_OpenMP(g));
+    double* out = N_VGetArrayPointer_OpenMP(g);
+    d->store(out);
+    d->last.assign(out, out + size);
     if (done) {
       d->done = true;
       return -1;  // ends KINSol: the iteration has met its own criterion
@@ -372,7 +402,17 @@ HarmonicBalanceReport HarmonicBalance::solve(const std::function<void(int, doubl
       for (int m = 0; m < n; ++m)
         solvers_[static_cast<size_t>(m)]->set_interior_state(in + static_cast<long>(m) * cells * 5);
     };
+    data.physical = [&] {
+      for (int m = 0; m < n; ++m)
+        if (!solvers_[static_cast<size_t>(m)]->non_physical_cell().empty()) return false;
+      return true;
+    };
     data.store(N_VGetArrayPointer_OpenMP(u));
+    // A combination that comes back not finite or not physical (an extrapolation past
+    // zero pressure somewhere, or the least-squares problem of nearly dependent
+    // increments) ends the acceleration: the plain iteration finishes from the last
+    // image.  (Restarting the acceleration with an empty history instead broke down
+    // again and again on the case that showed it: docs/validation.md section 32.)
     void* kmem = KINCreate(ctx);
     KINSetErrHandlerFn(kmem, quiet, nullptr);
     KINSetMAA(kmem, options_.anderson);
@@ -385,6 +425,11 @@ HarmonicBalanceReport HarmonicBalance::solve(const std::function<void(int, doubl
     KINSetPrintLevel(kmem, 0);
     KINSol(kmem, u, KIN_FP, scale, scale);
     KINFree(&kmem);
+    if (!data.error && !data.done && data.breakdown) {
+      rep.anderson_breakdowns = 1;
+      data.load(data.last.data());
+      for (bool go = true; go;) go = step(data.it++);
+    }
     N_VDestroy(u);
     N_VDestroy(scale);
     SUNContext_Free(&ctx);

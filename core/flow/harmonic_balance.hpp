@@ -61,6 +61,9 @@ struct HarmonicBalanceReport {
   double residual_first = 0.0, residual_last = 0.0;
   double drop() const;
   std::vector<double> history;  // the largest instance residual at each iteration
+  /// Anderson acceleration ended early (a combination not finite or not physical), the
+  /// plain iteration finishing from the last image: 0 or 1.
+  int anderson_breakdowns = 0;
 };
 
 class HarmonicBalance {
