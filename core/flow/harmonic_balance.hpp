@@ -16,7 +16,8 @@
 // of the displacements, and the time derivative in the form V dQ/dt + Q dV/dt with dV/dt
 // the sum of the faces' grid fluxes, which keeps a uniform flow uniform (the GCL).
 // Held half-wave symmetric (solver.impose_symmetry), N = 2K + 2 instances, the second
-// half the mirror images of the first (Q(t + T/2) = mirror(Q(t)), exact at an even N):
+// half the mirror images of the first (Q(t + T/2) = mirror(Q(t)), exact at an even N;
+// a deforming grid's second half the mirror images of the first half's grids):
 // K + 1 solved, D the even-N operator (cot in place of 1/sin).
 // docs/theory.md "Harmonic balance".
 #pragma once
@@ -80,8 +81,9 @@ class HarmonicBalance {
 
   /// Iterates to options.residual_drop or max_iters; `progress` gets (iteration, residual).
   /// Throws DivergenceError when an instance leaves the physical states.
-  /// With solver.impose_symmetry (a rigid grid, a mirror-symmetric wing and motion:
-  /// theta(t + T/2) = -theta(t)) the periodic flow is half-wave symmetric by
+  /// With solver.impose_symmetry (a mirror-symmetric wing and motion: theta(t + T/2) =
+  /// -theta(t); a deforming grid's second half of instances takes the mirror images of
+  /// the first half's points, whatever `deform` gives there) the periodic flow is half-wave symmetric by
   /// construction, Q(t + T/2) = mirror(Q(t)): only the first half of the instances is
   /// iterated, the second half their mirror images.  The symmetric periodic branch,
   /// stable or not, and no antisymmetric mean to drift where its mode is nearly neutral.
