@@ -615,6 +615,27 @@ RunStatus CoupledSimulation::run_harmonic_balance(const std::atomic<bool>* stop)
   double cold_first = 0.0, cold_goal = 0.0;
   // The periodic flow of the roll theta = A sin(w t) (the forced motion, or the free
   // wing's cycle being sought): its instances, loads and first harmonics.
+  // The feedback law's limits must not bind on the cycle: harmonic balance takes it linear.
+  auto check_limits = [&](double A, double w) {
+    const FeedbackGains& g = o.flaps.gains;
+    const std::complex<double> iw(0.0, w);
+    const double command = std::abs(g.kp + iw * g.kd + (g.ki != 0.0 ? g.ki / iw : 0.0)) * A;
+    const double flap = std::abs(g.response(w)) * A, rate = flap * w;
+    auto binds = [&](const char* key, const std::string& what) {
+      throw InputError(key, what + " on the cycle of amplitude " + std::to_string(rad2deg(A)) +
+                                " deg and frequency " + std::to_string(w) +
+                                ": harmonic balance takes the feedback law where its limits do "
+                                "not bind (march this study)");
+    };
+    if (command > g.max_angle || flap > g.max_angle)
+      binds("flaps.max_angle_deg",
+            "the flap command reaches " + std::to_string(rad2deg(std::max(command, flap))) +
+                " deg, past the limit " + std::to_string(rad2deg(g.max_angle)));
+    if (rate > g.max_rate)
+      binds("flaps.max_rate_deg", "the flap rate reaches " + std::to_string(rad2deg(rate)) +
+                                      " deg per unit time, past the limit " +
+                                      std::to_string(rad2deg(g.max_rate)));
+  };
   auto periodic = [&](double A, double w) {
     motion.kind = MotionKind::forced_roll;
     motion.amplitude_deg = rad2deg(A);
@@ -646,26 +667,8 @@ RunStatus CoupledSimulation::run_harmonic_balance(const std::atomic<bool>* stop)
       roll = [shape](double t) { return cycle_roll(shape, t); };
     }
     if (feedback) {
-      // The law's limits must not bind on the cycle: harmonic balance takes it linear.
-      const FeedbackGains& g = o.flaps.gains;
-      flap_G = g.response(w);
-      const std::complex<double> iw(0.0, w);
-      const double command = std::abs(g.kp + iw * g.kd + (g.ki != 0.0 ? g.ki / iw : 0.0)) * A;
-      const double flap = std::abs(flap_G) * A, rate = flap * w;
-      auto binds = [&](const char* key, const std::string& what) {
-        throw InputError(key, what + " at the iterate's amplitude " + std::to_string(rad2deg(A)) +
-                                  " deg and frequency " + std::to_string(w) +
-                                  ": harmonic balance takes the feedback law where its limits do "
-                                  "not bind (march this study)");
-      };
-      if (command > g.max_angle || flap > g.max_angle)
-        binds("flaps.max_angle_deg",
-              "the flap command reaches " + std::to_string(rad2deg(std::max(command, flap))) +
-                  " deg, past the limit " + std::to_string(rad2deg(g.max_angle)));
-      if (rate > g.max_rate)
-        binds("flaps.max_rate_deg", "the flap rate reaches " + std::to_string(rad2deg(rate)) +
-                                        " deg per unit time, past the limit " +
-                                        std::to_string(rad2deg(g.max_rate)));
+      // The law taken linear on the iterates (its limits checked on the cycle found).
+      flap_G = o.flaps.gains.response(w);
       const std::complex<double> G = flap_G;
       deform_instances(
           [A, w, G](double t) {
@@ -736,9 +739,10 @@ RunStatus CoupledSimulation::run_harmonic_balance(const std::atomic<bool>* stop)
         if (!feedback) throw;
         throw InputError(
             "flaps.max_angle_deg",
-            std::string("the cycle's flap deflection folds the grid (") + e.what() + ")");
+            std::string("an iterate's flap deflection folds the grid (") + e.what() + ")");
       }
       if (feedback) {
+        check_limits(hb_cycle_->amplitude, hb_cycle_->frequency);
         // The law's response at the cycle's own frequency (the last flow solve's).
         flap_G = o.flaps.gains.response(hb_cycle_->frequency);
         hb_flap_response_ = flap_G;
