@@ -613,6 +613,22 @@ RunStatus CoupledSimulation::run_harmonic_balance(const std::atomic<bool>* stop)
   const double coupling = feedback ? o.flap_mass().coupling() : 0.0;
   std::complex<double> flap_G(0.0, 0.0);
   double cold_first = 0.0, cold_goal = 0.0;
+  // A flow solve whose instance grids fold (a std::runtime_error of the grid) ends the run
+  // as a bad input naming `key`; interruptions, divergence and input errors pass.
+  auto folds_as_input_error = [](const std::function<void()>& solve, const char* key,
+                                 const std::string& what) {
+    try {
+      solve();
+    } catch (const Interrupted&) {
+      throw;
+    } catch (const DivergenceError&) {
+      throw;
+    } catch (const InputError&) {
+      throw;
+    } catch (const std::runtime_error& e) {
+      throw InputError(key, what + " folds the grid (" + e.what() + ")");
+    }
+  };
   // The periodic flow of the roll theta = A sin(w t) (the forced motion, or the free
   // wing's cycle being sought): its instances, loads and first harmonics.
   // The feedback law's limits must not bind on the cycle: harmonic balance takes it linear.
@@ -723,24 +739,17 @@ RunStatus CoupledSimulation::run_harmonic_balance(const std::atomic<bool>* stop)
       const double w0 = o.cycle_frequency_guess > 0.0 ? o.cycle_frequency_guess
                         : k > 0.0                     ? std::sqrt(k / I)
                                                       : 1.5;
-      try {
+      auto cycle = [&] {
         hb_cycle_ =
             o.cycle_amplitude_deg > 0.0
                 ? free_cycle_at_amplitude(periodic, I, k, deg2rad(o.cycle_amplitude_deg), w0)
                 : free_cycle_at_damping(periodic, I, k, o.dynamics.roll.damping,
                                         deg2rad(o.cycle_amplitude_guess_deg), w0);
-      } catch (const Interrupted&) {
-        throw;
-      } catch (const DivergenceError&) {
-        throw;
-      } catch (const InputError&) {
-        throw;
-      } catch (const std::runtime_error& e) {
-        if (!feedback) throw;
-        throw InputError(
-            "flaps.max_angle_deg",
-            std::string("an iterate's flap deflection folds the grid (") + e.what() + ")");
-      }
+      };
+      if (feedback)
+        folds_as_input_error(cycle, "flaps.max_angle_deg", "an iterate's flap deflection");
+      else
+        cycle();
       if (feedback) {
         check_limits(hb_cycle_->amplitude, hb_cycle_->frequency);
         // The law's response at the cycle's own frequency (the last flow solve's).
@@ -748,19 +757,9 @@ RunStatus CoupledSimulation::run_harmonic_balance(const std::atomic<bool>* stop)
         hb_flap_response_ = flap_G;
       }
     } else if (o.flaps.enabled) {
-      try {
-        periodic(0.0, o.flaps.law.frequency);
-      } catch (const Interrupted&) {
-        throw;
-      } catch (const DivergenceError&) {
-        throw;
-      } catch (const InputError&) {
-        throw;
-      } catch (const std::runtime_error& e) {
-        throw InputError("flaps.amplitude_deg", std::string("a deflection of ") +
-                                                    std::to_string(rad2deg(o.flaps.law.amplitude)) +
-                                                    " degrees folds the grid (" + e.what() + ")");
-      }
+      folds_as_input_error([&] { periodic(0.0, o.flaps.law.frequency); }, "flaps.amplitude_deg",
+                           "a deflection of " + std::to_string(rad2deg(o.flaps.law.amplitude)) +
+                               " degrees");
       // The flaps' derivatives from the instances' moment against theta21.
       hb_flap_derivatives_ = instance_derivatives(
           *hb_, cr, o.flaps.law.amplitude, o.flaps.law.frequency, o.flaps.law.t0, !interrupted);
