@@ -565,9 +565,9 @@ RunStatus CoupledSimulation::run_harmonic_balance(const std::atomic<bool>* stop)
   MotionOptions motion = o.motion;
   // Flaps: each instance's grid is the march's own for the periodic deflection
   // theta21(t) of period T: the ND equations marched at about the study's dt (a whole
-  // number of steps between instances, at most 8) from the undeformed grid through three periods,
-  // the last one sampled at the instances (the deformation lags the wall by its
-  // diffusion; its transient has gone where the displacement is not negligible:
+  // number of steps between instances, at most 8) from the undeformed grid through
+  // three periods, the last one sampled at the instances (the deformation lags the wall
+  // by its diffusion; its transient has gone where the displacement is not negligible:
   // docs/validation.md section 32).  The held wing's flaps follow their sine
   // A sin(k (t - t0)) over the whole period (no start); a free wing's follow the
   // feedback law's steady response to the cycle's roll, theta21 = Im(G(w) A e^{i w t}).
@@ -629,8 +629,6 @@ RunStatus CoupledSimulation::run_harmonic_balance(const std::atomic<bool>* stop)
       throw InputError(key, what + " folds the grid (" + e.what() + ")");
     }
   };
-  // The periodic flow of the roll theta = A sin(w t) (the forced motion, or the free
-  // wing's cycle being sought): its instances, loads and first harmonics.
   // The feedback law's limits must not bind on the cycle: harmonic balance takes it linear.
   auto check_limits = [&](double A, double w) {
     const FeedbackGains& g = o.flaps.gains;
@@ -652,6 +650,8 @@ RunStatus CoupledSimulation::run_harmonic_balance(const std::atomic<bool>* stop)
                                       " deg per unit time, past the limit " +
                                       std::to_string(rad2deg(g.max_rate)));
   };
+  // The periodic flow of the roll theta = A sin(w t) (the forced motion, or the free
+  // wing's cycle being sought): its instances, loads and first harmonics.
   auto periodic = [&](double A, double w) {
     motion.kind = MotionKind::forced_roll;
     motion.amplitude_deg = rad2deg(A);
