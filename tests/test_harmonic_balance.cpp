@@ -642,15 +642,18 @@ TEST(HarmonicBalance, TheFlapsPeriodicFlowMatchesTheTimeMarchOnACoarseGrid) {
   EXPECT_NEAR(ks.Cr_thetadot, ref_dot, 0.01 * std::abs(ref_dot));
 }
 
+// The key an InputError of `f` names ("" when f throws none).
+std::string input_error_key(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.key();
+  }
+  return std::string();
+}
+
 TEST(HarmonicBalance, BadInputIsRefusedNamingTheKey) {
-  auto key_of = [](SimulationOptions o) {
-    try {
-      o.validate();
-    } catch (const InputError& e) {
-      return e.key();
-    }
-    return std::string();
-  };
+  auto key_of = [](const SimulationOptions& o) { return input_error_key([&] { o.validate(); }); };
   SimulationOptions o = forced(2.0, 2.0);
   o.time_method = SimulationOptions::TimeMethod::harmonic_balance;
   EXPECT_EQ(key_of(o), "");
@@ -783,25 +786,17 @@ TEST(HarmonicBalance, AFreeWingsFeedbackFlapsCycleSatisfiesEquation15) {
   EXPECT_GT(std::abs(lambda - cb.damping), 1e-3 * std::abs(cb.damping));
 
   // Bad input: limits that bind on the cycle, an open-loop law, Eq. 14.
-  auto key_of = [](const std::function<void()>& f) {
-    try {
-      f();
-    } catch (const InputError& e) {
-      return e.key();
-    }
-    return std::string();
-  };
   SimulationOptions tight = free_feedback(-0.3);
   tight.flaps.gains.max_angle = deg2rad(1.0);
-  EXPECT_EQ(key_of([&] { CoupledSimulation(tight).run(); }), "flaps.max_angle_deg");
+  EXPECT_EQ(input_error_key([&] { CoupledSimulation(tight).run(); }), "flaps.max_angle_deg");
   SimulationOptions open = free_feedback(-0.3);
   open.flaps.feedback = false;
   open.flaps.law.amplitude = deg2rad(2.0);
   open.flaps.law.frequency = 2.0;
-  EXPECT_EQ(key_of([&] { open.validate(); }), "flaps.law");
+  EXPECT_EQ(input_error_key([&] { open.validate(); }), "flaps.law");
   SimulationOptions eq14 = free_feedback(-0.3);
   eq14.flaps.model = FlapModel::nonlinear;
-  EXPECT_EQ(key_of([&] { eq14.validate(); }), "flaps.model");
+  EXPECT_EQ(input_error_key([&] { eq14.validate(); }), "flaps.model");
 }
 
 }  // namespace

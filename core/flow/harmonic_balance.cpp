@@ -307,15 +307,8 @@ int anderson_map(N_Vector u, N_Vector g, void* user) {
   try {
     const double* in = N_VGetArrayPointer_OpenMP(u);
     const long size = N_VGetLength_OpenMP(u);
-    bool finite = true;
-#pragma omp parallel for schedule(static) reduction(&& : finite)
-    for (long i = 0; i < size; ++i) finite = finite && std::isfinite(in[i]);
-    if (!finite) {
-      d->breakdown = true;
-      return -1;
-    }
     d->load(in);
-    if (!d->physical()) {
+    if (!d->physical()) {  // not finite, or rho or p not positive somewhere
       d->breakdown = true;
       return -1;
     }
