@@ -83,11 +83,13 @@ constexpr std::uint64_t kHistoryMark = 0x57524849'00000001ull;  // "WRHI", versi
 RollHistory run_coupled(const CoupledSetup& setup, const CoupledRequest& r,
                         const std::atomic<bool>* stop) {
   const bool robust = r.condition >= 0;
-  if (!setup.simulation || !setup.start)
-    throw std::invalid_argument("run_coupled: no study or start checkpoint");
-  if (robust && (!setup.conditions || !setup.condition_starts ||
-                 r.condition >= static_cast<int>(setup.conditions->size()) ||
-                 setup.condition_starts->size() != setup.conditions->size()))
+  if (!setup.simulation) throw std::invalid_argument("run_coupled: no study");
+  const bool periodic =
+      setup.simulation->time_method == SimulationOptions::TimeMethod::harmonic_balance;
+  if (!periodic && !setup.start) throw std::invalid_argument("run_coupled: no start checkpoint");
+  if (robust && (!setup.conditions || r.condition >= static_cast<int>(setup.conditions->size()) ||
+                 (!periodic && (!setup.condition_starts ||
+                                setup.condition_starts->size() != setup.conditions->size()))))
     throw std::invalid_argument("run_coupled: no condition " + std::to_string(r.condition));
   const auto c = static_cast<size_t>(r.condition);
   SimulationOptions s =
@@ -97,6 +99,23 @@ RollHistory run_coupled(const CoupledSetup& setup, const CoupledRequest& r,
   s.flaps.feedback = r.control.feedback;
   s.flaps.gains = r.control.gains;
   s.flaps.trigger_after = -1.0;
+  if (periodic) {
+    // The closed loop's limit cycle by harmonic balance, from the steady flow: the cycle
+    // held from t = 0 through t_end.  A loop that leaves no cycle (the iteration's
+    // amplitude falls to zero: the upright wing stable) is the wing at rest, flaps still.
+    try {
+      CoupledSimulation sim(s);
+      if (sim.run(stop) == RunStatus::interrupted)
+        throw Interrupted("evaluation " + r.id + " abandoned");
+      return sim.history().repeated(s.time.t_end);
+    } catch (const NoLimitCycle&) {
+      RollHistory rest;
+      if (s.flaps.enabled) rest.enable_flaps();
+      rest.append({0.0});
+      rest.append({s.time.t_end});
+      return rest;
+    }
+  }
   CoupledSimulation sim(s, robust ? (*setup.condition_starts)[c] : *setup.start);
   if (sim.run(stop) == RunStatus::interrupted)
     throw Interrupted("evaluation " + r.id + " abandoned");

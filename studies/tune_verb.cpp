@@ -372,8 +372,11 @@ void write_plots(const fs::path& out, const std::string& name, const Study& st,
     std::ostringstream gp;
     gp << "set terminal pngcairo size 900,800 font 'Sans,11'\nset grid\nset termoption noenhanced\n"
        << "set datafile separator ','\nset output 'responses.png'\nset multiplot layout 2,1 title '"
-       << name
-       << ": tuned, paper and uncontrolled (coupled simulation)'\nset ylabel 'theta (deg)'\n"
+       << name << ": tuned, paper and uncontrolled ("
+       << (st.time_method == SimulationOptions::TimeMethod::harmonic_balance
+               ? "limit cycles by harmonic balance, held"
+               : "coupled simulation")
+       << ")'\nset ylabel 'theta (deg)'\n"
        << "set xrange [" << std::max(0.0, ts.t0 - 0.5) << ":" << st.time.t_end << "]\n"
        << "set arrow from " << ts.t0 << ", graph 0 to " << ts.t0 << ", graph 1 nohead dt 2\n"
        << "plot '" << uncontrolled.history
@@ -404,22 +407,31 @@ TuneSetup read_setup(const TuneCommand& c) {
   for (const auto& ov : c.overrides) reader.set(ov);
   if (!reader.has_table("tune"))
     throw InputError(c.study.string(), "a tuning study needs a [tune] section");
-  // Harmonic balance solves periodic flows; the tuner's objective is the roll's response
-  // over a window after the flaps start (a transient), so a harmonic-balance study has
-  // nothing to tune here: said before the study's own checks.
-  if (std::string method; reader.text("solver.time_method", method) && method == "harmonic-balance")
-    throw InputError("solver.time_method",
-                     "tune scores the roll's transient after the flaps start, which harmonic "
-                     "balance (periodic flows "
-                     "only) cannot give: tune with \"bdf2\"; the flaps' periodic derivatives by "
-                     "harmonic balance are a "
-                     "sweep (studies/sweep_flap_derivatives_hb.toml)");
   Study st = parse(reader, u.name, /*tune_allowed=*/true);
   if (!st.flaps.enabled)
     throw InputError("flaps.enabled", "a tuning study tunes the flaps: set flaps.enabled = true");
   if (st.motion.kind != MotionKind::free_roll)
     throw InputError("motion.kind", "a tuning study needs the free-rolling wing (\"free-roll\")");
   u.ts = read_tune(reader, st);
+  if (st.time_method == SimulationOptions::TimeMethod::harmonic_balance) {
+    // Each law scored on the closed loop's limit cycle (held over the window), solved by
+    // harmonic balance from the steady flow: no start checkpoint, no reduced model.
+    if (u.ts.fidelity != optim::Fidelity::coupled)
+      throw InputError("tune.fidelity",
+                       "harmonic balance scores each law on its coupled limit cycle: set "
+                       "\"coupled\" (the reduced model's score is a transient)");
+    for (const optim::LawKind& k : u.ts.laws)
+      if (!k.feedback)
+        throw InputError("tune.laws",
+                         "harmonic balance tunes the feedback law only (\"feedback\"): an "
+                         "open-loop law is not periodic in the free wing's cycle");
+    if (!u.ts.checkpoint.empty())
+      throw InputError("tune.checkpoint",
+                       "harmonic balance starts each cycle from the steady flow: leave it out");
+    if (!u.ts.training_history.empty() || !u.ts.model.empty())
+      throw InputError(!u.ts.model.empty() ? "tune.model" : "tune.training_history",
+                       "a reduced model has no part in a harmonic-balance tuning study");
+  }
   for (size_t i = 0; i < u.ts.conditions.size();
        ++i) {  // each condition's study is valid, before any run
     try {
@@ -461,8 +473,10 @@ struct CoupledWorker {
                                    ": the study folder must be on a file system every rank shares");
     return read_checkpoint(f, Grid::make(u.st.geometry, u.st.grid));
   }
-  // A rank above 0: the checkpoints from the study folder.
+  // A rank above 0: the checkpoints from the study folder (a harmonic-balance study
+  // has none: each cycle starts from the steady flow).
   explicit CoupledWorker(TuneSetup setup) : u(std::move(setup)) {
+    if (u.st.time_method == SimulationOptions::TimeMethod::harmonic_balance) return;
     start = read_start(u, "base");
     for (const optim::Condition& cond : u.ts.conditions)
       condition_starts.push_back(cond.changes_flow() ? read_start(u, "base-" + cond.name) : start);
@@ -513,9 +527,10 @@ std::string run_tune_body(const TuneCommand& c) {
 
   optim::TuningContext cx;
   cx.simulation = st;
-  cx.start = start_checkpoint(st, ts, out, name);
+  const bool periodic = st.time_method == SimulationOptions::TimeMethod::harmonic_balance;
+  if (!periodic) cx.start = start_checkpoint(st, ts, out, name);
   for (const optim::Condition& cond : ts.conditions) {
-    if (!cond.changes_flow()) {
+    if (periodic || !cond.changes_flow()) {
       cx.condition_starts.push_back(cx.start);
       continue;
     }
@@ -586,6 +601,8 @@ std::string run_tune_body(const TuneCommand& c) {
   json sum;
   sum["study"] = name;
   sum["fidelity"] = optim::fidelity_name(ts.fidelity);
+  // harmonic-balance: each law scored on its limit cycle, held over the window.
+  sum["time_method"] = periodic ? "harmonic-balance" : "bdf2";
   sum["t0"] = ts.t0;
   sum["window"] = {ts.objective.start, ts.objective.end};
   sum["weights"] = {

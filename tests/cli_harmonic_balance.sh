@@ -122,11 +122,47 @@ print("flaps by harmonic balance ok: Cr_delta %.5f, Cr_deltadot %.5f" % (f["Cr_d
 PY
 [ -s "$work/flaps/instance1_crossflow.vtk" ] || { echo "FAIL: no instance field"; exit 1; }
 cmp -s "$work/flaps/instance0_crossflow.vtk" "$work/flaps/instance1_crossflow.vtk" && { echo "FAIL: instances alike"; exit 1; }
-set +e
-"$bin" tune "$src/studies/tune_conical.toml" --set 'solver.time_method="harmonic-balance"' --out "$work/tune_hb" \
-  > /dev/null 2> "$work/tune_hb.err"
-rc=$?
-set -e
-[ "$rc" = 2 ] && [ "$(wc -l < "$work/tune_hb.err")" = 1 ] && grep -q "solver.time_method: tune scores" "$work/tune_hb.err" &&
-  [ ! -e "$work/tune_hb" ] || { echo "FAIL: tune of a harmonic-balance study: rc $rc, $(cat "$work/tune_hb.err")"; exit 1; }
-echo "tune refuses a harmonic-balance study ok"
+# tune takes a harmonic-balance study of feedback flaps: each law scored on its own limit
+# cycle (40 x 40, K = 1; Kd alone over [-0.5, 0], 4 COBYLA evaluations).  Every score is
+# the cycle that `wingrock run` of the same law finds; the tuned law beats no control.
+hbt=(--set grid.ni=40 --set grid.nj=40 --set solver.harmonics=1 --set solver.impose_symmetry=false
+  --set solver.harmonic_balance_drop=6 --set 'tune.bounds={kp = [0.0, 0.0], kd = [-0.5, 0.0]}'
+  --set tune.max_evaluations=4 --set tune.weights.peak_flap=0.0)
+"$bin" tune "$src/studies/tune_rock_feedback_hb.toml" "${hbt[@]}" --out "$work/tune_hb" > /dev/null 2> "$work/tune_hb.err" ||
+  { echo "FAIL: tune of a harmonic-balance study: $(tail -3 "$work/tune_hb.err")"; exit 1; }
+kd_best=$(python3 -c 'import json,sys; print(repr(json.load(open(sys.argv[1]))["best"]["kd"]))' "$work/tune_hb/summary.json")
+"$bin" run "$src/studies/conical_rock_feedback_hb.toml" "${hbt[@]:0:10}" --set flaps.kd="$kd_best" --set flaps.kp=0.0 \
+  --set dynamics.cycle_amplitude_guess_deg=8 --set output.plots=false --set output.vtk=false \
+  --out "$work/tune_hb_best" > /dev/null 2> "$work/tune_hb_best.err" || { echo "FAIL: run of the tuned law"; cat "$work/tune_hb_best.err"; exit 1; }
+python3 - "$work/tune_hb" "$work/tune_hb_best/summary.json" <<'PY'
+import json, os, sys
+s = json.load(open(os.path.join(sys.argv[1], "summary.json")))
+r = json.load(open(sys.argv[2]))
+assert s["time_method"] == "harmonic-balance" and s["fidelity"] == "coupled", s
+lines = [json.loads(l) for l in open(os.path.join(sys.argv[1], "journal.jsonl"))]
+# A law whose cycle is not found (near onset the balance is flat) fails with the penalty.
+for e in lines:
+    assert e["status"] == "ok" or (e["objective"] == 1000.0 and "dynamics.damping" in e["message"]), e
+assert sum(e["status"] == "ok" for e in lines) >= 4, lines
+# The tuned law's score is its cycle: the half peak-to-peak of the reconstructed period
+# sampled 64 times (within 1 - cos(pi / 64) = 0.12 % of the peak), its largest flap angle.
+p = s["best"]["parts"]
+assert r["limit_cycle"] is True, r
+assert abs(p["amplitude_deg"] - r["amplitude_peak_deg"]) <= 2e-3 * r["amplitude_peak_deg"], (p, r["amplitude_peak_deg"])
+assert abs(p["peak_flap_deg"] - r["flap_max_deg"]) <= 2e-3 * r["flap_max_deg"] + 1e-9, (p, r["flap_max_deg"])
+assert s["objective"] < s["uncontrolled_objective"] - 0.5, (s["objective"], s["uncontrolled_objective"])
+print("tune on the limit cycle: Kd %.4f gives %.3f deg (run: %.3f), uncontrolled %.3f deg, %d evaluations"
+      % (s["best"]["kd"], p["amplitude_deg"], r["amplitude_peak_deg"], s["uncontrolled_objective"], len(lines)))
+PY
+# ... and refuses, in one line writing nothing, what it cannot score on a cycle.
+for bad in "tune.fidelity|--set tune.fidelity=\"multi\"" "tune.laws|--set tune.laws=[\"feedback\",\"sine\"]" \
+           "flaps.law|--set flaps.law=\"sine\""; do
+  want="${bad%%|*}"; arg="${bad#*|}"
+  set +e
+  "$bin" tune "$src/studies/tune_rock_feedback_hb.toml" --set "${arg#--set }" --out "$work/tune_bad" > /dev/null 2> "$work/tune_bad.err"
+  rc=$?
+  set -e
+  [ "$rc" = 2 ] && [ "$(wc -l < "$work/tune_bad.err")" = 1 ] && grep -q "$want" "$work/tune_bad.err" && [ ! -e "$work/tune_bad" ] ||
+    { echo "FAIL: tune of a harmonic-balance study with $arg: rc $rc, $(cat "$work/tune_bad.err")"; exit 1; }
+  echo "ok: $(cat "$work/tune_bad.err")"
+done

@@ -104,21 +104,31 @@ compare_tune() {  # label, ranks, then options
     fail "threaded tune $label: $(tail -3 "$work/tune_$label.err")"
   mpi $n tune "$study" --out "$work/tune_${label}_$n" "$@" > /dev/null 2> "$work/tune_${label}_$n.err" ||
     fail "tune $label on $n ranks: $(tail -3 "$work/tune_${label}_$n.err")"
-  python3 - "$work/tune_$label" "$work/tune_${label}_$n" "$label" "$n" <<'PY' || exit 1
+  python3 - "$work/tune_$label" "$work/tune_${label}_$n" "$label" "$n" "${tune_tol:-0}" <<'PY' || exit 1
 import json, os, sys
 a = json.load(open(os.path.join(sys.argv[1], "summary.json")))
 b = json.load(open(os.path.join(sys.argv[2], "summary.json")))
+tol = float(sys.argv[5])  # relative, in the objectives: 0 is the same bits
+same = lambda x, y: abs(x - y) <= tol * max(abs(x), abs(y))
 assert b["ranks"] == int(sys.argv[4]), b["ranks"]
 assert a["best"] == b["best"], (a["best"], b["best"])
-assert a["objective"] == b["objective"] and a["evaluations"] == b["evaluations"], (a["objective"], b["objective"])
+assert same(a["objective"], b["objective"]) and a["evaluations"] == b["evaluations"], (a["objective"], b["objective"])
 ka = sorted((json.loads(l)["tag"], tuple(json.loads(l)["x"]), json.loads(l)["objective"]) for l in open(os.path.join(sys.argv[1], "journal.jsonl")))
 kb = sorted((json.loads(l)["tag"], tuple(json.loads(l)["x"]), json.loads(l)["objective"]) for l in open(os.path.join(sys.argv[2], "journal.jsonl")))
-assert ka == kb, "the evaluations differ"
+assert [k[:2] for k in ka] == [k[:2] for k in kb] and all(same(x[2], y[2]) for x, y in zip(ka, kb)), "the evaluations differ"
 print("ok: tune %s on %s ranks: best %s, objective %.6f, %d evaluations, as threaded" % (sys.argv[3], sys.argv[4], b["best"]["tag"], b["objective"], b["evaluations"]))
 PY
 }
 for n in 1 2 4; do compare_tune coupled $n --set tune.fidelity=coupled --set tune.max_evaluations=5; done
 compare_tune multi 2
+# A harmonic-balance tuning study (each law scored on its limit cycle): no start
+# checkpoint to share, the same evaluations on two ranks as threaded, to round-off (the
+# Anderson acceleration's dot products sum in an order that depends on the threads: a
+# rank runs one, the threaded study two).  At Kd -0.3 this grid's wing has no cycle
+# (scored 0, the wing at rest).
+study="$src/studies/tune_rock_feedback_hb.toml"
+tune_tol=1e-9 compare_tune hb 2 --set grid.ni=32 --set grid.nj=32 --set solver.harmonics=1 --set solver.impose_symmetry=false \
+  --set solver.harmonic_balance_drop=5 --set 'tune.bounds={kp = [0.0, 0.0], kd = [-0.3, 0.0]}' --set tune.max_evaluations=2
 
 # 5. The verbs that do not use ranks refuse mpirun, with one line from rank 0.
 mpi 2 run "$src/tests/data/forced_roll_small.toml" --out "$work/run2" > /dev/null 2> "$work/run2.err" && fail "run under mpirun exited 0"

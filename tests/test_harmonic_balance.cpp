@@ -143,10 +143,21 @@ TEST(HarmonicBalance, TheFreeCycleOfAReducedModelHasItsKnownFrequencyAndDamping)
     EXPECT_LE(quick.evaluations, 12) << lambda;
     EXPECT_EQ(quick.amplitudes.size(), static_cast<size_t>(quick.evaluations));
   }
-  // A damping above the small-amplitude value a2 has no cycle: refused, naming the key.
+  // A damping above the small-amplitude value a2 has no cycle: the amplitude falls to
+  // zero, refused as NoLimitCycle (the tuner's wing at rest), naming the key.
   try {
     free_cycle_at_damping(derivatives, I, k, a2 + 0.01, deg2rad(10.0), 1.0);
     ADD_FAILURE() << "a damping above onset found a cycle";
+  } catch (const NoLimitCycle& e) {
+    EXPECT_EQ(e.key(), "dynamics.damping");
+  }
+  // A cycle not reached in the flow solves allowed is refused too, but not as one that
+  // vanishes: the tuner scores it as failed.
+  try {
+    free_cycle_at_damping(derivatives, I, k, 0.01, deg2rad(10.0), 1.0, 1e-10, 4);
+    ADD_FAILURE() << "converged in 4 flow solves";
+  } catch (const NoLimitCycle&) {
+    ADD_FAILURE() << "a cycle not converged taken for one that vanishes";
   } catch (const InputError& e) {
     EXPECT_EQ(e.key(), "dynamics.damping");
   }

@@ -95,5 +95,44 @@ TEST(History, ControlledContinuationGainsZeroFlapRowsAndWindowsKeepThem) {
   EXPECT_THROW(h.window(5.0, 6.0), InputError);
 }
 
+// One period (t = 0 .. T, its last row the first's phase) held through t_end: each
+// period's rows the first's, one period on, every column; the period's end row not
+// written twice; the rows reach t_end; and an integral over whole periods n times one.
+TEST(History, APeriodRepeatedHoldsEveryColumnOnePeriodOn) {
+  const double T = 2.0, w = 2.0 * kPi / T;
+  RollHistory one;
+  one.enable_flaps();
+  const int n = 16;
+  for (int i = 0; i <= n; ++i) {
+    const double t = T * i / n;
+    one.append({t, std::sin(w * t), w * std::cos(w * t), 0.0, 0.1 * std::cos(w * t), 1.0, 0.0,
+                0.2 * std::sin(w * t + 1.0), 0.0, 0.0});
+  }
+  const RollHistory r = one.repeated(7.1);
+  ASSERT_GE(r.t.back(), 7.1);
+  EXPECT_LT(r.t[r.size() - 2], 7.1);
+  ASSERT_TRUE(r.has_flaps());
+  for (size_t i = 0; i < r.size(); ++i) {
+    const size_t k = i % n;
+    EXPECT_NEAR(r.t[i], one.t[k] + T * static_cast<double>(i / n), 1e-12);
+    EXPECT_EQ(r.theta[i], one.theta[k]);
+    EXPECT_EQ(r.cr[i], one.cr[k]);
+    EXPECT_EQ(r.flap[i], one.flap[k]);
+    if (i > 0) {
+      EXPECT_GT(r.t[i], r.t[i - 1]);
+    }
+  }
+  auto effort = [](const RollHistory& h, double t1) {
+    double e = 0.0;
+    for (size_t i = 1; i < h.size() && h.t[i] <= t1 + 1e-12; ++i)
+      e += 0.5 * (h.t[i] - h.t[i - 1]) * (h.flap[i] * h.flap[i] + h.flap[i - 1] * h.flap[i - 1]);
+    return e;
+  };
+  EXPECT_NEAR(effort(r, 3.0 * T), 3.0 * effort(one, T), 1e-12);
+  RollHistory single;
+  single.append({0.0});
+  EXPECT_THROW(single.repeated(1.0), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace wr

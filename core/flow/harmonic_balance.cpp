@@ -495,11 +495,12 @@ FreeCycle free_cycle_at_damping(
     fc.frequencies.push_back(x(1));
     return Eigen::Vector2d(inertia * x(1) * x(1) - stiffness + cr_theta, cr_thetadot - damping);
   };
-  auto refuse = [&](const Eigen::Vector2d& x, const char* why) {
+  auto refuse = [&](const Eigen::Vector2d& x, const char* why, bool vanishes = false) {
     std::ostringstream os;
     os << "no limit cycle of damping " << damping << " found from amplitude " << A0 * 180.0 / kPi
        << " deg: " << why << " (amplitude " << x(0) * 180.0 / kPi << " deg, frequency " << x(1)
        << ")";
+    if (vanishes) throw NoLimitCycle("dynamics.damping", os.str());
     throw InputError("dynamics.damping", os.str());
   };
   Eigen::Vector2d x(A0, w0);
@@ -527,7 +528,8 @@ FreeCycle free_cycle_at_damping(
       refuse(xn,
              xn(0) > A_max
                  ? "the amplitude grows past 90 deg"
-                 : "the amplitude falls to zero (a damping above the onset value has no cycle)");
+                 : "the amplitude falls to zero (a damping above the onset value has no cycle)",
+             !(xn(0) > A_max));
     double tn = 0.0, dn = 0.0;
     const Eigen::Vector2d fn = F(xn, tn, dn);
     // Broyden's rank-one update.

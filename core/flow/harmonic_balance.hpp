@@ -175,15 +175,24 @@ void add_roll_harmonics(FreeCycle& cycle, const std::vector<double>& moment, dou
 /// theta, its rate and acceleration at t of the cycle: A sin(w t) and its harmonics.
 RollState cycle_roll(const FreeCycle& cycle, double t, double* acceleration = nullptr);
 
+/// What free_cycle_at_damping throws when its iteration's amplitude falls to zero: the
+/// damping sought lies above the small-amplitude onset value, so the upright wing is
+/// stable and has no cycle near the start (an InputError naming dynamics.damping, so a
+/// run still ends on it in one line; the tuner scores it as the wing at rest).
+class NoLimitCycle : public InputError {
+ public:
+  using InputError::InputError;
+};
+
 /// The limit cycle of a free wing of a given bearing damping lambda (amplitude and
 /// frequency unknown): the same first-harmonic balance,
 ///   F1 = I w^2 - k + Cr_theta(A, w) = 0,   F2 = Cr_thetadot(A, w) - lambda = 0,
 /// solved for (A, w) by Broyden's method from (A0, w0), its first Jacobian by forward
 /// differences (2 extra flow solves), so that every flow solve after the first three
 /// moves both unknowns.  Converged when the step is below `tolerance` relative in both.
-/// Throws InputError (naming dynamics.damping) when the amplitude leaves (0, 90) deg or
-/// the iteration has not converged in max_evaluations: a damping above the
-/// small-amplitude onset value has no cycle.
+/// Throws InputError (naming dynamics.damping) when the amplitude grows past 90 deg or
+/// the iteration has not converged in max_evaluations, and NoLimitCycle when the
+/// amplitude falls to zero: a damping above the small-amplitude onset value has no cycle.
 FreeCycle free_cycle_at_damping(
     const std::function<std::pair<double, double>(double, double)>& derivatives, double inertia,
     double stiffness, double damping, double A0, double w0, double tolerance = 1e-4,

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <map>
 #include <sstream>
+#include <stdexcept>
 
 #include "core/types.hpp"
 
@@ -61,6 +62,32 @@ RollHistory RollHistory::window(double t0, double t1) const {
       w.append(r);
     }
   return w;
+}
+
+RollHistory RollHistory::repeated(double t_end) const {
+  if (t.size() < 2 || !(t.back() > t.front()))
+    throw std::invalid_argument("RollHistory::repeated: not one period");
+  auto at = [](const std::vector<double>& c, size_t i) { return i < c.size() ? c[i] : 0.0; };
+  const double T = t.back() - t.front();
+  RollHistory r;
+  if (has_flaps()) r.enable_flaps();
+  // Each period's rows but its last (the next period's first), until a row reaches t_end.
+  for (long p = 0;; ++p)
+    for (size_t i = 0; i + 1 < t.size(); ++i) {
+      const double ti = t[i] + static_cast<double>(p) * T;
+      Row row{ti,
+              at(theta, i),
+              at(rate, i),
+              at(acceleration, i),
+              at(cr, i),
+              at(cn, i),
+              at(subiteration_drop, i)};
+      row.flap = at(flap, i);
+      row.flap_rate = at(flap_rate, i);
+      row.flap_acc = at(flap_acc, i);
+      r.append(row);
+      if (ti >= t_end) return r;
+    }
 }
 
 std::vector<double> RollHistory::theta_deg() const {

@@ -40,6 +40,10 @@ struct RollHistory {
   void truncate(size_t n);
   /// The rows with t in [t0, t1]; throws InputError when the window holds no data.
   RollHistory window(double t0, double t1) const;
+  /// One period's history (its last row the first's phase, one period on, as a
+  /// harmonic-balance run writes it) repeated from its start through t_end: the cycle
+  /// held.  Throws std::invalid_argument for fewer than two rows or no period.
+  RollHistory repeated(double t_end) const;
   /// theta in degrees (the limit-cycle analysis' unit).
   std::vector<double> theta_deg() const;
 
