@@ -145,7 +145,7 @@ for e in lines:
     assert e["status"] == "ok" or (e["objective"] == 1000.0 and "dynamics.damping" in e["message"]), e
 assert sum(e["status"] == "ok" for e in lines) >= 4, lines
 # The tuned law's score is its cycle: the half peak-to-peak of the reconstructed period
-# sampled 64 times (within 1 - cos(pi / 64) = 0.12 % of the peak), its largest flap angle.
+# sampled 512 times (within 1 - cos(pi / 512) of the peak), its largest flap angle.
 p = s["best"]["parts"]
 assert r["limit_cycle"] is True, r
 assert abs(p["amplitude_deg"] - r["amplitude_peak_deg"]) <= 2e-3 * r["amplitude_peak_deg"], (p, r["amplitude_peak_deg"])

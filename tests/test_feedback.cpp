@@ -183,6 +183,68 @@ TEST(FlapFeedback, SinusoidalRollGivesTheLawsFrequencyResponse) {
   EXPECT_NEAR(std::abs(d.response(2.0) - std::complex<double>(0.0, -1.0)), 0.0, 1e-15);
 }
 
+// The law's periodic response with its angle limit clipping the command
+// (FeedbackGains::periodic_response, what harmonic balance moves the flaps by):
+// - proportional alone, no lag: the first harmonic is the classical describing function
+//   of the saturation, N(a) = (2 / pi) (asin(L / a) + (L / a) sqrt(1 - (L / a)^2));
+// - a command inside the limit: G(w) A alone;
+// - with rate gain, delay and lag: the sampled law of the march (FlapFeedback, its
+//   clipping and lag as marched) driven by the roll settles to it, the gap first order
+//   in the step.
+TEST(FlapFeedback, TheClippedLawsPeriodicResponseIsTheMarchedOnes) {
+  const double A = 0.2, w = 1.6;
+  FeedbackGains p;
+  p.kp = 1.5;
+  for (double ratio : {0.3, 0.6, 0.9}) {
+    p.max_angle = ratio * p.kp * A;
+    const auto F = p.periodic_response(A, w, 127);
+    const double r = ratio;
+    const double N = 2.0 / kPi * (std::asin(r) + r * std::sqrt(1.0 - r * r));
+    EXPECT_NEAR(F[1].real(), -p.kp * A * N, 1e-6 * p.kp * A) << ratio;
+    EXPECT_NEAR(F[1].imag(), 0.0, 1e-12) << ratio;
+    EXPECT_NEAR(std::abs(F[2]), 0.0, 1e-12) << ratio;  // half-wave symmetric: no even ones
+    EXPECT_GT(std::abs(F[3]), 1e-3 * std::abs(F[1])) << ratio;
+  }
+  FeedbackGains g;
+  g.kp = 0.8;
+  g.kd = -1.3;
+  g.delay = 0.15;
+  g.lag = 0.2;
+  const auto linear = g.periodic_response(A, w, 31);
+  EXPECT_EQ(linear[1], g.response(w) * A);
+  for (size_t n = 2; n < linear.size(); ++n) EXPECT_EQ(linear[n], 0.0);
+  const std::complex<double> iw(0.0, w);
+  g.max_angle = 0.5 * std::abs((g.kp + iw * g.kd) * A);  // the command clipped at half its peak
+  const auto F = g.periodic_response(A, w, 127);
+  auto gap = [&](double dt) {
+    const double T = 2.0 * kPi / w;
+    const int per = static_cast<int>(std::lround(T / dt));
+    const double h = T / per;
+    FlapFeedback law(g, h);
+    double worst = 0.0;
+    for (int i = 0; i < 14 * per; ++i) {
+      const double t = i * h;
+      law.advance(t, A * std::sin(w * t), A * w * std::cos(w * t));
+      if (i >= 12 * per)
+        worst =
+            std::max(worst, std::abs(law.state().flap.angle - periodic_flap(F, w, t + h).angle));
+    }
+    return worst / g.max_angle;
+  };
+  const double e1 = gap(2e-3), e2 = gap(1e-3);
+  std::printf(
+      "clipped at half the command: the march's flap within %.2e (dt 2e-3), %.2e (1e-3) of the "
+      "limit\n",
+      e1, e2);
+  EXPECT_LT(e1, 0.01);
+  EXPECT_GT(e1 / e2, 1.6);
+  EXPECT_LT(e1 / e2, 2.4);
+  double peak = 0.0;
+  for (int m = 0; m < 4096; ++m)
+    peak = std::max(peak, std::abs(periodic_flap(F, w, 2.0 * kPi / w * m / 4096).angle));
+  EXPECT_LT(peak, g.max_angle * (1.0 + 1e-3));
+}
+
 TEST(FlapFeedback, BadSettingsAreOneLineErrors) {
   FeedbackGains g;
   g.delay = -0.1;

@@ -720,8 +720,9 @@ TEST(HarmonicBalance, BadInputIsRefusedNamingTheKey) {
 // period must satisfy the march's own Eq. 15 (wing_flap_acceleration: the flaps'
 // inertial reaction with the march's sign) at the first harmonic; the flaps' history is
 // the law's response to the roll's first harmonic; and with zero gains the flaps stay
-// still and the cycle is the flapless one.  Limits that bind, an open-loop law and the
-// nonlinear Eq. 14 are refused in one line.
+// still and the cycle is the flapless one.  An angle limit that clips the command is
+// solved; a rate limit that binds, an open-loop law and the nonlinear Eq. 14 are
+// refused in one line.
 SimulationOptions free_feedback(double kd) {
   SimulationOptions o = forced(2.0, 2.0);
   o.motion.kind = MotionKind::free_roll;
@@ -796,10 +797,43 @@ TEST(HarmonicBalance, AFreeWingsFeedbackFlapsCycleSatisfiesEquation15) {
   // The rate feedback changes the sustaining damping.
   EXPECT_GT(std::abs(lambda - cb.damping), 1e-3 * std::abs(cb.damping));
 
-  // Bad input: limits that bind on the cycle, an open-loop law, Eq. 14.
+  // The angle limit clipping the command (1 deg against the law's 4-5): the flaps follow
+  // the clipped law's periodic response, within the limit, and the cycle still satisfies
+  // Eq. 15 at the first harmonic (the flaps' reaction now the clipped law's first
+  // harmonic), with a damping between the free flaps' and the still ones'.
   SimulationOptions tight = free_feedback(-0.3);
   tight.flaps.gains.max_angle = deg2rad(1.0);
-  EXPECT_EQ(input_error_key([&] { CoupledSimulation(tight).run(); }), "flaps.max_angle_deg");
+  CoupledSimulation clipped(tight);
+  ASSERT_EQ(clipped.run(), RunStatus::finished);
+  const FreeCycle cc = *clipped.summary().harmonic_balance_cycle;
+  const auto F = tight.flaps.gains.periodic_response(cc.amplitude, cc.frequency, 127);
+  const RollHistory& hc = clipped.history();
+  double rs = 0.0, rc = 0.0, as = 0.0, peak = 0.0;
+  for (size_t m = 0; m + 1 < hc.size(); ++m) {
+    const double t = hc.t[m];
+    EXPECT_NEAR(hc.flap[m], periodic_flap(F, cc.frequency, t).angle, 1e-12);
+    peak = std::max(peak, std::abs(hc.flap[m]));
+    const FlapMotion f{hc.flap[m], hc.flap_rate[m], hc.flap_acc[m]};
+    const double acc = wing_flap_acceleration(p, FlapModel::linear, cc.damping, 0.0, hc.theta[m],
+                                              hc.rate[m], hc.cr[m], f);
+    rs += (hc.acceleration[m] - acc) * std::sin(cc.frequency * t);
+    rc += (hc.acceleration[m] - acc) * std::cos(cc.frequency * t);
+    as += hc.acceleration[m] * std::sin(cc.frequency * t);
+  }
+  const double clipped_residual = std::hypot(rs, rc) / std::abs(as);
+  std::printf(
+      "clipped at 1 deg: w %.5f, lambda %.5f (free %.5f, still %.5f), flap peak %.3f deg, "
+      "Eq. 15's first-harmonic residual %.2e\n",
+      cc.frequency, cc.damping, lambda, cb.damping, rad2deg(peak), clipped_residual);
+  EXPECT_LT(clipped_residual, 1e-4);
+  EXPECT_LE(peak, deg2rad(1.0) * (1.0 + 1e-3));
+  EXPECT_GT(peak, deg2rad(0.9));
+  EXPECT_GT(std::abs(cc.damping - cb.damping), 1e-3 * std::abs(cb.damping));
+  EXPECT_LT(std::abs(cc.damping - cb.damping), std::abs(lambda - cb.damping));
+  // Bad input: a rate limit that binds on the cycle, an open-loop law, Eq. 14.
+  SimulationOptions slow = free_feedback(-0.3);
+  slow.flaps.gains.max_rate = deg2rad(1.0);
+  EXPECT_EQ(input_error_key([&] { CoupledSimulation(slow).run(); }), "flaps.max_rate_deg");
   SimulationOptions open = free_feedback(-0.3);
   open.flaps.feedback = false;
   open.flaps.law.amplitude = deg2rad(2.0);

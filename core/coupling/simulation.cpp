@@ -606,12 +606,16 @@ RunStatus CoupledSimulation::run_harmonic_balance(const std::atomic<bool>* stop)
         [&law](double t) { return law.amplitude * std::sin(law.frequency * (t - law.t0)); },
         2.0 * kPi / law.frequency);
   }
-  // A free wing's feedback flaps: the law's response G at the cycle's frequency, and
-  // the flaps' inertial reaction in Eq. 15, -A_c theta21'' = A_c w^2 theta21, which adds
-  // A_c w^2 Re G to the balance's Cr_theta and A_c w Im G to its Cr_thetadot.
+  // A free wing's feedback flaps: the law's periodic response to the roll's first
+  // harmonic (its angle limit clipping the command: FeedbackGains::periodic_response),
+  // F_n, and the flaps' inertial reaction in Eq. 15, -A_c theta21'' = A_c w^2 theta21 at
+  // the first harmonic, which adds A_c w^2 Re G to the balance's Cr_theta and A_c w Im G
+  // to its Cr_thetadot, G = F_1 / A (the describing function of the clipped law).
   const bool feedback = free && o.flaps.enabled;
   const double coupling = feedback ? o.flap_mass().coupling() : 0.0;
+  constexpr int kFlapHarmonics = 127;
   std::complex<double> flap_G(0.0, 0.0);
+  std::vector<std::complex<double>> flap_F;
   double cold_first = 0.0, cold_goal = 0.0;
   // A flow solve whose instance grids fold (a std::runtime_error of the grid) ends the run
   // as a bad input naming `key`; interruptions, divergence and input errors pass.
@@ -629,26 +633,23 @@ RunStatus CoupledSimulation::run_harmonic_balance(const std::atomic<bool>* stop)
       throw InputError(key, what + " folds the grid (" + e.what() + ")");
     }
   };
-  // The feedback law's limits must not bind on the cycle: harmonic balance takes it linear.
+  // The feedback law's rate limit must not bind on the cycle (its angle limit clips the
+  // command, which harmonic balance takes; a rate limit makes the flap depend on its own
+  // past).  The flap's largest rate from its harmonics, 16 samples a harmonic.
   auto check_limits = [&](double A, double w) {
     const FeedbackGains& g = o.flaps.gains;
-    const std::complex<double> iw(0.0, w);
-    const double command = std::abs(g.kp + iw * g.kd + (g.ki != 0.0 ? g.ki / iw : 0.0)) * A;
-    const double flap = std::abs(g.response(w)) * A, rate = flap * w;
-    auto binds = [&](const char* key, const std::string& what) {
-      throw InputError(key, what + " on the cycle of amplitude " + std::to_string(rad2deg(A)) +
-                                " deg and frequency " + std::to_string(w) +
-                                ": harmonic balance takes the feedback law where its limits do "
-                                "not bind (march this study)");
-    };
-    if (command > g.max_angle || flap > g.max_angle)
-      binds("flaps.max_angle_deg",
-            "the flap command reaches " + std::to_string(rad2deg(std::max(command, flap))) +
-                " deg, past the limit " + std::to_string(rad2deg(g.max_angle)));
+    double rate = 0.0;
+    const int samples = 16 * kFlapHarmonics;
+    for (int m = 0; m < samples; ++m)
+      rate = std::max(rate, std::abs(periodic_flap(flap_F, w, 2.0 * kPi / w * m / samples).rate));
     if (rate > g.max_rate)
-      binds("flaps.max_rate_deg", "the flap rate reaches " + std::to_string(rad2deg(rate)) +
-                                      " deg per unit time, past the limit " +
-                                      std::to_string(rad2deg(g.max_rate)));
+      throw InputError("flaps.max_rate_deg",
+                       "the flap rate reaches " + std::to_string(rad2deg(rate)) +
+                           " deg per unit time, past the limit " +
+                           std::to_string(rad2deg(g.max_rate)) + " on the cycle of amplitude " +
+                           std::to_string(rad2deg(A)) + " deg and frequency " + std::to_string(w) +
+                           ": harmonic balance takes the feedback law where its rate limit does "
+                           "not bind (march this study)");
   };
   // The periodic flow of the roll theta = A sin(w t) (the forced motion, or the free
   // wing's cycle being sought): its instances, loads and first harmonics.
@@ -683,14 +684,11 @@ RunStatus CoupledSimulation::run_harmonic_balance(const std::atomic<bool>* stop)
       roll = [shape](double t) { return cycle_roll(shape, t); };
     }
     if (feedback) {
-      // The law taken linear on the iterates (its limits checked on the cycle found).
-      flap_G = o.flaps.gains.response(w);
-      const std::complex<double> G = flap_G;
-      deform_instances(
-          [A, w, G](double t) {
-            return A * (G.real() * std::sin(w * t) + G.imag() * std::cos(w * t));
-          },
-          2.0 * kPi / w);
+      // The law's response with its angle limit (its rate limit checked on the cycle found).
+      flap_F = o.flaps.gains.periodic_response(A, w, kFlapHarmonics);
+      flap_G = flap_F[1] / A;
+      const std::vector<std::complex<double>>& F = flap_F;
+      deform_instances([&F, w](double t) { return periodic_flap(F, w, t).angle; }, 2.0 * kPi / w);
     }
     hb_ = std::make_unique<HarmonicBalance>(solver_->grid(), o.flow, o.solver, *solver_, roll, w,
                                             ho, flap_points);
@@ -751,10 +749,12 @@ RunStatus CoupledSimulation::run_harmonic_balance(const std::atomic<bool>* stop)
       else
         cycle();
       if (feedback) {
+        // The law's response on the cycle found (the last flow solve's).
+        flap_F = o.flaps.gains.periodic_response(hb_cycle_->amplitude, hb_cycle_->frequency,
+                                                 kFlapHarmonics);
+        flap_G = flap_F[1] / hb_cycle_->amplitude;
         check_limits(hb_cycle_->amplitude, hb_cycle_->frequency);
-        // The law's response at the cycle's own frequency (the last flow solve's).
-        flap_G = o.flaps.gains.response(hb_cycle_->frequency);
-        hb_flap_response_ = flap_G;
+        hb_flap_series_ = flap_F;
       }
     } else if (o.flaps.enabled) {
       folds_as_input_error([&] { periodic(0.0, o.flaps.law.frequency); }, "flaps.amplitude_deg",
@@ -785,26 +785,30 @@ RunStatus CoupledSimulation::run_harmonic_balance(const std::atomic<bool>* stop)
   // A free cycle's roll with its higher harmonics (first order, from the last flow's
   // moment at the instances, which is that of the cycle found).
   // A mirror-symmetric steady start (and no flaps: refused) makes the cycle half-wave
-  // symmetric: its even harmonics are aliases, left out.
+  // symmetric: its even harmonics are aliases, left out.  Clipped feedback flaps carry
+  // harmonics of their own, whose inertial reaction drives the roll's too.
   if (hb_cycle_ && !cr.empty())
     add_roll_harmonics(*hb_cycle_, cr, o.dynamics.roll.inertia, hb_cycle_->damping,
-                       o.dynamics.roll.stiffness, start_symmetric_.value_or(false));
+                       o.dynamics.roll.stiffness, start_symmetric_.value_or(false),
+                       feedback ? &flap_F : nullptr, coupling);
   // One period reconstructed from the instances.
   history_ = RollHistory{};
   if (o.flaps.enabled) history_.enable_flaps();
   if (hb_ && !cr.empty()) {
     const double w = hb_->omega(), T = 2.0 * kPi / w;
-    const int samples = std::max(8 * hb_->instances(), 64);
+    // Feedback flaps: enough samples to resolve the clipped law's harmonics (so that the
+    // period's sums over the samples hold no aliases of them).
+    const int samples =
+        std::max({8 * hb_->instances(), 64, feedback && hb_cycle_ ? 4 * (kFlapHarmonics + 1) : 0});
     for (int s = 0; s <= samples; ++s) {
       const double t = T * s / samples;
       double acc = 0.0;
       const RollState st = hb_cycle_ ? cycle_roll(*hb_cycle_, t, &acc) : motion.at(t, &acc);
       FlapMotion f{0.0, 0.0, 0.0};
       if (feedback && hb_cycle_) {
-        // The flaps' first harmonic, Im(G A e^{i w t}).
-        const std::complex<double> z =
-            flap_G * hb_cycle_->amplitude * std::exp(std::complex<double>(0.0, w * t));
-        f = {z.imag(), (std::complex<double>(0.0, w) * z).imag(), (-w * w * z).imag()};
+        // The flaps' periodic response (their first harmonic Im(G A e^{i w t}) unless the
+        // angle limit clips the command).
+        f = periodic_flap(flap_F, w, t);
       } else if (o.flaps.enabled) {
         const FlapLaw& law = o.flaps.law;
         const double ph = law.frequency * (t - law.t0);
@@ -975,12 +979,28 @@ RunSummary CoupledSimulation::summary() const {
         // The period's instances: their deflections and their grids (a free wing's
         // feedback flaps: the law's response to the cycle's first harmonic, acting
         // throughout the period).
-        const double A = hb_flap_response_ && hb_cycle_
-                             ? std::abs(*hb_flap_response_) * hb_cycle_->amplitude
-                             : std::abs(o.flaps.law.amplitude);
-        r.flap_effort = 0.5 * A * A * 2.0 * kPi / hb_->omega();
-        r.flap_max_deg = rad2deg(A);
-        r.flap_t0 = hb_flap_response_ ? 0.0 : o.flaps.law.t0;
+        const double w = hb_->omega();
+        if (hb_flap_series_ && hb_cycle_) {
+          // The clipped law's harmonics: Parseval for the effort, samples for the peak.
+          double e = 0.0, peak = 0.0;
+          for (const auto& F : *hb_flap_series_) e += 0.5 * std::norm(F) * 2.0 * kPi / w;
+          const auto& Fs = *hb_flap_series_;
+          const bool linear =
+              std::all_of(Fs.begin() + 2, Fs.end(), [](const auto& F) { return F == 0.0; });
+          const int samples = linear ? 0 : 16 * static_cast<int>(Fs.size());
+          if (linear) peak = std::abs(Fs[1]);  // the law's first harmonic alone: |G| A
+          for (int m = 0; m < samples; ++m)
+            peak = std::max(
+                peak,
+                std::abs(periodic_flap(*hb_flap_series_, w, 2.0 * kPi / w * m / samples).angle));
+          r.flap_effort = e;
+          r.flap_max_deg = rad2deg(peak);
+        } else {
+          const double A = std::abs(o.flaps.law.amplitude);
+          r.flap_effort = 0.5 * A * A * 2.0 * kPi / w;
+          r.flap_max_deg = rad2deg(A);
+        }
+        r.flap_t0 = hb_flap_series_ ? 0.0 : o.flaps.law.t0;
         double worst = 1.0;
         for (int m = 0; m < hb_->instances(); ++m)
           worst = std::min(worst, grid_quality(hb_->solver(m).grid(), base_).min_volume_ratio);

@@ -302,7 +302,7 @@ class CoupledSimulation {
   std::optional<FreeCycle> hb_cycle_;
   /// A free wing's feedback flaps: the law's response at the cycle's frequency (theta21 =
   /// Im(G A e^{i w t})).
-  std::optional<std::complex<double>> hb_flap_response_;
+  std::optional<std::vector<std::complex<double>>> hb_flap_series_;  // theta21's harmonics F_n
 };
 
 }  // namespace wr

@@ -29,6 +29,58 @@ std::complex<double> FeedbackGains::response(double w) const {
   return -(kp + iw * kd + ki / iw) * std::exp(-iw * delay) / (1.0 + iw * lag);
 }
 
+std::vector<std::complex<double>> FeedbackGains::periodic_response(double A, double w,
+                                                                   int harmonics) const {
+  if (!(w > 0.0) || harmonics < 1)
+    throw std::invalid_argument("FeedbackGains::periodic_response: w > 0 and harmonics >= 1");
+  std::vector<std::complex<double>> F(static_cast<size_t>(harmonics) + 1, 0.0);
+  const std::complex<double> iw(0.0, w);
+  const std::complex<double> Gc = -(kp + iw * kd + ki / iw) * std::exp(-iw * delay);
+  if (!(std::abs(Gc) * std::abs(A) > max_angle)) {
+    F[1] = response(w) * A;
+    return F;
+  }
+  // The clipped command's harmonics: b_n sin + a_n cos, so Im(F e^{i n w t}) with
+  // F = b_n + i a_n; sin(n w t_m) from one table of the M angles 2 pi k / M.
+  const int M = 32 * (harmonics + 1);
+  std::vector<double> sn(static_cast<size_t>(M)), cs(static_cast<size_t>(M));
+  for (int k = 0; k < M; ++k) {
+    sn[static_cast<size_t>(k)] = std::sin(2.0 * kPi * k / M);
+    cs[static_cast<size_t>(k)] = std::cos(2.0 * kPi * k / M);
+  }
+  std::vector<double> a(F.size(), 0.0), b(F.size(), 0.0);
+  const std::complex<double> c1 = Gc * A;
+  for (int m = 0; m < M; ++m) {
+    const size_t mm = static_cast<size_t>(m);
+    const double u = std::clamp(c1.real() * sn[mm] + c1.imag() * cs[mm], -max_angle, max_angle);
+    for (int n = 1; n <= harmonics; ++n) {
+      const size_t k = static_cast<size_t>((static_cast<long>(n) * m) % M);
+      a[static_cast<size_t>(n)] += u * cs[k];
+      b[static_cast<size_t>(n)] += u * sn[k];
+    }
+  }
+  for (int n = 1; n <= harmonics; ++n) {
+    const size_t i = static_cast<size_t>(n);
+    F[i] = std::complex<double>(b[i], a[i]) * (2.0 / M) / (1.0 + static_cast<double>(n) * iw * lag);
+  }
+  return F;
+}
+
+FlapMotion periodic_flap(const std::vector<std::complex<double>>& F, double w, double t) {
+  FlapMotion f{0.0, 0.0, 0.0};
+  const std::complex<double> z1 = std::exp(std::complex<double>(0.0, w * t));
+  std::complex<double> z = 1.0;
+  for (size_t n = 1; n < F.size(); ++n) {
+    z *= z1;
+    const double nw = static_cast<double>(n) * w;
+    const std::complex<double> v = F[n] * z;
+    f.angle += v.imag();
+    f.rate += nw * v.real();
+    f.acceleration -= nw * nw * v.imag();
+  }
+  return f;
+}
+
 FlapFeedback::FlapFeedback(const FeedbackGains& gains, double dt) : gains_(gains), dt_(dt) {
   gains_.validate();
   if (!(dt > 0.0)) throw InputError("time.dt", "the feedback law needs a positive step");

@@ -559,7 +559,8 @@ FreeCycle free_cycle_at_damping(
 }
 
 void add_roll_harmonics(FreeCycle& c, const std::vector<double>& moment, double inertia,
-                        double damping, double stiffness, bool odd_only) {
+                        double damping, double stiffness, bool odd_only,
+                        const std::vector<std::complex<double>>* flap, double coupling) {
   const int N = static_cast<int>(moment.size()), K = (N - 1) / 2;
   const double w = c.frequency;
   c.harmonic_cos.assign(static_cast<size_t>(K + 1), 0.0);
@@ -573,6 +574,13 @@ void add_roll_harmonics(FreeCycle& c, const std::vector<double>& moment, double 
       const double ph = 2.0 * kPi * n * m / N;
       a += 2.0 * moment[static_cast<size_t>(m)] * std::cos(ph) / N;
       b += 2.0 * moment[static_cast<size_t>(m)] * std::sin(ph) / N;
+    }
+    // The flaps' reaction coupling (n w)^2 theta21_n, theta21_n = Re F_n sin + Im F_n cos.
+    if (flap && static_cast<size_t>(n) < flap->size()) {
+      const std::complex<double> F = (*flap)[static_cast<size_t>(n)];
+      const double r = coupling * n * n * w * w;
+      a += r * F.imag();
+      b += r * F.real();
     }
     const std::complex<double> Theta =
         std::complex<double>(a, -b) /

@@ -24,6 +24,7 @@
 
 #include <Eigen/Dense>
 #include <atomic>
+#include <complex>
 #include <functional>
 #include <memory>
 #include <vector>
@@ -167,10 +168,14 @@ FreeCycle free_cycle_at_amplitude(
 /// the flow's response to theta_n itself left out (second order: theta_n is a few per
 /// cent of A).  A half-wave-symmetric cycle (a mirror-symmetric wing and flow:
 /// C_r(t + T/2) = -C_r(t)) has no even harmonics, so with `odd_only` the even ones, which
-/// are then the aliases of odd harmonics above K (n = N - m), are left out.  Fills
-/// cycle's harmonic_* and peak_amplitude.
+/// are then the aliases of odd harmonics above K (n = N - m), are left out.  With
+/// `flap` (feedback flaps' harmonics, theta21 = sum Im(F_n e^{i n w t})) each harmonic's
+/// moment gains the flaps' inertial reaction of Eq. 15, coupling (n w)^2 theta21_n.
+/// Fills cycle's harmonic_* and peak_amplitude.
 void add_roll_harmonics(FreeCycle& cycle, const std::vector<double>& moment, double inertia,
-                        double damping, double stiffness, bool odd_only = false);
+                        double damping, double stiffness, bool odd_only = false,
+                        const std::vector<std::complex<double>>* flap = nullptr,
+                        double coupling = 0.0);
 
 /// theta, its rate and acceleration at t of the cycle: A sin(w t) and its harmonics.
 RollState cycle_roll(const FreeCycle& cycle, double t, double* acceleration = nullptr);
