@@ -156,7 +156,7 @@ print("tune on the limit cycle: Kd %.4f gives %.3f deg (run: %.3f), uncontrolled
 PY
 # ... and refuses, in one line writing nothing, what it cannot score on a cycle.
 for bad in "tune.fidelity|--set tune.fidelity=\"multi\"" "tune.laws|--set tune.laws=[\"feedback\",\"sine\"]" \
-           "flaps.law|--set flaps.law=\"sine\""; do
+           "flaps.kp: gains, delay, lag and limits belong to flaps.law|--set flaps.law=\"sine\""; do
   want="${bad%%|*}"; arg="${bad#*|}"
   set +e
   "$bin" tune "$src/studies/tune_rock_feedback_hb.toml" --set "${arg#--set }" --out "$work/tune_bad" > /dev/null 2> "$work/tune_bad.err"

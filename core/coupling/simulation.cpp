@@ -570,7 +570,8 @@ RunStatus CoupledSimulation::run_harmonic_balance(const std::atomic<bool>* stop)
   // by its diffusion; its transient has gone where the displacement is not negligible:
   // docs/validation.md section 32).  The held wing's flaps follow their sine
   // A sin(k (t - t0)) over the whole period (no start); a free wing's follow the
-  // feedback law's steady response to the cycle's roll, theta21 = Im(G(w) A e^{i w t}).
+  // feedback law's periodic response to the cycle's roll (Im(G(w) A e^{i w t}) unless
+  // the angle limit clips the command).
   std::function<std::vector<Vec3>(double)> flap_points;
   std::vector<std::vector<Vec3>> instance_points;
   auto deform_instances = [&](const std::function<double(double)>& deflection, double T) {
@@ -635,13 +636,10 @@ RunStatus CoupledSimulation::run_harmonic_balance(const std::atomic<bool>* stop)
   };
   // The feedback law's rate limit must not bind on the cycle (its angle limit clips the
   // command, which harmonic balance takes; a rate limit makes the flap depend on its own
-  // past).  The flap's largest rate from its harmonics, 16 samples a harmonic.
+  // past).
   auto check_limits = [&](double A, double w) {
     const FeedbackGains& g = o.flaps.gains;
-    double rate = 0.0;
-    const int samples = 16 * kFlapHarmonics;
-    for (int m = 0; m < samples; ++m)
-      rate = std::max(rate, std::abs(periodic_flap(flap_F, w, 2.0 * kPi / w * m / samples).rate));
+    const double rate = periodic_flap_extremes(flap_F, w).rate;
     if (rate > g.max_rate)
       throw InputError("flaps.max_rate_deg",
                        "the flap rate reaches " + std::to_string(rad2deg(rate)) +
@@ -784,9 +782,9 @@ RunStatus CoupledSimulation::run_harmonic_balance(const std::atomic<bool>* stop)
   }
   // A free cycle's roll with its higher harmonics (first order, from the last flow's
   // moment at the instances, which is that of the cycle found).
-  // A mirror-symmetric steady start (and no flaps: refused) makes the cycle half-wave
-  // symmetric: its even harmonics are aliases, left out.  Clipped feedback flaps carry
-  // harmonics of their own, whose inertial reaction drives the roll's too.
+  // A mirror-symmetric steady start (and flaps, if any, held half-wave symmetric) makes
+  // the cycle half-wave symmetric: its even harmonics are aliases, left out.  Clipped feedback
+  // flaps carry harmonics of their own, whose inertial reaction drives the roll's too.
   if (hb_cycle_ && !cr.empty())
     add_roll_harmonics(*hb_cycle_, cr, o.dynamics.roll.inertia, hb_cycle_->damping,
                        o.dynamics.roll.stiffness, start_symmetric_.value_or(false),
@@ -977,24 +975,15 @@ RunSummary CoupledSimulation::summary() const {
       r.grid_min_volume_ratio = grid_quality(solver_->grid(), base_).min_volume_ratio;
       if (hb_) {
         // The period's instances: their deflections and their grids (a free wing's
-        // feedback flaps: the law's response to the cycle's first harmonic, acting
-        // throughout the period).
+        // feedback flaps: the law's periodic response to the cycle's first harmonic,
+        // acting throughout the period).
         const double w = hb_->omega();
         if (hb_flap_series_ && hb_cycle_) {
-          // The clipped law's harmonics: Parseval for the effort, samples for the peak.
-          double e = 0.0, peak = 0.0;
+          // The feedback flaps' harmonics: Parseval for the effort.
+          double e = 0.0;
           for (const auto& F : *hb_flap_series_) e += 0.5 * std::norm(F) * 2.0 * kPi / w;
-          const auto& Fs = *hb_flap_series_;
-          const bool linear =
-              std::all_of(Fs.begin() + 2, Fs.end(), [](const auto& F) { return F == 0.0; });
-          const int samples = linear ? 0 : 16 * static_cast<int>(Fs.size());
-          if (linear) peak = std::abs(Fs[1]);  // the law's first harmonic alone: |G| A
-          for (int m = 0; m < samples; ++m)
-            peak = std::max(
-                peak,
-                std::abs(periodic_flap(*hb_flap_series_, w, 2.0 * kPi / w * m / samples).angle));
           r.flap_effort = e;
-          r.flap_max_deg = rad2deg(peak);
+          r.flap_max_deg = rad2deg(periodic_flap_extremes(*hb_flap_series_, w).angle);
         } else {
           const double A = std::abs(o.flaps.law.amplitude);
           r.flap_effort = 0.5 * A * A * 2.0 * kPi / w;

@@ -300,9 +300,9 @@ class CoupledSimulation {
   std::optional<HarmonicBalanceReport> hb_report_;
   std::optional<ForcedRollDerivatives> hb_derivatives_, hb_flap_derivatives_;
   std::optional<FreeCycle> hb_cycle_;
-  /// A free wing's feedback flaps: the law's response at the cycle's frequency (theta21 =
-  /// Im(G A e^{i w t})).
-  std::optional<std::vector<std::complex<double>>> hb_flap_series_;  // theta21's harmonics F_n
+  /// A free wing's feedback flaps on the cycle found: theta21's harmonics F_n, theta21 =
+  /// sum Im(F_n e^{i n w t}) (FeedbackGains::periodic_response).
+  std::optional<std::vector<std::complex<double>>> hb_flap_series_;
 };
 
 }  // namespace wr

@@ -81,6 +81,20 @@ FlapMotion periodic_flap(const std::vector<std::complex<double>>& F, double w, d
   return f;
 }
 
+FlapMotion periodic_flap_extremes(const std::vector<std::complex<double>>& F, double w) {
+  FlapMotion peak{0.0, 0.0, 0.0};
+  if (F.size() < 2) return peak;
+  if (std::all_of(F.begin() + 2, F.end(), [](const auto& f) { return f == 0.0; }))
+    return {std::abs(F[1]), w * std::abs(F[1]), w * w * std::abs(F[1])};
+  const int samples = 16 * static_cast<int>(F.size());
+  for (int m = 0; m < samples; ++m) {
+    const FlapMotion f = periodic_flap(F, w, 2.0 * kPi / w * m / samples);
+    peak = {std::max(peak.angle, std::abs(f.angle)), std::max(peak.rate, std::abs(f.rate)),
+            std::max(peak.acceleration, std::abs(f.acceleration))};
+  }
+  return peak;
+}
+
 FlapFeedback::FlapFeedback(const FeedbackGains& gains, double dt) : gains_(gains), dt_(dt) {
   gains_.validate();
   if (!(dt > 0.0)) throw InputError("time.dt", "the feedback law needs a positive step");

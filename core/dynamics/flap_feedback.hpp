@@ -48,6 +48,9 @@ struct FeedbackGains {
 
 /// theta21, its rate and acceleration at t of the periodic flap sum_n Im(F_n e^{i n w t}).
 FlapMotion periodic_flap(const std::vector<std::complex<double>>& F, double w, double t);
+/// The periodic flap's largest |angle| and |rate| over its period: exact (|F_1|, w |F_1|)
+/// for its first harmonic alone, else the largest of 16 samples a harmonic.
+FlapMotion periodic_flap_extremes(const std::vector<std::complex<double>>& F, double w);
 
 struct FeedbackSample {
   double t, theta, rate;

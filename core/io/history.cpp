@@ -47,46 +47,38 @@ RollHistory RollHistory::window(double t0, double t1) const {
   if (t0 > t1) throw InputError("--from/--to", "the window starts after it ends");
   if (t0 > t.back() || t1 < t.front())
     throw InputError("--from/--to", "window [" + std::to_string(t0) + ", " + std::to_string(t1) +
-                                        "] lies outside the data [" + std::to_string(t.front()) + ", " +
-                                        std::to_string(t.back()) + "]");
-  // Histories assembled by hand may fill only some columns: the others read as 0.
-  auto at = [](const std::vector<double>& c, size_t i) { return i < c.size() ? c[i] : 0.0; };
+                                        "] lies outside the data [" + std::to_string(t.front()) +
+                                        ", " + std::to_string(t.back()) + "]");
   RollHistory w;
   if (has_flaps()) w.enable_flaps();
   for (size_t i = 0; i < t.size(); ++i)
-    if (t[i] >= t0 && t[i] <= t1) {
-      Row r{t[i], at(theta, i), at(rate, i), at(acceleration, i), at(cr, i), at(cn, i), at(subiteration_drop, i)};
-      r.flap = at(flap, i);
-      r.flap_rate = at(flap_rate, i);
-      r.flap_acc = at(flap_acc, i);
-      w.append(r);
-    }
+    if (t[i] >= t0 && t[i] <= t1) w.append(row(i));
   return w;
+}
+
+RollHistory::Row RollHistory::row(size_t i) const {
+  // Histories assembled by hand may fill only some columns: the others read as 0.
+  auto at = [i](const std::vector<double>& c) { return i < c.size() ? c[i] : 0.0; };
+  Row r{at(t), at(theta), at(rate), at(acceleration), at(cr), at(cn), at(subiteration_drop)};
+  r.flap = at(flap);
+  r.flap_rate = at(flap_rate);
+  r.flap_acc = at(flap_acc);
+  return r;
 }
 
 RollHistory RollHistory::repeated(double t_end) const {
   if (t.size() < 2 || !(t.back() > t.front()))
     throw std::invalid_argument("RollHistory::repeated: not one period");
-  auto at = [](const std::vector<double>& c, size_t i) { return i < c.size() ? c[i] : 0.0; };
   const double T = t.back() - t.front();
   RollHistory r;
   if (has_flaps()) r.enable_flaps();
   // Each period's rows but its last (the next period's first), until a row reaches t_end.
   for (long p = 0;; ++p)
     for (size_t i = 0; i + 1 < t.size(); ++i) {
-      const double ti = t[i] + static_cast<double>(p) * T;
-      Row row{ti,
-              at(theta, i),
-              at(rate, i),
-              at(acceleration, i),
-              at(cr, i),
-              at(cn, i),
-              at(subiteration_drop, i)};
-      row.flap = at(flap, i);
-      row.flap_rate = at(flap_rate, i);
-      row.flap_acc = at(flap_acc, i);
-      r.append(row);
-      if (ti >= t_end) return r;
+      Row one = row(i);
+      one.t += static_cast<double>(p) * T;
+      r.append(one);
+      if (one.t >= t_end) return r;
     }
 }
 

@@ -48,6 +48,7 @@ struct RollHistory {
   std::vector<double> theta_deg() const;
 
  private:
+  Row row(size_t i) const;  // row i (columns a hand-assembled history left empty read 0)
   bool with_flaps_ = false;
 };
 
