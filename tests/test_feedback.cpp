@@ -245,6 +245,77 @@ TEST(FlapFeedback, TheClippedLawsPeriodicResponseIsTheMarchedOnes) {
   EXPECT_LT(peak, g.max_angle * (1.0 + 1e-3));
 }
 
+TEST(FlapFeedback, TheRateLimitedLawsPeriodicResponseIsTheMarchedOnes) {
+  const double A = 0.2, w = 1.6, T = 2.0 * kPi / w;
+  // Exact: a proportional law with no lag whose flap never catches its command slews at the
+  // limit R both ways, a triangle wave of amplitude R T / 4: F_1 = 4 R / (pi w) in size, F_3
+  // a ninth of it, no even harmonics.  (It never catches the command while R / (Kp A w) <
+  // 1 / sqrt(1 + pi^2 / 4).)
+  FeedbackGains p;
+  p.kp = 1.5;
+  p.max_rate = 0.4 * p.kp * A * w;
+  const auto F = p.periodic_response(A, w, 127);
+  const double F1 = 4.0 * p.max_rate / (kPi * w);
+  std::printf("rate-limited triangle: |F1| %.6f (exact %.6f), |F3| / |F1| %.6f (1/9)\n",
+              std::abs(F[1]), F1, std::abs(F[3]) / std::abs(F[1]));
+  EXPECT_NEAR(std::abs(F[1]), F1, 1e-3 * F1);
+  EXPECT_NEAR(std::abs(F[3]) / std::abs(F[1]), 1.0 / 9.0, 1e-3);
+  EXPECT_NEAR(std::abs(F[2]), 0.0, 1e-9 * F1);
+  double amax = 0.0;
+  for (int m = 0; m < 4096; ++m)
+    amax = std::max(amax, std::abs(periodic_flap(F, w, T * m / 4096).angle));
+  // The peak of the triangle's series to the 127th harmonic: sum over odd n of 8 a / (pi n)^2.
+  double series_peak = 0.0;
+  for (int n = 1; n <= 127; n += 2)
+    series_peak += 8.0 * (p.max_rate * T / 4.0) / (kPi * kPi * n * n);
+  EXPECT_NEAR(amax, series_peak, 2e-4 * series_peak);
+  // A rate limit that does not bind leaves the response as it was, bit for bit.
+  FeedbackGains loose = p;
+  loose.max_rate = 1.01 * p.kp * A * w;
+  EXPECT_EQ(loose.periodic_response(A, w, 31)[1], loose.response(w) * A);
+
+  // With rate feedback, delay, lag and the angle limit as well, the march's own sampled
+  // law settles to the same periodic flap, first order in its step.
+  FeedbackGains g;
+  g.kp = 0.8;
+  g.kd = -1.3;
+  g.delay = 0.15;
+  g.lag = 0.05;
+  const std::complex<double> iw(0.0, w);
+  g.max_angle = 0.7 * std::abs((g.kp + iw * g.kd) * A);
+  g.max_rate = 0.5 * w * std::abs(g.response(w) * A);
+  const auto G = g.periodic_response(A, w, 127);
+  auto gap = [&](double dt) {
+    const int per = static_cast<int>(std::lround(T / dt));
+    const double h = T / per;
+    FlapFeedback law(g, h);
+    double worst = 0.0, rate = 0.0;
+    for (int i = 0; i < 14 * per; ++i) {
+      const double t = i * h;
+      law.advance(t, A * std::sin(w * t), A * w * std::cos(w * t));
+      if (i >= 12 * per) {
+        worst =
+            std::max(worst, std::abs(law.state().flap.angle - periodic_flap(G, w, t + h).angle));
+        rate = std::max(rate, std::abs(law.state().flap.rate));
+      }
+    }
+    EXPECT_LE(rate, g.max_rate * (1.0 + 1e-12));
+    EXPECT_GT(rate, 0.999 * g.max_rate);  // the march's flap slews at the limit
+    return worst / g.max_angle;
+  };
+  const double e1 = gap(2e-3), e2 = gap(1e-3);
+  std::printf(
+      "rate-limited at half the flap's rate: the march's flap within %.2e (dt 2e-3), %.2e (1e-3) "
+      "of the angle limit\n",
+      e1, e2);
+  EXPECT_LT(e1, 0.01);
+  EXPECT_GT(e1 / e2, 1.6);
+  EXPECT_LT(e1 / e2, 2.4);
+  const FlapMotion peak = periodic_flap_extremes(G, w);
+  EXPECT_LT(peak.rate, g.max_rate * 1.02);
+  EXPECT_LT(peak.angle, g.max_angle * (1.0 + 1e-3));
+}
+
 TEST(FlapFeedback, BadSettingsAreOneLineErrors) {
   FeedbackGains g;
   g.delay = -0.1;

@@ -830,10 +830,42 @@ TEST(HarmonicBalance, AFreeWingsFeedbackFlapsCycleSatisfiesEquation15) {
   EXPECT_GT(peak, deg2rad(0.9));
   EXPECT_GT(std::abs(cc.damping - cb.damping), 1e-3 * std::abs(cb.damping));
   EXPECT_LT(std::abs(cc.damping - cb.damping), std::abs(lambda - cb.damping));
-  // Bad input: a rate limit that binds on the cycle, an open-loop law, Eq. 14.
+  // The rate limit at half the free flaps' rate: the flaps follow the rate-limited law's
+  // periodic response, slew no faster than the limit, and the cycle satisfies Eq. 15 at the
+  // first harmonic.
   SimulationOptions slow = free_feedback(-0.3);
-  slow.flaps.gains.max_rate = deg2rad(1.0);
-  EXPECT_EQ(input_error_key([&] { CoupledSimulation(slow).run(); }), "flaps.max_rate_deg");
+  slow.flaps.gains.max_rate = 0.5 * w * std::abs(G) * A;
+  CoupledSimulation limited(slow);
+  ASSERT_EQ(limited.run(), RunStatus::finished);
+  const FreeCycle cl = *limited.summary().harmonic_balance_cycle;
+  const auto Fl = slow.flaps.gains.periodic_response(cl.amplitude, cl.frequency, 127);
+  const RollHistory& hl = limited.history();
+  double ls = 0.0, lc = 0.0, las = 0.0, rate_peak = 0.0;
+  for (size_t m = 0; m + 1 < hl.size(); ++m) {
+    const double t = hl.t[m];
+    EXPECT_NEAR(hl.flap[m], periodic_flap(Fl, cl.frequency, t).angle, 1e-12);
+    rate_peak = std::max(rate_peak, std::abs(hl.flap_rate[m]));
+    const FlapMotion f{hl.flap[m], hl.flap_rate[m], hl.flap_acc[m]};
+    const double acc = wing_flap_acceleration(p, FlapModel::linear, cl.damping, 0.0, hl.theta[m],
+                                              hl.rate[m], hl.cr[m], f);
+    ls += (hl.acceleration[m] - acc) * std::sin(cl.frequency * t);
+    lc += (hl.acceleration[m] - acc) * std::cos(cl.frequency * t);
+    las += hl.acceleration[m] * std::sin(cl.frequency * t);
+  }
+  const double limited_residual = std::hypot(ls, lc) / std::abs(las);
+  std::printf(
+      "rate-limited at %.3f deg per unit time: w %.5f, lambda %.5f, flap rate peak %.3f, Eq. "
+      "15's first-harmonic residual %.2e\n",
+      rad2deg(slow.flaps.gains.max_rate), cl.frequency, cl.damping, rad2deg(rate_peak),
+      limited_residual);
+  EXPECT_LT(limited_residual, 1e-4);
+  EXPECT_LE(rate_peak, slow.flaps.gains.max_rate * 1.02);
+  EXPECT_GT(rate_peak, slow.flaps.gains.max_rate * 0.98);
+  // The limit changes the flaps' share of the damping (their size and their phase: a
+  // rate-limited flap lags), away from both the free flaps' and the still ones'.
+  EXPECT_GT(std::abs(cl.damping - cb.damping), 1e-3 * std::abs(cb.damping));
+  EXPECT_GT(std::abs(cl.damping - lambda), 1e-3 * std::abs(lambda));
+  // Bad input: an open-loop law, Eq. 14.
   SimulationOptions open = free_feedback(-0.3);
   open.flaps.feedback = false;
   open.flaps.law.amplitude = deg2rad(2.0);

@@ -608,7 +608,8 @@ RunStatus CoupledSimulation::run_harmonic_balance(const std::atomic<bool>* stop)
         2.0 * kPi / law.frequency);
   }
   // A free wing's feedback flaps: the law's periodic response to the roll's first
-  // harmonic (its angle limit clipping the command: FeedbackGains::periodic_response),
+  // harmonic (its angle limit clipping the command, its rate limit the flap:
+  // FeedbackGains::periodic_response),
   // F_n, and the flaps' inertial reaction in Eq. 15, -A_c theta21'' = A_c w^2 theta21 at
   // the first harmonic, which adds A_c w^2 Re G to the balance's Cr_theta and A_c w Im G
   // to its Cr_thetadot, G = F_1 / A (the describing function of the clipped law).
@@ -633,21 +634,6 @@ RunStatus CoupledSimulation::run_harmonic_balance(const std::atomic<bool>* stop)
     } catch (const std::runtime_error& e) {
       throw InputError(key, what + " folds the grid (" + e.what() + ")");
     }
-  };
-  // The feedback law's rate limit must not bind on the cycle (its angle limit clips the
-  // command, which harmonic balance takes; a rate limit makes the flap depend on its own
-  // past).
-  auto check_limits = [&](double A, double w) {
-    const FeedbackGains& g = o.flaps.gains;
-    const double rate = periodic_flap_extremes(flap_F, w).rate;
-    if (rate > g.max_rate)
-      throw InputError("flaps.max_rate_deg",
-                       "the flap rate reaches " + std::to_string(rad2deg(rate)) +
-                           " deg per unit time, past the limit " +
-                           std::to_string(rad2deg(g.max_rate)) + " on the cycle of amplitude " +
-                           std::to_string(rad2deg(A)) + " deg and frequency " + std::to_string(w) +
-                           ": harmonic balance takes the feedback law where its rate limit does "
-                           "not bind (march this study)");
   };
   // The periodic flow of the roll theta = A sin(w t) (the forced motion, or the free
   // wing's cycle being sought): its instances, loads and first harmonics.
@@ -682,7 +668,7 @@ RunStatus CoupledSimulation::run_harmonic_balance(const std::atomic<bool>* stop)
       roll = [shape](double t) { return cycle_roll(shape, t); };
     }
     if (feedback) {
-      // The law's response with its angle limit (its rate limit checked on the cycle found).
+      // The law's response with its limits (FeedbackGains::periodic_response).
       flap_F = o.flaps.gains.periodic_response(A, w, kFlapHarmonics);
       flap_G = flap_F[1] / A;
       const std::vector<std::complex<double>>& F = flap_F;
@@ -751,7 +737,6 @@ RunStatus CoupledSimulation::run_harmonic_balance(const std::atomic<bool>* stop)
         flap_F = o.flaps.gains.periodic_response(hb_cycle_->amplitude, hb_cycle_->frequency,
                                                  kFlapHarmonics);
         flap_G = flap_F[1] / hb_cycle_->amplitude;
-        check_limits(hb_cycle_->amplitude, hb_cycle_->frequency);
         hb_flap_series_ = flap_F;
       }
     } else if (o.flaps.enabled) {

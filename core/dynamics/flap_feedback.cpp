@@ -29,6 +29,32 @@ std::complex<double> FeedbackGains::response(double w) const {
   return -(kp + iw * kd + ki / iw) * std::exp(-iw * delay) / (1.0 + iw * lag);
 }
 
+namespace {
+
+// The harmonics 1 .. F.size() - 1 of the M samples y(2 pi m / M): F_n = b_n + i a_n for
+// y = sum b_n sin(n w t) + a_n cos(n w t), sin and cos from one table of the M angles.
+void harmonics_of(const std::vector<double>& y, std::vector<std::complex<double>>& F) {
+  const int M = static_cast<int>(y.size());
+  std::vector<double> sn(static_cast<size_t>(M)), cs(static_cast<size_t>(M));
+  for (int k = 0; k < M; ++k) {
+    sn[static_cast<size_t>(k)] = std::sin(2.0 * kPi * k / M);
+    cs[static_cast<size_t>(k)] = std::cos(2.0 * kPi * k / M);
+  }
+  const size_t H = F.size() - 1;
+  std::vector<double> a(F.size(), 0.0), b(F.size(), 0.0);
+  for (int m = 0; m < M; ++m) {
+    const double u = y[static_cast<size_t>(m)];
+    for (size_t n = 1; n <= H; ++n) {
+      const size_t k = static_cast<size_t>((static_cast<long>(n) * m) % M);
+      a[n] += u * cs[k];
+      b[n] += u * sn[k];
+    }
+  }
+  for (size_t n = 1; n <= H; ++n) F[n] = std::complex<double>(b[n], a[n]) * (2.0 / M);
+}
+
+}  // namespace
+
 std::vector<std::complex<double>> FeedbackGains::periodic_response(double A, double w,
                                                                    int harmonics) const {
   if (!(w > 0.0) || harmonics < 1)
@@ -36,33 +62,57 @@ std::vector<std::complex<double>> FeedbackGains::periodic_response(double A, dou
   std::vector<std::complex<double>> F(static_cast<size_t>(harmonics) + 1, 0.0);
   const std::complex<double> iw(0.0, w);
   const std::complex<double> Gc = -(kp + iw * kd + ki / iw) * std::exp(-iw * delay);
-  if (!(std::abs(Gc) * std::abs(A) > max_angle)) {
-    F[1] = response(w) * A;
-    return F;
-  }
-  // The clipped command's harmonics: b_n sin + a_n cos, so Im(F e^{i n w t}) with
-  // F = b_n + i a_n; sin(n w t_m) from one table of the M angles 2 pi k / M.
-  const int M = 32 * (harmonics + 1);
-  std::vector<double> sn(static_cast<size_t>(M)), cs(static_cast<size_t>(M));
-  for (int k = 0; k < M; ++k) {
-    sn[static_cast<size_t>(k)] = std::sin(2.0 * kPi * k / M);
-    cs[static_cast<size_t>(k)] = std::cos(2.0 * kPi * k / M);
-  }
-  std::vector<double> a(F.size(), 0.0), b(F.size(), 0.0);
   const std::complex<double> c1 = Gc * A;
-  for (int m = 0; m < M; ++m) {
-    const size_t mm = static_cast<size_t>(m);
-    const double u = std::clamp(c1.real() * sn[mm] + c1.imag() * cs[mm], -max_angle, max_angle);
-    for (int n = 1; n <= harmonics; ++n) {
-      const size_t k = static_cast<size_t>((static_cast<long>(n) * m) % M);
-      a[static_cast<size_t>(n)] += u * cs[k];
-      b[static_cast<size_t>(n)] += u * sn[k];
+  const int M = 32 * (harmonics + 1);
+  const bool clips = std::abs(Gc) * std::abs(A) > max_angle;
+  if (!clips) {
+    F[1] = response(w) * A;
+  } else {
+    // The clipped command's harmonics, each through the lag.
+    std::vector<double> u(static_cast<size_t>(M));
+    for (int m = 0; m < M; ++m) {
+      const double t = 2.0 * kPi * m / M;
+      u[static_cast<size_t>(m)] =
+          std::clamp(c1.real() * std::sin(t) + c1.imag() * std::cos(t), -max_angle, max_angle);
     }
+    harmonics_of(u, F);
+    for (int n = 1; n <= harmonics; ++n)
+      F[static_cast<size_t>(n)] /= 1.0 + static_cast<double>(n) * iw * lag;
   }
-  for (int n = 1; n <= harmonics; ++n) {
-    const size_t i = static_cast<size_t>(n);
-    F[i] = std::complex<double>(b[i], a[i]) * (2.0 / M) / (1.0 + static_cast<double>(n) * iw * lag);
+  if (!(std::isfinite(max_rate) && periodic_flap_extremes(F, w).rate > max_rate)) return F;
+  // The rate limit binds: the flap depends on its own past.  Its periodic state, marched
+  // over whole periods of M steps h = T / M from the unlimited flap's angle at t = 0, as
+  // FlapFeedback steps it (the command held over a step, here its value at the step's
+  // middle; the lag exact over the step; the rate, then the angle clipped) until a period
+  // repeats the last to 1e-13 of the angle limit or the largest command.
+  const double h = 2.0 * kPi / w / M;
+  const double decay = lag > 0.0 ? std::exp(-h / lag) : 0.0;
+  const double scale = std::min(max_angle, std::abs(c1));
+  std::vector<double> y(static_cast<size_t>(M)), u(static_cast<size_t>(M));
+  for (int m = 0; m < M; ++m) {
+    const double t = 2.0 * kPi * (m + 0.5) / M;
+    u[static_cast<size_t>(m)] =
+        std::clamp(c1.real() * std::sin(t) + c1.imag() * std::cos(t), -max_angle, max_angle);
   }
+  double x = periodic_flap(F, w, 0.0).angle;
+  const int max_periods = 20000;
+  for (int period = 0; period < max_periods; ++period) {
+    double change = 0.0;
+    for (int m = 0; m < M; ++m) {
+      const size_t mm = static_cast<size_t>(m);
+      if (period > 0) change = std::max(change, std::abs(x - y[mm]));
+      y[mm] = x;
+      double next = u[mm] + (x - u[mm]) * decay;
+      next = std::clamp(next, x - max_rate * h, x + max_rate * h);
+      x = std::clamp(next, -max_angle, max_angle);
+    }
+    if (period > 0 && change <= 1e-13 * scale) break;
+    if (period + 1 == max_periods)
+      throw std::runtime_error(
+          "FeedbackGains::periodic_response: the rate-limited flap did not "
+          "settle to a period");
+  }
+  harmonics_of(y, F);
   return F;
 }
 

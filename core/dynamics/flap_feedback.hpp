@@ -37,12 +37,14 @@ struct FeedbackGains {
   /// (the integral of a zero-mean roll taken with zero mean: the loop's settled state).
   /// The continuous law; the sampled one of FlapFeedback adds half a step's lag.
   std::complex<double> response(double w) const;
-  /// The law's periodic response to theta = A sin(w t) with its angle limit (the rate
-  /// limit not reached): the command u = sat(Im(Gc A e^{i w t}), max_angle), Gc =
-  /// -(Kp + i w Kd + Ki / (i w)) e^{-i w delay}, through the lag.  Its harmonics F_n,
-  /// theta21(t) = sum_{n=1..harmonics} Im(F_n e^{i n w t}) (F_0 = 0): the clipped
-  /// command's by a discrete Fourier transform of 32 (harmonics + 1) samples, each
-  /// times 1 / (1 + i n w lag).  A command inside the limit gives F_1 = G(w) A alone.
+  /// The law's periodic response to theta = A sin(w t) with its limits: the command
+  /// u = sat(Im(Gc A e^{i w t}), max_angle), Gc = -(Kp + i w Kd + Ki / (i w)) e^{-i w delay},
+  /// through the lag.  Its harmonics F_n, theta21(t) = sum_{n=1..harmonics} Im(F_n e^{i n w t})
+  /// (F_0 = 0): the clipped command's by a discrete Fourier transform of M = 32 (harmonics
+  /// + 1) samples, each times 1 / (1 + i n w lag).  A command inside the limit gives F_1 =
+  /// G(w) A alone.  Where that flap's rate passes max_rate, the flap depends on its own
+  /// past: it is marched over whole periods of M steps, as FlapFeedback steps it, until a
+  /// period repeats the last, and F_n are that period's.
   std::vector<std::complex<double>> periodic_response(double A, double w, int harmonics) const;
 };
 
