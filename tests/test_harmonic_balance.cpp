@@ -382,6 +382,37 @@ TEST(HarmonicBalance, AndersonAccelerationReachesTheSameFlowInFewerIterations) {
   EXPECT_LT(accelerated, plain / 2);
 }
 
+// A combination that comes back not physical ends the acceleration: the plain iteration
+// finishes from the last image, to the same flow, and the run says so in one warning.
+TEST(HarmonicBalance, AnAndersonBreakdownEndsInThePlainIterationAtTheSameFlow) {
+  SimulationOptions o = forced(2.0, 2.0);
+  int accelerated = 0;
+  const ForcedRollDerivatives a = harmonic_balance(o, 2, 5, &accelerated);
+  o.time_method = SimulationOptions::TimeMethod::harmonic_balance;
+  o.harmonic_balance.harmonics = 2;
+  o.harmonic_balance.residual_drop = 9.0;
+  o.harmonic_balance.max_iters = 6000;
+  o.harmonic_balance.anderson = 5;
+  o.harmonic_balance.anderson_fault_at = o.harmonic_balance.cfl_ramp + 10;
+  CoupledSimulation sim(o);
+  ASSERT_EQ(sim.run(), RunStatus::finished);
+  const RunSummary s = sim.summary();
+  ASSERT_TRUE(s.forced_roll && s.harmonic_balance_drop);
+  const ForcedRollDerivatives& b = *s.forced_roll;
+  const int iterations = s.harmonic_balance_iterations.value_or(0);
+  std::printf(
+      "K 2, Anderson broken down at iteration %d: %d iterations (%d unbroken); "
+      "Cr_thetadot %.8f (%.8f)\n",
+      o.harmonic_balance.anderson_fault_at, iterations, accelerated, b.Cr_thetadot, a.Cr_thetadot);
+  EXPECT_GT(*s.harmonic_balance_drop, 8.9);
+  EXPECT_NEAR(b.Cr_theta, a.Cr_theta, 1e-6 * std::abs(a.Cr_theta));
+  EXPECT_NEAR(b.Cr_thetadot, a.Cr_thetadot, 1e-6 * std::abs(a.Cr_thetadot));
+  EXPECT_GT(iterations, accelerated);  // the plain iteration is slower
+  ASSERT_EQ(s.warnings.size(), 1u);
+  EXPECT_NE(s.warnings.front().find("Anderson acceleration broke down"), std::string::npos)
+      << s.warnings.front();
+}
+
 // The flaps' deforming instances keep the geometric conservation law.  Instances of a
 // single-harmonic deflection X(t) = X0 + sin(w t) (X5 - X0) (X5 the grid at 5 degrees):
 // a conical cell's volume is quadratic in its in-plane corners, so at K = 3 the cells'

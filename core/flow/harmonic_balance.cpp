@@ -296,6 +296,7 @@ struct AndersonData {
   std::function<void(double*)> store;
   std::function<bool()> physical;  // every instance's loaded state (rho, p > 0, finite)
   int it = 0;
+  int fault_at = -1;  // HarmonicBalanceOptions::anderson_fault_at
   bool done = false;
   bool breakdown = false;    // KINSOL's combination came back not finite or not physical
   std::vector<double> last;  // the last image (a finite field to restart from)
@@ -308,7 +309,7 @@ int anderson_map(N_Vector u, N_Vector g, void* user) {
     const double* in = N_VGetArrayPointer_OpenMP(u);
     const long size = N_VGetLength_OpenMP(u);
     d->load(in);
-    if (!d->physical()) {  // not finite, or rho or p not positive somewhere
+    if (d->it == d->fault_at || !d->physical()) {  // not finite, or rho or p not positive somewhere
       d->breakdown = true;
       return -1;
     }
@@ -385,6 +386,7 @@ HarmonicBalanceReport HarmonicBalance::solve(const std::function<void(int, doubl
     N_VConst(1.0, scale);
     AndersonData data;
     data.it = it;
+    data.fault_at = options_.anderson_fault_at;
     data.step = [&](int k) { return step(k) ? 1.0 : 0.0; };
     // The instances' interior states straight into (and out of) KINSOL's vectors.
     data.store = [&](double* out) {

@@ -44,6 +44,10 @@ struct HarmonicBalanceOptions {
   /// > 0: converged when the largest instance residual falls to this (a warm start's
   /// absolute goal, the cold solve's end) instead of residual_drop orders below its first.
   double residual_target = 0.0;
+  /// Tests of the breakdown path (no study key): >= 0 takes the Anderson combination that
+  /// iteration `anderson_fault_at` loads as not physical, as a combination past zero
+  /// pressure would be.
+  int anderson_fault_at = -1;
   /// Throws InputError naming the key.
   void validate() const;
 };
