@@ -26,7 +26,7 @@ inline void put(const State& v, double* dst, int l) {
 
 void BlockFactorization::solve(const Grid& grid_, const FlowField& f, const GridFluxes& gf,
                                const Vec3& omega, const std::vector<double>& a,
-                               std::vector<State>& rhs) {
+                               std::vector<State>& rhs, FlowField* add_to) {
   // (aI + L_i) a^-1 (aI + L_j) a^-1 (aI + L_k) dQ = rhs,  in three sweeps.
   const int ni = grid_.ni(), nj = grid_.nj(), nk = grid_.nk();
   const double g = gamma_;
@@ -372,6 +372,7 @@ void BlockFactorization::solve(const Grid& grid_, const FlowField& f, const Grid
       }
     }
   }
+  if (add_to) add_increment(rhs, *add_to);
 }
 
 }  // namespace wr

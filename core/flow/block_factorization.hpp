@@ -25,7 +25,7 @@ class BlockFactorization final : public Factorization {
   BlockFactorization(const SolverOptions& options, double gamma) : Factorization(options, gamma) {}
 
   void solve(const Grid& grid, const FlowField& field, const GridFluxes& gf, const Vec3& omega,
-             const std::vector<double>& a, std::vector<State>& rhs) override;
+             const std::vector<double>& a, std::vector<State>& rhs, FlowField* add_to) override;
 
  private:
   // A bundle's cells in the lane layout: primitive state, the line's two faces,

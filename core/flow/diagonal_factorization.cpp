@@ -89,7 +89,8 @@ void DiagonalFactorization::face_dissipation(Bundle& b, int n, bool periodic, do
 
 void DiagonalFactorization::solve_bundle(Bundle& b, int n, bool periodic, int lanes, int mode,
                                          const long* lc, long step, bool run,
-                                         std::vector<State>& rhs) const {
+                                         std::vector<State>& rhs, FlowField* add_to, const long* lp,
+                                         long pstep) const {
   const std::array<double*, 5> waves = {b.w0.data(), b.w1.data(), b.w2.data(), b.w3.data(),
                                         b.w4.data()};
   const std::array<double*, 3> cp = {b.cp0.data(), b.cp1.data(), b.cp2.data()},
@@ -155,6 +156,17 @@ void DiagonalFactorization::solve_bundle(Bundle& b, int n, bool periodic, int la
       back(std::integral_constant<int, kLastOut>{});
     else
       back(std::integral_constant<int, kPrimitiveOut>{});
+    if (add_to) {
+      for (int l = 0; l < lanes; ++l) {
+        State& q = (*add_to)[lp[l] + p * pstep];
+        q[0] += w0[l];
+        q[1] += w1[l];
+        q[2] += w2[l];
+        q[3] += w3[l];
+        q[4] += w4[l];
+      }
+      continue;
+    }
     for (int l = 0; l < lanes; ++l) {
       State& out = rhs[lc[l] + p * step];
       out[0] = w0[l];
@@ -215,7 +227,7 @@ void DiagonalFactorization::cache_geometry(const Grid& grid) {
 
 void DiagonalFactorization::solve(const Grid& grid, const FlowField& f, const GridFluxes& gf,
                                   const Vec3& omega, const std::vector<double>& a,
-                                  std::vector<State>& rhs) {
+                                  std::vector<State>& rhs, FlowField* add_to) {
   const int ni = grid.ni(), nj = grid.nj(), nk = grid.nk();
   const double eimp = 0.5 * options_.implicit_dissipation;
   const int nmax = std::max({ni, nj, nk});
@@ -366,7 +378,8 @@ void DiagonalFactorization::solve(const Grid& grid, const FlowField& f, const Gr
       // The wall cell: its own spectral radius on the diagonal in place of the
       // slip Jacobian (an explicit wall alone lets the iteration overshoot there).
       face_dissipation(b, nj, false, eimp);
-      solve_bundle(b, nj, false, lanes, fused_k ? kConicalStep : kPrimitiveOut, lc, cj, run, rhs);
+      solve_bundle(b, nj, false, lanes, fused_k ? kConicalStep : kPrimitiveOut, lc, cj, run, rhs,
+                   fused_k ? add_to : nullptr, lp, pj);
     }
     if (!fused_k) {
       // Sweep k (3-D): lines of constant (i, j) from the inflow to the exit; the end
@@ -393,7 +406,7 @@ void DiagonalFactorization::solve(const Grid& grid, const FlowField& f, const Gr
           }
         }
         face_dissipation(b, nk, false, eimp);
-        solve_bundle(b, nk, false, lanes, kLastOut, lc, ck, run, rhs);
+        solve_bundle(b, nk, false, lanes, kLastOut, lc, ck, run, rhs, add_to, lp, pk);
       }
     }
   }

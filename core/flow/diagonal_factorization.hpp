@@ -43,7 +43,7 @@ class DiagonalFactorization final : public Factorization {
       : Factorization(options, gamma) {}
 
   void solve(const Grid& grid, const FlowField& field, const GridFluxes& gf, const Vec3& omega,
-             const std::vector<double>& a, std::vector<State>& rhs) override;
+             const std::vector<double>& a, std::vector<State>& rhs, FlowField* add_to) override;
 
  private:
   // Per-thread buffers of a bundle of lines: element (p, lane) at p * kLanes + lane.
@@ -76,8 +76,11 @@ class DiagonalFactorization final : public Factorization {
   /// Solves the three wave systems of a gathered bundle and writes rhs as `mode` says
   /// for the lanes below `lanes`: lane l's position p is cell lc[l] + p step.
   /// With `run` the lanes are consecutive cells (the conical layer's data read in place).
+  /// Given `add_to` (the last sweep), the result is added to its cell lp[l] + p pstep
+  /// (padded) instead.
   void solve_bundle(Bundle& b, int n, bool periodic, int lanes, int mode, const long* lc, long step,
-                    bool run, std::vector<State>& rhs) const;
+                    bool run, std::vector<State>& rhs, FlowField* add_to = nullptr,
+                    const long* lp = nullptr, long pstep = 0) const;
 
   /// A direction's cell-mean face vectors S, |S| and 1 / |S| per interior cell (for
   /// the conical layer: the k faces' difference dS_k), the grid fluxes of its faces'

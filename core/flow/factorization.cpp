@@ -16,6 +16,15 @@ std::unique_ptr<Factorization> Factorization::make(const SolverOptions& options,
   return std::make_unique<BlockFactorization>(options, gamma);
 }
 
+void Factorization::add_increment(const std::vector<State>& dq, FlowField& f) {
+  const int ni = f.ni(), nj = f.nj(), nk = f.nk();
+#pragma omp parallel for schedule(static)
+  for (int row = 0; row < nj * nk; ++row) {
+    const int j = row % nj, k = row / nj;
+    for (int i = 0; i < ni; ++i) f.q(i, j, k) += dq[static_cast<size_t>(f.cell(i, j, k))];
+  }
+}
+
 void Factorization::solve_conical_layer(const Grid& grid, const FlowField& f, const GridFluxes& gf,
                                         const Vec3& omega, const std::vector<double>& a,
                                         std::vector<State>& rhs) const {

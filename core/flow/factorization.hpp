@@ -30,12 +30,17 @@ class Factorization {
   /// The form of options.factorization.
   static std::unique_ptr<Factorization> make(const SolverOptions& options, double gamma);
 
-  /// Overwrites `rhs` (interior cells) with dQ.  Allocates only when the thread
-  /// count or the line length grows.
+  /// Overwrites `rhs` (interior cells) with dQ; or, given `add_to` (the field that
+  /// `field` is), adds dQ to its interior cells instead, rhs left as scratch (the
+  /// diagonal form in its last sweep's scatter: one pass over the cells fewer).
+  /// Allocates only when the thread count or the line length grows.
   virtual void solve(const Grid& grid, const FlowField& field, const GridFluxes& gf,
-                     const Vec3& omega, const std::vector<double>& a, std::vector<State>& rhs) = 0;
+                     const Vec3& omega, const std::vector<double>& a, std::vector<State>& rhs,
+                     FlowField* add_to = nullptr) = 0;
 
  protected:
+  /// field += dq in every interior cell (rows shared between the threads).
+  static void add_increment(const std::vector<State>& dq, FlowField& field);
   Factorization(const SolverOptions& options, double gamma) : options_(options), gamma_(gamma) {}
   /// Sweep k of the conical layer: (aI + dF/dQ(dS_k) + V [omega x]) dQ = rhs, in
   /// place, cell by cell.  A work-shared loop: call it inside a parallel region.

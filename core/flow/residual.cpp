@@ -69,7 +69,8 @@ template <bool ThreeD>
 void Residual::cell_rows(const FlowField& f, const Vec3& omega) {
   const int ni = f.ni(), nj = f.nj(), nk = f.nk(), kp = f.kpad();
   const double g = gamma_, g1 = g - 1.0, wx = omega[0], wy = omega[1], wz = omega[2];
-#pragma omp for schedule(static)
+  // Rows (j, k) shared as one range: 3-D's 35 j rows split 18 : 17 between two threads.
+#pragma omp for schedule(static) collapse(2)
   for (int j = -2; j < nj + 2; ++j)
     for (int k = -kp; k < nk + kp; ++k) {
       const long c0 = f.idx(-2, j, k);

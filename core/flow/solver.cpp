@@ -190,8 +190,7 @@ double FlowSolver::assemble_pseudo_time(const RollState& s, const std::vector<St
 
 double FlowSolver::steady_iteration(const RollState& s) {
   const double r = assemble_pseudo_time(s, nullptr);
-  factorization_->solve(grid_, field_, gf_, s.omega(), diag_, dq_);
-  update_state();
+  factorization_->solve(grid_, field_, gf_, s.omega(), diag_, dq_, &field_);
   return r;
 }
 
@@ -202,8 +201,7 @@ double FlowSolver::harmonic_balance_residual(const RollState& s, const std::vect
 }
 
 void FlowSolver::harmonic_balance_update(const RollState& s) {
-  factorization_->solve(grid_, field_, gf_, s.omega(), diag_, dq_);
-  update_state();
+  factorization_->solve(grid_, field_, gf_, s.omega(), diag_, dq_, &field_);
   ++steps_;
 }
 
@@ -249,15 +247,6 @@ void FlowSolver::set_interior_state(const double* in) {
       const double* v = in + 5 * cell(i, j, k);
       for (int c = 0; c < 5; ++c) x[c] = v[c];
     }
-  }
-}
-
-void FlowSolver::update_state() {
-  const int ni = grid_.ni(), nj = grid_.nj(), nk = grid_.nk();
-#pragma omp parallel for schedule(static)
-  for (int row = 0; row < nj * nk; ++row) {
-    const int j = row % nj, k = row / nj;
-    for (int i = 0; i < ni; ++i) q(i, j, k) += dq_[cell(i, j, k)];
   }
 }
 
@@ -426,8 +415,7 @@ double FlowSolver::unsteady_step(double dt, const std::function<RollState(int)>&
         time_.assemble(grid_, field_, *residual_, R_, cfl_now_, dtau_, dt, diag_, dq_, row_sums_);
     if (m == 0) r_first = r;
     r_last = r;
-    factorization_->solve(grid_, field_, gf_, s_new.omega(), diag_, dq_);
-    update_state();
+    factorization_->solve(grid_, field_, gf_, s_new.omega(), diag_, dq_, &field_);
   }
   ++steps_;
   time_.end_step(grid_, gf_);
@@ -437,6 +425,19 @@ double FlowSolver::unsteady_step(double dt, const std::function<RollState(int)>&
 
 std::string FlowSolver::non_physical_cell() const {
   const double g = flow_.gamma;
+  const int ni = grid_.ni(), nj = grid_.nj(), nk = grid_.nk();
+  // Any cell, rows shared between the threads; then the first in (k, j, i) order.
+  int bad = 0;
+#pragma omp parallel for schedule(static) reduction(| : bad)
+  for (int row = 0; row < nj * nk; ++row) {
+    const int j = row % nj, k = row / nj;
+    for (int i = 0; i < ni; ++i) {
+      const State& qc = q(i, j, k);
+      const double p = gas::pressure(qc, g);
+      bad |= !(qc.allFinite() && qc[0] > 0.0 && p > 0.0) ? 1 : 0;
+    }
+  }
+  if (!bad) return "";
   for (int k = 0; k < grid_.nk(); ++k)
     for (int j = 0; j < grid_.nj(); ++j)
       for (int i = 0; i < grid_.ni(); ++i) {

@@ -198,7 +198,6 @@ class FlowSolver {
   long cell(int i, int j, int k) const { return field_.cell(i, j, k); }
   void fill_ghosts(const RollState& s);
   double assemble_pseudo_time(const RollState& s, const std::vector<State>* source);
-  void update_state();  // q += dq_ in every interior cell
   State mirror(const State& q, const Vec3& S, double sg) const;
   State far_field_state(const State& qi, const Vec3& S, double sg, const State& qinf) const;
   double wall_pressure(int i, int k) const { return wr::wall_pressure(field_, i, k, flow_.gamma); }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "core/flow/gas.hpp"
 #include "core/flow/parallel.hpp"
@@ -48,15 +49,19 @@ void DualTime::begin_step(const Grid& grid_, const FlowField& f, double dt, Grid
     qn.resize(n);
     qnm1.resize(n);
   }
-  // Shift time levels.
+  // Shift time levels: level n becomes n - 1 (a swap), the field level n (rows of
+  // consecutive cells).
+  if (have_history) std::swap(qn, qnm1);
+  const bool first = !have_history;
 #pragma omp parallel for schedule(static)
-  for (int j = 0; j < nj; ++j)
-    for (int k = 0; k < nk; ++k)
-      for (int i = 0; i < ni; ++i) {
-        const long c = f.cell(i, j, k);
-        qnm1[c] = have_history ? qn[c] : f.q(i, j, k);
-        qn[c] = f.q(i, j, k);
-      }
+  for (int row = 0; row < nj * nk; ++row) {
+    const int j = row % nj, k = row / nj;
+    for (int i = 0; i < ni; ++i) {
+      const long c = f.cell(i, j, k);
+      if (first) qnm1[c] = f.q(i, j, k);
+      qn[c] = f.q(i, j, k);
+    }
+  }
   bdf2_ = have_history;
   gf.moving = moving_;
   if (moving_) {
