@@ -82,8 +82,12 @@ inline void grid_flux_planes(const Vec3& omega, const double* mx, const double* 
                              long n, double* sg, bool wait = true) {
   const double wx = omega[0], wy = omega[1], wz = omega[2];
   const bool def = moving && !deform.empty();
+  // A roll alone (omega along x, the workbench's motions) reads only the x moments: the
+  // same sums, the zero terms left out.
+  const bool roll = wy == 0.0 && wz == 0.0;
   auto face = [&](long c) {
-    sg[c] = wx * mx[c] + wy * my[c] + wz * mz[c] + (def ? deform[c] : 0.0);
+    sg[c] = roll ? wx * mx[c] + (def ? deform[c] : 0.0)
+                 : wx * mx[c] + wy * my[c] + wz * mz[c] + (def ? deform[c] : 0.0);
   };
   if (wait) {
 #pragma omp for schedule(static)
