@@ -123,10 +123,11 @@ PY
 [ -s "$work/flaps/instance1_crossflow.vtk" ] || { echo "FAIL: no instance field"; exit 1; }
 cmp -s "$work/flaps/instance0_crossflow.vtk" "$work/flaps/instance1_crossflow.vtk" && { echo "FAIL: instances alike"; exit 1; }
 # tune takes a harmonic-balance study of feedback flaps: each law scored on its own limit
-# cycle (40 x 40, K = 1; Kd alone over [-0.5, 0], 4 COBYLA evaluations).  Every score is
-# the cycle that `wingrock run` of the same law finds; the tuned law beats no control.
+# cycle (40 x 40, K = 1; Kd alone over [-0.35, 0], 4 COBYLA evaluations: on this grid the
+# cycle vanishes before Kd -0.425, whose law would score 0, the wing at rest).  Every score
+# is the cycle that `wingrock run` of the same law finds; the tuned law beats no control.
 hbt=(--set grid.ni=40 --set grid.nj=40 --set solver.harmonics=1 --set solver.impose_symmetry=false
-  --set solver.harmonic_balance_drop=6 --set 'tune.bounds={kp = [0.0, 0.0], kd = [-0.5, 0.0]}'
+  --set solver.harmonic_balance_drop=6 --set 'tune.bounds={kp = [0.0, 0.0], kd = [-0.35, 0.0]}'
   --set tune.max_evaluations=4 --set tune.weights.peak_flap=0.0)
 "$bin" tune "$src/studies/tune_rock_feedback_hb.toml" "${hbt[@]}" --out "$work/tune_hb" > /dev/null 2> "$work/tune_hb.err" ||
   { echo "FAIL: tune of a harmonic-balance study: $(tail -3 "$work/tune_hb.err")"; exit 1; }

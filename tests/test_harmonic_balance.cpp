@@ -143,6 +143,23 @@ TEST(HarmonicBalance, TheFreeCycleOfAReducedModelHasItsKnownFrequencyAndDamping)
     EXPECT_LE(quick.evaluations, 12) << lambda;
     EXPECT_EQ(quick.amplitudes.size(), static_cast<size_t>(quick.evaluations));
   }
+  // A start frequency a fifth off a cycle whose damping moves with the frequency (as the
+  // closed loop's does with the flaps): corrected first at the start amplitude (a secant
+  // on the roll's balance), the Broyden steps then stay near the cycle.
+  {
+    const double c1 = -0.072, b2 = 0.0004, b4 = -0.2, bw = 0.004, w_star = std::sqrt(-c1 / I);
+    auto shifted = [&](double A, double w) {
+      return std::make_pair(c1, b2 + b4 * A * A / 4.0 + bw * (w * w - w_star * w_star));
+    };
+    const FreeCycle c = free_cycle_at_damping(shifted, I, 0.0, 0.0, deg2rad(8.0), 1.5);
+    std::printf("start frequency 21 %% low: %d flow solves, A %.4f deg (%.4f), w %.5f (%.5f)\n",
+                c.evaluations, rad2deg(c.amplitude), rad2deg(2.0 * std::sqrt(-b2 / b4)),
+                c.frequency, w_star);
+    ASSERT_TRUE(c.converged);
+    EXPECT_NEAR(c.amplitude, 2.0 * std::sqrt(-b2 / b4), 1e-3 * c.amplitude);
+    EXPECT_NEAR(c.frequency, w_star, 1e-4 * w_star);
+    EXPECT_LE(c.evaluations, 8);  // Broyden alone from w = 1.5: 9
+  }
   // A damping above the small-amplitude value a2 has no cycle: the amplitude falls to
   // zero, refused as NoLimitCycle (the tuner's wing at rest), naming the key.
   try {
@@ -150,6 +167,19 @@ TEST(HarmonicBalance, TheFreeCycleOfAReducedModelHasItsKnownFrequencyAndDamping)
     ADD_FAILURE() << "a damping above onset found a cycle";
   } catch (const NoLimitCycle& e) {
     EXPECT_EQ(e.key(), "dynamics.damping");
+  }
+  // Flat and scattered below the damping sought (an unconverged flow's scatter on a
+  // balance flat in A): the steps turn back before the amplitude reaches zero, but the
+  // damping at the smallest amplitude met lies below the one sought, so no cycle either.
+  auto flat = [&](double A, double w) {
+    return std::make_pair(a1 + m * w * w, -0.005 + 3e-4 * std::cos(400.0 * A));
+  };
+  try {
+    const FreeCycle c = free_cycle_at_damping(flat, I, k, 0.0, deg2rad(8.0), 1.0);
+    ADD_FAILURE() << "a cycle at " << rad2deg(c.amplitude) << " deg below onset";
+  } catch (const NoLimitCycle& e) {
+    EXPECT_EQ(e.key(), "dynamics.damping");
+    std::printf("flat balance below the damping sought: %s\n", e.what());
   }
   // A cycle not reached in the flow solves allowed is refused too, but not as one that
   // vanishes: the tuner scores it as failed.

@@ -618,7 +618,7 @@ RunStatus CoupledSimulation::run_harmonic_balance(const std::atomic<bool>* stop)
   constexpr int kFlapHarmonics = 127;
   std::complex<double> flap_G(0.0, 0.0);
   std::vector<std::complex<double>> flap_F;
-  double cold_first = 0.0, cold_goal = 0.0;
+  double cold_first = 0.0, cold_goal = 0.0, cold_A = 0.0;
   // A flow solve whose instance grids fold (a std::runtime_error of the grid) ends the run
   // as a bad input naming `key`; interruptions, divergence and input errors pass.
   auto folds_as_input_error = [](const std::function<void()>& solve, const char* key,
@@ -648,7 +648,12 @@ RunStatus CoupledSimulation::run_harmonic_balance(const std::atomic<bool>* stop)
     const bool warm = previous && o.harmonic_balance.warm_start && cold_goal > 0.0;
     HarmonicBalanceOptions ho = o.harmonic_balance;
     if (warm) {
-      ho.residual_target = cold_goal;
+      // The cold solve's residual, scaled by the amplitude below the cold one's: the
+      // moment's first harmonic is A times the derivatives, so their scatter from an
+      // unconverged flow grows as 1 / A (near onset the cycle's amplitude is then lost in
+      // it; docs/validation.md section 32, "Near onset").
+      ho.residual_target =
+          cold_goal * (free && cold_A > 0.0 && A > 0.0 ? std::min(1.0, A / cold_A) : 1.0);
       ho.cfl_ramp = std::min(ho.cfl_ramp, 10);
     }
     // A free cycle's roll carries its higher harmonics into the flow: those the last
@@ -695,6 +700,7 @@ RunStatus CoupledSimulation::run_harmonic_balance(const std::atomic<bool>* stop)
       hb_report_->residual_first = cold_first;  // the drop from the cold start
     } else {
       cold_first = hb_report_->residual_first;
+      cold_A = A;
       cold_goal = hb_report_->residual_first * std::pow(10.0, -o.harmonic_balance.residual_drop);
     }
     total_iterations += hb_report_->iterations;

@@ -508,14 +508,47 @@ FreeCycle free_cycle_at_damping(
   Eigen::Vector2d x(A0, w0);
   double t = 0.0, d = 0.0;
   Eigen::Vector2d f = F(x, t, d);
-  // The first Jacobian by forward differences.
+  // The frequency first, at the start amplitude: the roll's balance F1 = I w^2 - k +
+  // Cr_theta(A0, w) = 0 by a secant in w from the update w <- sqrt((k - Cr_theta) / I)
+  // (Cr_theta as the last flow solve gave it), when the update moves w by 5 % or more,
+  // then while a step moves it by more than 2 %.
+  // A start frequency far off (the flaps' stiffness, a poor guess) otherwise sends
+  // Broyden's first steps far in amplitude.  The last two solves give the Jacobian's
+  // frequency column.
   Eigen::Matrix2d J;
-  for (int c = 0; c < 2; ++c) {
-    Eigen::Vector2d xp = x;
+  bool have_w_column = false;
+  {
+    Eigen::Vector2d xp = x, fp = f;
+    for (int pass = 0; pass < 4 && fc.evaluations + 4 < max_evaluations; ++pass) {
+      double wn = 0.0;
+      if (pass == 0) {
+        const double w2 = (stiffness - t) / inertia;
+        if (!(w2 > 0.0)) break;
+        wn = std::sqrt(w2);
+      } else {
+        const double slope = (f(0) - fp(0)) / (x(1) - xp(1));
+        if (!(std::abs(slope) > 0.0)) break;
+        wn = x(1) - f(0) / slope;
+      }
+      wn = std::clamp(wn, 0.5 * x(1), 2.0 * x(1));
+      // Broyden's own steps take a frequency a few per cent off; a start 5 % off or more
+      // is corrected here, then each step to 2 %.
+      if (std::abs(wn - x(1)) <= (pass == 0 ? 0.05 : 0.02) * x(1)) break;
+      xp = x;
+      fp = f;
+      x(1) = wn;
+      f = F(x, t, d);
+      J.col(1) = (f - fp) / (x(1) - xp(1));
+      have_w_column = true;
+    }
+  }
+  // The rest of the first Jacobian by forward differences.
+  for (int c = 0; c < (have_w_column ? 1 : 2); ++c) {
+    Eigen::Vector2d xq = x;
     const double h = 0.03 * x(c);
-    xp(c) += h;
-    double tp = 0.0, dp = 0.0;
-    J.col(c) = (F(xp, tp, dp) - f) / h;
+    xq(c) += h;
+    double tq = 0.0, dq = 0.0;
+    J.col(c) = (F(xq, tq, dq) - f) / h;
   }
   while (fc.evaluations < max_evaluations) {
     if (std::abs(J.determinant()) < 1e-300)
@@ -540,12 +573,31 @@ FreeCycle free_cycle_at_damping(
     f = fn;
     t = tn;
     d = dn;
-    if (std::abs(dx(0)) <= tolerance * x(0) && std::abs(dx(1)) <= tolerance * x(1)) {
+    // The amplitude to `tolerance` relative or to 0.01 deg: near onset the balance is flat
+    // in A, and the flow solves' scatter in Cr_thetadot (about 1e-5) moves A by more than
+    // the relative step there.
+    const double A_floor = 0.01 * kPi / 180.0;
+    if (std::abs(dx(0)) <= std::max(tolerance * x(0), A_floor) &&
+        std::abs(dx(1)) <= tolerance * x(1)) {
       fc.converged = true;
       break;
     }
   }
   if (!fc.converged) {
+    // Not converged, but the iteration went down to a quarter of the start amplitude or
+    // less, and the damping at the smallest amplitude it met lies below the one sought:
+    // the small-amplitude onset value lies below it, so the upright wing is stable and no
+    // cycle grows from it (the balance is flat there, and its scatter turns the steps
+    // back before the amplitude reaches zero).
+    const auto smallest = std::min_element(fc.amplitudes.begin(), fc.amplitudes.end());
+    const double d_small = seen[static_cast<size_t>(smallest - fc.amplitudes.begin())];
+    if (*smallest <= 0.25 * A0 && d_small < damping) {
+      std::ostringstream why;
+      why << "the damping at the smallest amplitude met (" << *smallest * 180.0 / kPi << " deg), "
+          << d_small << ", lies below the one sought: a damping above the "
+          << "small-amplitude onset value has no cycle";
+      refuse(x, why.str().c_str(), true);
+    }
     std::ostringstream why;
     why << "not converged in " << fc.evaluations << " flow solves; the largest damping met, "
         << *std::max_element(seen.begin(), seen.end())

@@ -198,7 +198,9 @@ class NoLimitCycle : public InputError {
 ///   F1 = I w^2 - k + Cr_theta(A, w) = 0,   F2 = Cr_thetadot(A, w) - lambda = 0,
 /// solved for (A, w) by Broyden's method from (A0, w0), its first Jacobian by forward
 /// differences (2 extra flow solves), so that every flow solve after the first three
-/// moves both unknowns.  Converged when the step is below `tolerance` relative in both.
+/// moves both unknowns.  A start frequency 5 % off or more is first corrected at A0 (a
+/// secant on F1 in w; its last two solves give the Jacobian's w column).  Converged when
+/// the step is below `tolerance` relative in w, and in A below it or below 0.01 deg.
 /// Throws InputError (naming dynamics.damping) when the amplitude grows past 90 deg or
 /// the iteration has not converged in max_evaluations, and NoLimitCycle when the
 /// amplitude falls to zero: a damping above the small-amplitude onset value has no cycle.
