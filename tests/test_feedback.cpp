@@ -6,6 +6,8 @@
 #include <cmath>
 #include <complex>
 #include <cstdio>
+#include <utility>
+#include <vector>
 
 #include "core/dynamics/flap_feedback.hpp"
 #include "core/dynamics/roll_dynamics.hpp"
@@ -191,6 +193,28 @@ TEST(FlapFeedback, SinusoidalRollGivesTheLawsFrequencyResponse) {
 // - with rate gain, delay and lag: the sampled law of the march (FlapFeedback, its
 //   clipping and lag as marched) driven by the roll settles to it, the gap first order
 //   in the step.
+// The march's own sampled law driven by theta = A sin(w t) for 14 periods of steps near
+// dt: the largest gap of its flap to the periodic flap F over the last two periods,
+// relative to the angle limit, and its largest flap rate there.
+std::pair<double, double> marched_gap(const FeedbackGains& g,
+                                      const std::vector<std::complex<double>>& F, double A,
+                                      double w, double dt) {
+  const double T = 2.0 * kPi / w;
+  const int per = static_cast<int>(std::lround(T / dt));
+  const double h = T / per;
+  FlapFeedback law(g, h);
+  double worst = 0.0, rate = 0.0;
+  for (int i = 0; i < 14 * per; ++i) {
+    const double t = i * h;
+    law.advance(t, A * std::sin(w * t), A * w * std::cos(w * t));
+    if (i >= 12 * per) {
+      worst = std::max(worst, std::abs(law.state().flap.angle - periodic_flap(F, w, t + h).angle));
+      rate = std::max(rate, std::abs(law.state().flap.rate));
+    }
+  }
+  return {worst / g.max_angle, rate};
+}
+
 TEST(FlapFeedback, TheClippedLawsPeriodicResponseIsTheMarchedOnes) {
   const double A = 0.2, w = 1.6;
   FeedbackGains p;
@@ -216,21 +240,7 @@ TEST(FlapFeedback, TheClippedLawsPeriodicResponseIsTheMarchedOnes) {
   const std::complex<double> iw(0.0, w);
   g.max_angle = 0.5 * std::abs((g.kp + iw * g.kd) * A);  // the command clipped at half its peak
   const auto F = g.periodic_response(A, w, 127);
-  auto gap = [&](double dt) {
-    const double T = 2.0 * kPi / w;
-    const int per = static_cast<int>(std::lround(T / dt));
-    const double h = T / per;
-    FlapFeedback law(g, h);
-    double worst = 0.0;
-    for (int i = 0; i < 14 * per; ++i) {
-      const double t = i * h;
-      law.advance(t, A * std::sin(w * t), A * w * std::cos(w * t));
-      if (i >= 12 * per)
-        worst =
-            std::max(worst, std::abs(law.state().flap.angle - periodic_flap(F, w, t + h).angle));
-    }
-    return worst / g.max_angle;
-  };
+  auto gap = [&](double dt) { return marched_gap(g, F, A, w, dt).first; };
   const double e1 = gap(2e-3), e2 = gap(1e-3);
   std::printf(
       "clipped at half the command: the march's flap within %.2e (dt 2e-3), %.2e (1e-3) of the "
@@ -286,22 +296,10 @@ TEST(FlapFeedback, TheRateLimitedLawsPeriodicResponseIsTheMarchedOnes) {
   g.max_rate = 0.5 * w * std::abs(g.response(w) * A);
   const auto G = g.periodic_response(A, w, 127);
   auto gap = [&](double dt) {
-    const int per = static_cast<int>(std::lround(T / dt));
-    const double h = T / per;
-    FlapFeedback law(g, h);
-    double worst = 0.0, rate = 0.0;
-    for (int i = 0; i < 14 * per; ++i) {
-      const double t = i * h;
-      law.advance(t, A * std::sin(w * t), A * w * std::cos(w * t));
-      if (i >= 12 * per) {
-        worst =
-            std::max(worst, std::abs(law.state().flap.angle - periodic_flap(G, w, t + h).angle));
-        rate = std::max(rate, std::abs(law.state().flap.rate));
-      }
-    }
+    const auto [worst, rate] = marched_gap(g, G, A, w, dt);
     EXPECT_LE(rate, g.max_rate * (1.0 + 1e-12));
     EXPECT_GT(rate, 0.999 * g.max_rate);  // the march's flap slews at the limit
-    return worst / g.max_angle;
+    return worst;
   };
   const double e1 = gap(2e-3), e2 = gap(1e-3);
   std::printf(

@@ -862,26 +862,40 @@ TEST(HarmonicBalance, AFreeWingsFeedbackFlapsCycleSatisfiesEquation15) {
   // the clipped law's periodic response, within the limit, and the cycle still satisfies
   // Eq. 15 at the first harmonic (the flaps' reaction now the clipped law's first
   // harmonic), with a damping between the free flaps' and the still ones'.
+  // A limited law's cycle: its flaps are the law's periodic response at every sample;
+  // Eq. 15's first-harmonic residual, and the flaps' largest angle and rate.
+  struct Limited {
+    FreeCycle cycle;
+    double residual = 0.0, angle = 0.0, rate = 0.0;
+  };
+  auto limited_cycle = [&](const SimulationOptions& lo) {
+    CoupledSimulation run(lo);
+    EXPECT_EQ(run.run(), RunStatus::finished);
+    Limited r{run.summary().harmonic_balance_cycle.value()};
+    const double wl = r.cycle.frequency;
+    const auto Fn = lo.flaps.gains.periodic_response(r.cycle.amplitude, wl, 127);
+    const RollHistory& hh = run.history();
+    double rs = 0.0, rc = 0.0, as = 0.0;
+    for (size_t m = 0; m + 1 < hh.size(); ++m) {
+      const double t = hh.t[m];
+      EXPECT_NEAR(hh.flap[m], periodic_flap(Fn, wl, t).angle, 1e-12);
+      r.angle = std::max(r.angle, std::abs(hh.flap[m]));
+      r.rate = std::max(r.rate, std::abs(hh.flap_rate[m]));
+      const FlapMotion f{hh.flap[m], hh.flap_rate[m], hh.flap_acc[m]};
+      const double acc = wing_flap_acceleration(p, FlapModel::linear, r.cycle.damping, 0.0,
+                                                hh.theta[m], hh.rate[m], hh.cr[m], f);
+      rs += (hh.acceleration[m] - acc) * std::sin(wl * t);
+      rc += (hh.acceleration[m] - acc) * std::cos(wl * t);
+      as += hh.acceleration[m] * std::sin(wl * t);
+    }
+    r.residual = std::hypot(rs, rc) / std::abs(as);
+    return r;
+  };
   SimulationOptions tight = free_feedback(-0.3);
   tight.flaps.gains.max_angle = deg2rad(1.0);
-  CoupledSimulation clipped(tight);
-  ASSERT_EQ(clipped.run(), RunStatus::finished);
-  const FreeCycle cc = *clipped.summary().harmonic_balance_cycle;
-  const auto F = tight.flaps.gains.periodic_response(cc.amplitude, cc.frequency, 127);
-  const RollHistory& hc = clipped.history();
-  double rs = 0.0, rc = 0.0, as = 0.0, peak = 0.0;
-  for (size_t m = 0; m + 1 < hc.size(); ++m) {
-    const double t = hc.t[m];
-    EXPECT_NEAR(hc.flap[m], periodic_flap(F, cc.frequency, t).angle, 1e-12);
-    peak = std::max(peak, std::abs(hc.flap[m]));
-    const FlapMotion f{hc.flap[m], hc.flap_rate[m], hc.flap_acc[m]};
-    const double acc = wing_flap_acceleration(p, FlapModel::linear, cc.damping, 0.0, hc.theta[m],
-                                              hc.rate[m], hc.cr[m], f);
-    rs += (hc.acceleration[m] - acc) * std::sin(cc.frequency * t);
-    rc += (hc.acceleration[m] - acc) * std::cos(cc.frequency * t);
-    as += hc.acceleration[m] * std::sin(cc.frequency * t);
-  }
-  const double clipped_residual = std::hypot(rs, rc) / std::abs(as);
+  const Limited clipped = limited_cycle(tight);
+  const FreeCycle& cc = clipped.cycle;
+  const double peak = clipped.angle, clipped_residual = clipped.residual;
   std::printf(
       "clipped at 1 deg: w %.5f, lambda %.5f (free %.5f, still %.5f), flap peak %.3f deg, "
       "Eq. 15's first-harmonic residual %.2e\n",
@@ -896,24 +910,9 @@ TEST(HarmonicBalance, AFreeWingsFeedbackFlapsCycleSatisfiesEquation15) {
   // first harmonic.
   SimulationOptions slow = free_feedback(-0.3);
   slow.flaps.gains.max_rate = 0.5 * w * std::abs(G) * A;
-  CoupledSimulation limited(slow);
-  ASSERT_EQ(limited.run(), RunStatus::finished);
-  const FreeCycle cl = *limited.summary().harmonic_balance_cycle;
-  const auto Fl = slow.flaps.gains.periodic_response(cl.amplitude, cl.frequency, 127);
-  const RollHistory& hl = limited.history();
-  double ls = 0.0, lc = 0.0, las = 0.0, rate_peak = 0.0;
-  for (size_t m = 0; m + 1 < hl.size(); ++m) {
-    const double t = hl.t[m];
-    EXPECT_NEAR(hl.flap[m], periodic_flap(Fl, cl.frequency, t).angle, 1e-12);
-    rate_peak = std::max(rate_peak, std::abs(hl.flap_rate[m]));
-    const FlapMotion f{hl.flap[m], hl.flap_rate[m], hl.flap_acc[m]};
-    const double acc = wing_flap_acceleration(p, FlapModel::linear, cl.damping, 0.0, hl.theta[m],
-                                              hl.rate[m], hl.cr[m], f);
-    ls += (hl.acceleration[m] - acc) * std::sin(cl.frequency * t);
-    lc += (hl.acceleration[m] - acc) * std::cos(cl.frequency * t);
-    las += hl.acceleration[m] * std::sin(cl.frequency * t);
-  }
-  const double limited_residual = std::hypot(ls, lc) / std::abs(las);
+  const Limited limited = limited_cycle(slow);
+  const FreeCycle& cl = limited.cycle;
+  const double rate_peak = limited.rate, limited_residual = limited.residual;
   std::printf(
       "rate-limited at %.3f deg per unit time: w %.5f, lambda %.5f, flap rate peak %.3f, Eq. "
       "15's first-harmonic residual %.2e\n",
