@@ -6,6 +6,7 @@
 #include <cmath>
 #include <complex>
 #include <cstdio>
+#include <functional>
 #include <utility>
 #include <vector>
 
@@ -215,6 +216,16 @@ std::pair<double, double> marched_gap(const FeedbackGains& g,
   return {worst / g.max_angle, rate};
 }
 
+// The gap at dt 2e-3 below 1 % and halving with dt (first order).
+void expect_first_order_gap(const std::function<double(double)>& gap, const char* what) {
+  const double e1 = gap(2e-3), e2 = gap(1e-3);
+  std::printf("%s: the march's flap within %.2e (dt 2e-3), %.2e (1e-3) of the angle limit\n", what,
+              e1, e2);
+  EXPECT_LT(e1, 0.01) << what;
+  EXPECT_GT(e1 / e2, 1.6) << what;
+  EXPECT_LT(e1 / e2, 2.4) << what;
+}
+
 TEST(FlapFeedback, TheClippedLawsPeriodicResponseIsTheMarchedOnes) {
   const double A = 0.2, w = 1.6;
   FeedbackGains p;
@@ -241,14 +252,7 @@ TEST(FlapFeedback, TheClippedLawsPeriodicResponseIsTheMarchedOnes) {
   g.max_angle = 0.5 * std::abs((g.kp + iw * g.kd) * A);  // the command clipped at half its peak
   const auto F = g.periodic_response(A, w, 127);
   auto gap = [&](double dt) { return marched_gap(g, F, A, w, dt).first; };
-  const double e1 = gap(2e-3), e2 = gap(1e-3);
-  std::printf(
-      "clipped at half the command: the march's flap within %.2e (dt 2e-3), %.2e (1e-3) of the "
-      "limit\n",
-      e1, e2);
-  EXPECT_LT(e1, 0.01);
-  EXPECT_GT(e1 / e2, 1.6);
-  EXPECT_LT(e1 / e2, 2.4);
+  expect_first_order_gap(gap, "clipped at half the command");
   double peak = 0.0;
   for (int m = 0; m < 4096; ++m)
     peak = std::max(peak, std::abs(periodic_flap(F, w, 2.0 * kPi / w * m / 4096).angle));
@@ -301,14 +305,7 @@ TEST(FlapFeedback, TheRateLimitedLawsPeriodicResponseIsTheMarchedOnes) {
     EXPECT_GT(rate, 0.999 * g.max_rate);  // the march's flap slews at the limit
     return worst;
   };
-  const double e1 = gap(2e-3), e2 = gap(1e-3);
-  std::printf(
-      "rate-limited at half the flap's rate: the march's flap within %.2e (dt 2e-3), %.2e (1e-3) "
-      "of the angle limit\n",
-      e1, e2);
-  EXPECT_LT(e1, 0.01);
-  EXPECT_GT(e1 / e2, 1.6);
-  EXPECT_LT(e1 / e2, 2.4);
+  expect_first_order_gap(gap, "rate-limited at half the flap's rate");
   const FlapMotion peak = periodic_flap_extremes(G, w);
   EXPECT_LT(peak.rate, g.max_rate * 1.02);
   EXPECT_LT(peak.angle, g.max_angle * (1.0 + 1e-3));

@@ -65,16 +65,16 @@ std::vector<std::complex<double>> FeedbackGains::periodic_response(double A, dou
   const std::complex<double> c1 = Gc * A;
   const int M = 32 * (harmonics + 1);
   const bool clips = std::abs(Gc) * std::abs(A) > max_angle;
+  // The clipped command at phase t = w t_m.
+  auto command = [&](double t) {
+    return std::clamp(c1.real() * std::sin(t) + c1.imag() * std::cos(t), -max_angle, max_angle);
+  };
   if (!clips) {
     F[1] = response(w) * A;
   } else {
     // The clipped command's harmonics, each through the lag.
     std::vector<double> u(static_cast<size_t>(M));
-    for (int m = 0; m < M; ++m) {
-      const double t = 2.0 * kPi * m / M;
-      u[static_cast<size_t>(m)] =
-          std::clamp(c1.real() * std::sin(t) + c1.imag() * std::cos(t), -max_angle, max_angle);
-    }
+    for (int m = 0; m < M; ++m) u[static_cast<size_t>(m)] = command(2.0 * kPi * m / M);
     harmonics_of(u, F);
     for (int n = 1; n <= harmonics; ++n)
       F[static_cast<size_t>(n)] /= 1.0 + static_cast<double>(n) * iw * lag;
@@ -89,11 +89,7 @@ std::vector<std::complex<double>> FeedbackGains::periodic_response(double A, dou
   const double decay = lag > 0.0 ? std::exp(-h / lag) : 0.0;
   const double scale = std::min(max_angle, std::abs(c1));
   std::vector<double> y(static_cast<size_t>(M)), u(static_cast<size_t>(M));
-  for (int m = 0; m < M; ++m) {
-    const double t = 2.0 * kPi * (m + 0.5) / M;
-    u[static_cast<size_t>(m)] =
-        std::clamp(c1.real() * std::sin(t) + c1.imag() * std::cos(t), -max_angle, max_angle);
-  }
+  for (int m = 0; m < M; ++m) u[static_cast<size_t>(m)] = command(2.0 * kPi * (m + 0.5) / M);
   double x = periodic_flap(F, w, 0.0).angle;
   const int max_periods = 20000;
   for (int period = 0; period < max_periods; ++period) {
