@@ -14,6 +14,7 @@
 #pragma once
 
 #include <cmath>
+#include <cstring>
 
 namespace wr::lanes {
 
@@ -26,17 +27,36 @@ inline double* vec(double* a, int c) {
   return a + static_cast<long>(c) * 5 * W;
 }
 
-/// C -= A B (5 x 5 blocks).
+/// Two doubles of one entry of two lines, as one vector (GCC's and Clang's vector
+/// extension; the compiler keeps it in a register).  The 5 x 5 kernels below run
+/// over a bundle's lanes a pair at a time.
+typedef double Pair __attribute__((vector_size(16)));
+inline Pair load(const double* p) {
+  Pair v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+inline void store(double* p, Pair v) {
+  std::memcpy(p, &v, sizeof v);
+}
+
+/// C -= A B (5 x 5 blocks).  Each entry of C is accumulated in registers over k,
+/// ascending (the operations and order of a row-by-row update in place).
 template <int W>
 inline void mm_sub(const double* __restrict A, const double* __restrict B, double* __restrict C) {
-  for (int r = 0; r < 5; ++r)
-    for (int k = 0; k < 5; ++k) {
-      const double* a = A + (r * 5 + k) * W;
+  static_assert(W % 2 == 0);
+  for (int h = 0; h < W; h += 2)
+#pragma GCC unroll 5
+    for (int r = 0; r < 5; ++r) {
+      Pair a[5];
+#pragma GCC unroll 5
+      for (int k = 0; k < 5; ++k) a[k] = load(A + (r * 5 + k) * W + h);
+#pragma GCC unroll 5
       for (int s = 0; s < 5; ++s) {
-        double* c = C + (r * 5 + s) * W;
-        const double* b = B + (k * 5 + s) * W;
-#pragma omp simd
-        for (int l = 0; l < W; ++l) c[l] -= a[l] * b[l];
+        Pair acc = load(C + (r * 5 + s) * W + h);
+#pragma GCC unroll 5
+        for (int k = 0; k < 5; ++k) acc -= a[k] * load(B + (k * 5 + s) * W + h);
+        store(C + (r * 5 + s) * W + h, acc);
       }
     }
 }
@@ -44,14 +64,18 @@ inline void mm_sub(const double* __restrict A, const double* __restrict B, doubl
 /// y -= A x.
 template <int W>
 inline void mv_sub(const double* __restrict A, const double* __restrict x, double* __restrict y) {
-  for (int r = 0; r < 5; ++r)
-    for (int k = 0; k < 5; ++k) {
-      const double* a = A + (r * 5 + k) * W;
-      const double* xv = x + k * W;
-      double* yv = y + r * W;
-#pragma omp simd
-      for (int l = 0; l < W; ++l) yv[l] -= a[l] * xv[l];
+  for (int h = 0; h < W; h += 2) {
+    Pair xv[5];
+#pragma GCC unroll 5
+    for (int k = 0; k < 5; ++k) xv[k] = load(x + k * W + h);
+#pragma GCC unroll 5
+    for (int r = 0; r < 5; ++r) {
+      Pair acc = load(y + r * W + h);
+#pragma GCC unroll 5
+      for (int k = 0; k < 5; ++k) acc -= load(A + (r * 5 + k) * W + h) * xv[k];
+      store(y + r * W + h, acc);
     }
+  }
 }
 
 /// In-place LU without pivoting; the diagonal holds the pivots' inverses.  False
@@ -87,31 +111,29 @@ inline bool lu(double* __restrict D) {
 }
 
 /// x = D^-1 x for `cols` columns of x (a block: cols 5, stride 5; a vector: 1, 1).
+/// A column is held in registers through both substitutions (the operations and
+/// order of updating it in place).
 template <int W, int Cols>
 inline void lu_solve(const double* __restrict LU, double* __restrict X) {
-  for (int col = 0; col < Cols; ++col) {
-    auto x = [&](int r) { return X + (r * Cols + col) * W; };
-    for (int r = 1; r < 5; ++r)
-      for (int s = 0; s < r; ++s) {
-        const double* m = LU + (r * 5 + s) * W;
-        double* xr = x(r);
-        const double* xs = x(s);
-#pragma omp simd
-        for (int l = 0; l < W; ++l) xr[l] -= m[l] * xs[l];
+  for (int h = 0; h < W; h += 2)
+#pragma GCC unroll 5
+    for (int col = 0; col < Cols; ++col) {
+      Pair x[5];
+#pragma GCC unroll 5
+      for (int r = 0; r < 5; ++r) x[r] = load(X + (r * Cols + col) * W + h);
+#pragma GCC unroll 5
+      for (int r = 1; r < 5; ++r)
+#pragma GCC unroll 5
+        for (int s = 0; s < r; ++s) x[r] -= load(LU + (r * 5 + s) * W + h) * x[s];
+#pragma GCC unroll 5
+      for (int r = 4; r >= 0; --r) {
+#pragma GCC unroll 5
+        for (int s = r + 1; s < 5; ++s) x[r] -= load(LU + (r * 5 + s) * W + h) * x[s];
+        x[r] *= load(LU + (r * 5 + r) * W + h);
       }
-    for (int r = 4; r >= 0; --r) {
-      double* xr = x(r);
-      for (int s = r + 1; s < 5; ++s) {
-        const double* m = LU + (r * 5 + s) * W;
-        const double* xs = x(s);
-#pragma omp simd
-        for (int l = 0; l < W; ++l) xr[l] -= m[l] * xs[l];
-      }
-      const double* inv = LU + (r * 5 + r) * W;
-#pragma omp simd
-      for (int l = 0; l < W; ++l) xr[l] *= inv[l];
+#pragma GCC unroll 5
+      for (int r = 0; r < 5; ++r) store(X + (r * Cols + col) * W + h, x[r]);
     }
-  }
 }
 
 /// Plain block Thomas on W lanes.
