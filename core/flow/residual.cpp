@@ -95,6 +95,19 @@ void Residual::cell_rows(const FlowField& f, const Vec3& omega) {
       for (int i = 0; i < n; ++i)
         q0[i] = q[5 * i], q1[i] = q[5 * i + 1], q2[i] = q[5 * i + 2], q3[i] = q[5 * i + 3],
         q4[i] = q[5 * i + 4];
+      if (j < 0 || j >= nj || k < 0 || k >= nk) {
+        // A ghost row: the faces' fluxes and sensors read its state; no face takes its
+        // spectral radii (the faces at the boundaries take the inner cell's).
+#pragma omp simd
+        for (int i = 0; i < n; ++i) {
+          const double r = q0[i], m1 = q1[i], m2 = q2[i], m3 = q3[i], e = q4[i];
+          const double ir = 1.0 / r;
+          const double pr = g1 * (e - 0.5 * (m1 * m1 + m2 * m2 + m3 * m3) / r);
+          p[i] = pr, ux[i] = m1 * ir, uy[i] = m2 * ir, uz[i] = m3 * ir;
+          h[i] = e + pr;
+        }
+        continue;
+      }
 #pragma omp simd
       for (int i = 0; i < n; ++i) {
         const double r = q0[i], m1 = q1[i], m2 = q2[i], m3 = q3[i], e = q4[i];
