@@ -288,11 +288,16 @@ void CentralResidual::evaluate(const Grid& grid_, const FlowField& f, const Grid
     }
 
     if (three_d) {
-      // k faces: for each row j, plane by plane from the inflow (k = 0) to the exit.
+      // k faces: plane by plane from the inflow (k = 0) to the exit, rows in memory
+      // order, each thread the faces of its own layers of cells (split as the j faces'
+      // loop splits them; the face between two threads' layers formed by both, each
+      // adding to its own cells: the same sums in the same order).
       const double* sck = scaled_k_.data();
-#pragma omp for schedule(static)
-      for (int j = 0; j < nj; ++j)
-        for (int fc = 0; fc <= nk; ++fc) {
+      const int nt = omp_get_num_threads(), t = omp_get_thread_num();
+      const int k0 = t * (nk / nt) + std::min(t, nk % nt),
+                k1 = k0 + nk / nt + (t < nk % nt ? 1 : 0);
+      for (int fc = k0; fc <= k1; ++fc)
+        for (int j = 0; j < nj; ++j) {
           const long c0 = idx(0, j, fc),
                      at = static_cast<long>(ni) * (j + static_cast<long>(nj) * fc);
           for (int i = 0; i < ni; ++i)
@@ -301,9 +306,10 @@ void CentralResidual::evaluate(const Grid& grid_, const FlowField& f, const Grid
                                  : 0.5 * (sck[c0 + i - sk] + sck[c0 + i]);
           face_row(ni, c0, sk, Pk, fk_.sx.data() + at, fk_.sy.data() + at, fk_.sz.data() + at,
                    fk_.sg.data() + at, lamf, k2, k4, F0, F1, F2, F3, F4);
-          if (fc > 0) add_row(cell(0, j, fc - 1), ni, 1.0, F0, F1, F2, F3, F4);
-          if (fc < nk) add_row(cell(0, j, fc), ni, -1.0, F0, F1, F2, F3, F4);
+          if (fc > k0) add_row(cell(0, j, fc - 1), ni, 1.0, F0, F1, F2, F3, F4);
+          if (fc < k1) add_row(cell(0, j, fc), ni, -1.0, F0, F1, F2, F3, F4);
         }
+#pragma omp barrier
     }
 
     // The conical faces and frame source into the planes, then the cell-ordered residual.

@@ -69,10 +69,12 @@ template <bool ThreeD>
 void Residual::cell_rows(const FlowField& f, const Vec3& omega) {
   const int ni = f.ni(), nj = f.nj(), nk = f.nk(), kp = f.kpad();
   const double g = gamma_, g1 = g - 1.0, wx = omega[0], wy = omega[1], wz = omega[2];
-  // Rows (j, k) shared as one range: 3-D's 35 j rows split 18 : 17 between two threads.
+  // Rows (j, k) shared as one range, k outer: the rows in memory order (one after
+  // another, not a plane apart), and in 3-D the threads split the layers as the
+  // i and j faces' loops that read the rows do.
 #pragma omp for schedule(static) collapse(2)
-  for (int j = -2; j < nj + 2; ++j)
-    for (int k = -kp; k < nk + kp; ++k) {
+  for (int k = -kp; k < nk + kp; ++k)
+    for (int j = -2; j < nj + 2; ++j) {
       const long c0 = f.idx(-2, j, k);
       const int n = ni + 4;
       const double* __restrict q = f[c0].data();  // cells' 5-vectors, contiguous
