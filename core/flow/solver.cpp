@@ -252,9 +252,9 @@ void FlowSolver::set_interior_state(const double* in) {
 
 void FlowSolver::factored_solve(const RollState& s, std::vector<State>& rhs) {
   local_time_steps(grid_, field_, *residual_, cfl_now_, dtau_);
-#pragma omp parallel for schedule(static)
-  for (int j = 0; j < grid_.nj(); ++j)
-    for (int k = 0; k < grid_.nk(); ++k)
+#pragma omp parallel for schedule(static) collapse(2)
+  for (int k = 0; k < grid_.nk(); ++k)
+    for (int j = 0; j < grid_.nj(); ++j)
       for (int i = 0; i < grid_.ni(); ++i)
         diag_[cell(i, j, k)] = grid_.volume(i, j, k) / dtau_[cell(i, j, k)];
   factorization_->solve(grid_, field_, gf_, s.omega(), diag_, rhs);

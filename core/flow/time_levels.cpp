@@ -12,9 +12,9 @@ namespace wr {
 void local_time_steps(const Grid& grid_, const FlowField& f, const Residual& res, double cfl,
                       std::vector<double>& dtau) {
   const int nj = grid_.nj(), nk = grid_.nk();
-#pragma omp parallel for schedule(static)
-  for (int j = 0; j < nj; ++j)
-    for (int k = 0; k < nk; ++k) local_time_steps_row(grid_, f, res, cfl, j, k, dtau);
+#pragma omp parallel for schedule(static) collapse(2)
+  for (int k = 0; k < nk; ++k)
+    for (int j = 0; j < nj; ++j) local_time_steps_row(grid_, f, res, cfl, j, k, dtau);
 }
 
 void local_time_steps_row(const Grid& grid_, const FlowField& f, const Residual& res, double cfl,
