@@ -273,9 +273,10 @@ void Residual::add_conical_faces_and_source(const Grid& grid_, const FlowField& 
     if (planes) {
       const double wx = omega[0], wy = omega[1], wz = omega[2];
       double *p1 = planes[1], *p2 = planes[2], *p3 = planes[3];
-#pragma omp for schedule(static)
-      for (int j = 0; j < nj; ++j)
-        for (int k = 0; k < nk; ++k) {
+      // Rows in memory order, split by layers as the faces' loops split them.
+#pragma omp for schedule(static) collapse(2)
+      for (int k = 0; k < nk; ++k)
+        for (int j = 0; j < nj; ++j) {
           const long e0 = f.cell(0, j, k);
           const double* __restrict q = f[f.idx(0, j, k)].data();
           const double* vol = &grid_.volume(0, j, k);
@@ -288,9 +289,9 @@ void Residual::add_conical_faces_and_source(const Grid& grid_, const FlowField& 
         }
       return;
     }
-#pragma omp for schedule(static)
-    for (int j = 0; j < nj; ++j)
-      for (int k = 0; k < nk; ++k)
+#pragma omp for schedule(static) collapse(2)
+    for (int k = 0; k < nk; ++k)
+      for (int j = 0; j < nj; ++j)
         for (int i = 0; i < ni; ++i) {
           const State& qc = f.q(i, j, k);
           R[f.cell(i, j, k)].segment<3>(1) +=
