@@ -110,52 +110,61 @@ void FlowSolver::fill_ghosts(const RollState& s) {
   const int ni = grid_.ni(), nj = grid_.nj(), nk = grid_.nk();
   const Vec3 omega = s.omega();
   const State qinf = flow_.state(s.theta);
-  for (int k = 0; k < nk; ++k) {
-    for (int j = 0; j < nj; ++j) {
-      q(-1, j, k) = q(ni - 1, j, k);
-      q(-2, j, k) = q(ni - 2, j, k);
-      q(ni, j, k) = q(0, j, k);
-      q(ni + 1, j, k) = q(1, j, k);
-    }
-#pragma omp parallel for schedule(static)
-    for (int i = 0; i < ni; ++i) {
-      const Vec3& Sw = grid_.face_j(i, 0, k);
-      const double sgw = gfj(omega, i, 0, k);
-      const Vec3& Sf = grid_.face_j(i, nj, k);
-      const double sgf = gfj(omega, i, nj, k);
-      if (grid_.inner(k) != InnerBoundary::wall) {
-        // Across the axis or the wake's slit: the partner's cells.
-        const int ip = grid_.partner(i, k);
-        q(i, -1, k) = q(ip, 0, k);
-        q(i, -2, k) = q(ip, 1, k);
-      } else if (options_.far_field_wall) {
-        q(i, -1, k) = far_field_state(q(i, 0, k), -Sw, -sgw, qinf);
-        q(i, -2, k) = q(i, -1, k);
-      } else {
-        q(i, -1, k) = mirror(q(i, 0, k), Sw, sgw);
-        q(i, -2, k) = mirror(q(i, 1, k), Sw, sgw);
+  const bool three_d = field_.kpad() > 0;
+  // One parallel region: the i, j and (3-D) k ghosts are different cells, each formed
+  // from interior cells alone, so the three loops need no barrier between them.
+#pragma omp parallel
+  {
+#pragma omp for schedule(static) collapse(2) nowait
+    for (int k = 0; k < nk; ++k)
+      for (int j = 0; j < nj; ++j) {
+        q(-1, j, k) = q(ni - 1, j, k);
+        q(-2, j, k) = q(ni - 2, j, k);
+        q(ni, j, k) = q(0, j, k);
+        q(ni + 1, j, k) = q(1, j, k);
       }
-      q(i, nj, k) = far_field_state(q(i, nj - 1, k), Sf, sgf, qinf);
-      q(i, nj + 1, k) = q(i, nj, k);
+#pragma omp for schedule(static) collapse(2) nowait
+    for (int k = 0; k < nk; ++k)
+      for (int i = 0; i < ni; ++i) {
+        const Vec3& Sw = grid_.face_j(i, 0, k);
+        const double sgw = gfj(omega, i, 0, k);
+        const Vec3& Sf = grid_.face_j(i, nj, k);
+        const double sgf = gfj(omega, i, nj, k);
+        if (grid_.inner(k) != InnerBoundary::wall) {
+          // Across the axis or the wake's slit: the partner's cells.
+          const int ip = grid_.partner(i, k);
+          q(i, -1, k) = q(ip, 0, k);
+          q(i, -2, k) = q(ip, 1, k);
+        } else if (options_.far_field_wall) {
+          q(i, -1, k) = far_field_state(q(i, 0, k), -Sw, -sgw, qinf);
+          q(i, -2, k) = q(i, -1, k);
+        } else {
+          q(i, -1, k) = mirror(q(i, 0, k), Sw, sgw);
+          q(i, -2, k) = mirror(q(i, 1, k), Sw, sgw);
+        }
+        q(i, nj, k) = far_field_state(q(i, nj - 1, k), Sf, sgf, qinf);
+        q(i, nj + 1, k) = q(i, nj, k);
+      }
+    if (three_d) {
+      // 3-D: the upstream face (the hemisphere's nose, no area; or an inflow plane) and
+      // the exit plane, characteristic.
+#pragma omp for schedule(static) nowait
+      for (int j = 0; j < nj; ++j)
+        for (int i = 0; i < ni; ++i) {
+          const Vec3& S0 = grid_.face_k(i, j, 0);
+          const Vec3& S1 = grid_.face_k(i, j, nk);
+          q(i, j, -1) = S0.squaredNorm() > 0.0
+                            ? far_field_state(q(i, j, 0), -S0, -gf_.k(grid_, omega, i, j, 0), qinf)
+                            : qinf;
+          q(i, j, -2) = q(i, j, -1);
+          q(i, j, nk) =
+              S1.squaredNorm() > 0.0
+                  ? far_field_state(q(i, j, nk - 1), S1, gf_.k(grid_, omega, i, j, nk), qinf)
+                  : q(i, j, nk - 1);
+          q(i, j, nk + 1) = q(i, j, nk);
+        }
     }
   }
-  if (field_.kpad() == 0) return;
-    // 3-D: the upstream face (the hemisphere's nose, no area; or an inflow plane) and
-    // the exit plane, characteristic.
-#pragma omp parallel for schedule(static)
-  for (int j = 0; j < nj; ++j)
-    for (int i = 0; i < ni; ++i) {
-      const Vec3& S0 = grid_.face_k(i, j, 0);
-      const Vec3& S1 = grid_.face_k(i, j, nk);
-      q(i, j, -1) = S0.squaredNorm() > 0.0
-                        ? far_field_state(q(i, j, 0), -S0, -gf_.k(grid_, omega, i, j, 0), qinf)
-                        : qinf;
-      q(i, j, -2) = q(i, j, -1);
-      q(i, j, nk) = S1.squaredNorm() > 0.0
-                        ? far_field_state(q(i, j, nk - 1), S1, gf_.k(grid_, omega, i, j, nk), qinf)
-                        : q(i, j, nk - 1);
-      q(i, j, nk + 1) = q(i, j, nk);
-    }
 }
 
 void FlowSolver::residual(const RollState& s, std::vector<State>& R) {
