@@ -29,7 +29,7 @@ inline double* vec(double* a, int c) {
 
 /// Two doubles of one entry of two lines, as one vector (GCC's and Clang's vector
 /// extension; the compiler keeps it in a register).  The 5 x 5 kernels below run
-/// over a bundle's lanes a pair at a time.
+/// over a bundle's lanes a pair at a time (W even).
 typedef double Pair __attribute__((vector_size(16)));
 inline Pair load(const double* p) {
   Pair v;
@@ -64,6 +64,7 @@ inline void mm_sub(const double* __restrict A, const double* __restrict B, doubl
 /// y -= A x.
 template <int W>
 inline void mv_sub(const double* __restrict A, const double* __restrict x, double* __restrict y) {
+  static_assert(W % 2 == 0);
   for (int h = 0; h < W; h += 2) {
     Pair xv[5];
 #pragma GCC unroll 5
@@ -115,6 +116,7 @@ inline bool lu(double* __restrict D) {
 /// order of updating it in place).
 template <int W, int Cols>
 inline void lu_solve(const double* __restrict LU, double* __restrict X) {
+  static_assert(W % 2 == 0);
   for (int h = 0; h < W; h += 2)
 #pragma GCC unroll 5
     for (int col = 0; col < Cols; ++col) {
