@@ -5,6 +5,9 @@
 #include <gtest/gtest.h>
 #include <omp.h>
 
+#include <algorithm>
+
+#include "core/flow/parallel.hpp"
 #include "core/flow/thread_governor.hpp"
 #include "tests/helpers.hpp"
 
@@ -53,6 +56,66 @@ TEST_P(Threads, OneAndTwoThreadsGiveTheSameBits) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Methods, Threads, testing::methods(), testing::method_name);
+
+// The 3-D march splits the cells' layers between the threads, and each thread forms
+// the i, j and k faces of its own layers with no barrier between them (the face
+// between two threads' layers formed by both): 1, 2 and 3 threads must give the same
+// bits.  13 layers: three threads' shares differ in length (5, 4, 4).
+std::vector<State> run_3d(FactorizationKind form, int threads) {
+  omp_set_num_threads(threads);
+  GridOptions g;
+  g.mode = GridMode::three_d;
+  g.ni = 16;
+  g.nj = 10;
+  g.nk = 13;
+  g.outer_radius = 2.0;
+  g.upstream_cells = 2;
+  g.wake_cells = 3;
+  const Grid grid = Grid::three_d(testing::delta(), g);
+  SolverOptions o;
+  o.factorization = form;
+  o.cfl = 5.0;
+  o.subiterations = 2;
+  FlowSolver s(grid, testing::flow(0.3, 20.0), o);
+  for (int it = 0; it < 8; ++it) s.steady_iteration(RollState{0.0, 0.0});
+  for (int n = 1; n <= 3; ++n) s.unsteady_step(0.01, RollState{0.002 * n, 0.2});
+  std::vector<State> q;
+  double moved = 0.0;  // from the free stream it started at
+  for (int k = 0; k < grid.nk(); ++k)
+    for (int j = 0; j < grid.nj(); ++j)
+      for (int i = 0; i < grid.ni(); ++i) {
+        q.push_back(s.q(i, j, k));
+        moved = std::max(moved, (q.back() - s.flow().state(0.0)).norm());
+      }
+  EXPECT_GT(moved, 1e-3) << "the march did not move the flow";
+  return q;
+}
+
+TEST(Threads3D, OneTwoAndThreeThreadsGiveTheSameBits) {
+  const int before = omp_get_max_threads();
+  for (const FactorizationKind form : {FactorizationKind::diagonal, FactorizationKind::block}) {
+    const std::vector<State> a = run_3d(form, 1), b = run_3d(form, 2), c = run_3d(form, 3);
+    ASSERT_EQ(a.size(), b.size());
+    size_t differing = 0;
+    for (size_t n = 0; n < a.size(); ++n) differing += (a[n] != b[n]) + (a[n] != c[n]);
+    EXPECT_EQ(differing, 0u) << "form " << static_cast<int>(form);
+  }
+  omp_set_num_threads(before);
+}
+
+TEST(StaticShare, SplitsTheItemsInOrderWithTheFirstSharesOneLonger) {
+  for (int n = 0; n <= 40; ++n)
+    for (int nt = 1; nt <= 6; ++nt) {
+      int next = 0;
+      for (int t = 0; t < nt; ++t) {
+        const Share s = static_share(n, nt, t);
+        EXPECT_EQ(s.begin, next) << n << " items, " << nt << " threads, thread " << t;
+        EXPECT_EQ(s.end - s.begin, n / nt + (t < n % nt ? 1 : 0));
+        next = s.end;
+      }
+      EXPECT_EQ(next, n);
+    }
+}
 
 }  // namespace
 }  // namespace wr

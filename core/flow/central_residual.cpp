@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "core/flow/gas.hpp"
+#include "core/flow/parallel.hpp"
 
 namespace wr {
 
@@ -194,9 +195,13 @@ void CentralResidual::evaluate(const Grid& grid_, const FlowField& f, const Grid
         r4[out + i] = F4[i + 1] - F4[i];
       }
     };
+    // 3-D: each thread forms the faces of its own layers of cells, the i, j and k
+    // faces one after another with no barrier between them (every cell's sums are
+    // one thread's, in the same order); one barrier after the k faces.
+    const Share layers = static_share(nk, omp_get_num_threads(), omp_get_thread_num());
     if (three_d) {
-#pragma omp for schedule(static)
-      for (int jk = 0; jk < nj * nk; ++jk) i_row(jk);
+      for (int k = layers.begin; k < layers.end; ++k)
+        for (int j = 0; j < nj; ++j) i_row(j + nj * k);
     } else {
 #pragma omp for schedule(static) nowait
       for (int jk = 0; jk < nj * nk; ++jk) i_row(jk);
@@ -256,9 +261,8 @@ void CentralResidual::evaluate(const Grid& grid_, const FlowField& f, const Grid
       return true;
     };
     if (three_d) {
-      // By layers k: each thread owns whole layers, the rows summed as they come.
-#pragma omp for schedule(static)
-      for (int k = 0; k < nk; ++k)
+      // The thread's layers, the rows summed as they come.
+      for (int k = layers.begin; k < layers.end; ++k)
         for (int fc = 0; fc <= nj; ++fc) {
           if (!j_row(k, fc, 0, ni, F0, F1, F2, F3, F4)) continue;
           if (fc > 0) add_row(cell(0, fc - 1, k), ni, 1.0, F0, F1, F2, F3, F4);
@@ -289,13 +293,11 @@ void CentralResidual::evaluate(const Grid& grid_, const FlowField& f, const Grid
 
     if (three_d) {
       // k faces: plane by plane from the inflow (k = 0) to the exit, rows in memory
-      // order, each thread the faces of its own layers of cells (split as the j faces'
-      // loop splits them; the face between two threads' layers formed by both, each
-      // adding to its own cells: the same sums in the same order).
+      // order, each thread the faces of its own layers of cells (the face between two
+      // threads' layers formed by both, each adding to its own cells: the same sums in
+      // the same order).
       const double* sck = scaled_k_.data();
-      const int nt = omp_get_num_threads(), t = omp_get_thread_num();
-      const int k0 = t * (nk / nt) + std::min(t, nk % nt),
-                k1 = k0 + nk / nt + (t < nk % nt ? 1 : 0);
+      const int k0 = layers.begin, k1 = layers.end;
       for (int fc = k0; fc <= k1; ++fc)
         for (int j = 0; j < nj; ++j) {
           const long c0 = idx(0, j, fc),

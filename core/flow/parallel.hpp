@@ -7,6 +7,20 @@
 
 namespace wr {
 
+/// Items [begin, end) of thread t of nt when n items are split into nt consecutive
+/// shares, the first n % nt of them one item longer.  Loops that must give every
+/// thread the same items (each adding only to its own cells, with no barrier
+/// between them) take their shares from here rather than from separate work-shared
+/// loops, whose split OpenMP leaves to the implementation.
+struct Share {
+  int begin, end;
+};
+inline Share static_share(int n, int nt, int t) {
+  const int base = n / nt, extra = n % nt;
+  const int begin = t * base + (t < extra ? t : extra);
+  return {begin, begin + base + (t < extra ? 1 : 0)};
+}
+
 /// sum over rows r in [0, rows) of row_sum(r), rows shared among the threads.
 /// `partials` is scratch of at least `rows` (kept by the caller: no allocation).
 template <class RowSum>
