@@ -15,6 +15,7 @@
 
 #include "core/flow/block_tridiagonal.hpp"
 #include "core/flow/factorization.hpp"
+#include "core/flow/line_vector.hpp"
 
 namespace wr {
 
@@ -31,7 +32,7 @@ class BlockFactorization final : public Factorization {
   // A bundle's cells in the lane layout: primitive state, the line's two faces,
   // a, the spectral radii on the faces, the faces' implicit dissipation.
   struct Prims {
-    std::vector<double> rho, u, v, w, H, smx, smy, smz, sgm, spx, spy, spz, sgp, a, rm, rp, lf;
+    LineVector<double> rho, u, v, w, H, smx, smy, smz, sgm, spx, spy, spz, sgp, a, rm, rp, lf;
     void resize(int n) {
       for (auto* x :
            {&rho, &u, &v, &w, &H, &smx, &smy, &smz, &sgm, &spx, &spy, &spz, &sgp, &a, &rm, &rp})
@@ -44,7 +45,7 @@ class BlockFactorization final : public Factorization {
     std::vector<Block> lo, di, up;
     std::vector<State> r;
     BlockLineScratch periodic;
-    std::vector<double> llo, ldi, lup, lr, lz;  // kLanes lines in the lane layout
+    LineVector<double> llo, ldi, lup, lr, lz;  // kLanes lines in the lane layout
     Prims prims;
   };
   std::vector<LineBuffers> buffers_;

@@ -15,6 +15,7 @@
 
 #include <array>
 
+#include "core/flow/line_vector.hpp"
 #include "core/flow/residual.hpp"
 
 namespace wr {
@@ -31,9 +32,10 @@ class CentralResidual : public Residual {
     std::vector<double> sx, sy, sz, mx, my, mz, sg;
     void resize(size_t n);
   };
-  /// Per thread: one row's face dissipation coefficient and fluxes.
+  /// Per thread: one row's face dissipation coefficient and fluxes (on lines of their
+  /// own: the threads write them every row).
   struct Row {
-    std::vector<double> lamf, f0, f1, f2, f3, f4;
+    LineVector<double> lamf, f0, f1, f2, f3, f4;
   };
   void cache_faces(const Grid& grid);
 

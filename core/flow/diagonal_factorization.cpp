@@ -244,9 +244,9 @@ void DiagonalFactorization::solve(const Grid& grid, const FlowField& f, const Gr
   // Gathers cell (i, j, k) into position p, lane l of a bundle: the state, the
   // direction's mean face S, |S|, 1 / |S| and grid flux, a, and the rhs.
   // A direction's S, |S|, 1 / |S| and grid flux of cell c into element e of a bundle.
-  auto put = [](std::vector<double>& x, std::vector<double>& y, std::vector<double>& z,
-                std::vector<double>& area, std::vector<double>& ia, std::vector<double>& sg, int e,
-                long c, const Direction& d) {
+  using Lanes = Bundle::Lanes;
+  auto put = [](Lanes& x, Lanes& y, Lanes& z, Lanes& area, Lanes& ia, Lanes& sg, int e, long c,
+                const Direction& d) {
     x[e] = d.sx[c], y[e] = d.sy[c], z[e] = d.sz[c];
     area[e] = d.area[c], ia[e] = d.ia[c], sg[e] = d.sg[c];
   };

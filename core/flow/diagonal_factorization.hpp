@@ -32,6 +32,7 @@
 #include <vector>
 
 #include "core/flow/factorization.hpp"
+#include "core/flow/line_vector.hpp"
 
 namespace wr {
 
@@ -46,17 +47,19 @@ class DiagonalFactorization final : public Factorization {
              const std::vector<double>& a, std::vector<State>& rhs, FlowField* add_to) override;
 
  private:
-  // Per-thread buffers of a bundle of lines: element (p, lane) at p * kLanes + lane.
+  // Per-thread buffers of a bundle of lines: element (p, lane) at p * kLanes + lane
+  // (on cache lines of their own: line_vector.hpp).
   struct Bundle {
-    std::vector<double> rho, u, v, w, c, nx, ny, nz;  // the transforms' frame per cell
-    std::vector<double> lam, cs, a;                   // U, c |S| (n + 1), a
-    std::vector<double> w0, w1, w2, w3, w4;           // characteristic increments
-    std::vector<double> lm;                           // face dissipation below p (n + 1)
+    using Lanes = LineVector<double>;
+    Lanes rho, u, v, w, c, nx, ny, nz;  // the transforms' frame per cell
+    Lanes lam, cs, a;                   // U, c |S| (n + 1), a
+    Lanes w0, w1, w2, w3, w4;           // characteristic increments
+    Lanes lm;                           // face dissipation below p (n + 1)
     // The three wave systems' scratch (before them: a generic gather's S, |S|, 1 / |S|
     // and grid flux).
-    std::vector<double> cp0, cp1, cp2, z0, z1, z2;
-    std::vector<double> ir, ic;                     // 1 / rho and 1 / c (from to_waves)
-    std::vector<double> kx, ky, kz, ksg, kar, kia;  // conical layer: dS_k, its grid flux, |dS_k|
+    Lanes cp0, cp1, cp2, z0, z1, z2;
+    Lanes ir, ic;                     // 1 / rho and 1 / c (from to_waves)
+    Lanes kx, ky, kz, ksg, kar, kia;  // conical layer: dS_k, its grid flux, |dS_k|
     void resize(int n);
   };
   /// W lanes' direction data: S, |S|, 1 / |S| and grid flux.
