@@ -6,7 +6,10 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <cstdint>
+#include <utility>
 
+#include "core/flow/line_vector.hpp"
 #include "core/flow/parallel.hpp"
 #include "core/flow/thread_governor.hpp"
 #include "tests/helpers.hpp"
@@ -179,6 +182,23 @@ TEST(ThreadGovernor, OffMeansTheWholeTeamAlways) {
     g.end(u < 100 ? 5.0 : 1.0);
   }
   EXPECT_EQ(g.stats().units_team, 200);
+}
+
+// Per-thread scratch shares no cache line with any other allocation: each array
+// starts on a 128-byte boundary and owns its storage up to the next one.
+TEST(LineVector, SmallArraysNeverShareACacheLine) {
+  std::vector<LineVector<double>> rows;
+  for (int n : {1, 3, 16, 49, 49, 49, 100, 1}) rows.emplace_back(static_cast<size_t>(n), 1.0);
+  std::vector<std::pair<uintptr_t, uintptr_t>> spans;  // [first line, past the last)
+  for (const auto& r : rows) {
+    const auto at = reinterpret_cast<uintptr_t>(r.data());
+    EXPECT_EQ(at % 128, 0u);
+    spans.emplace_back(at / 64, (at + r.size() * sizeof(double) + 63) / 64);
+  }
+  for (size_t a = 0; a < spans.size(); ++a)
+    for (size_t b = a + 1; b < spans.size(); ++b)
+      EXPECT_TRUE(spans[a].second <= spans[b].first || spans[b].second <= spans[a].first)
+          << "arrays " << a << " and " << b << " share a cache line";
 }
 
 }  // namespace
