@@ -80,8 +80,8 @@ State FlowSolver::mirror(const State& qc, const Vec3& S, double sg) const {
   return gas::conservative(qc[0], ug, gas::pressure(qc, flow_.gamma), flow_.gamma);
 }
 
-State FlowSolver::far_field_state(const State& qi, const Vec3& S, double sg,
-                                  const State& qinf) const {
+State FlowSolver::far_field_state(const State& qi, const Vec3& S, double sg, const State& qinf,
+                                  double sinf) const {
   const double g = flow_.gamma;
   const double area = S.norm();
   const Vec3 n = S / area;
@@ -98,7 +98,7 @@ State FlowSolver::far_field_state(const State& qi, const Vec3& S, double sg,
   const double cb = 0.25 * (g - 1.0) * (Rp - Rm);
   const bool inflow = unb < 0.0;
   const State& ref = inflow ? qinf : qi;
-  const double sref = gas::pressure(ref, g) / std::pow(ref[0], g);
+  const double sref = inflow ? sinf : gas::pressure(qi, g) / std::pow(qi[0], g);
   const double rhob = std::pow(cb * cb / (g * sref), 1.0 / (g - 1.0));
   const double pb = rhob * cb * cb / g;
   const Vec3 uref = gas::velocity(ref);
@@ -110,6 +110,8 @@ void FlowSolver::fill_ghosts(const RollState& s) {
   const int ni = grid_.ni(), nj = grid_.nj(), nk = grid_.nk();
   const Vec3 omega = s.omega();
   const State qinf = flow_.state(s.theta);
+  // The free stream's entropy p / rho^gamma, which every inflow face takes.
+  const double sinf = gas::pressure(qinf, flow_.gamma) / std::pow(qinf[0], flow_.gamma);
   const bool three_d = field_.kpad() > 0;
   // One parallel region: the i, j and (3-D) k ghosts are different cells, each formed
   // from interior cells alone, so the three loops need no barrier between them.
@@ -136,13 +138,13 @@ void FlowSolver::fill_ghosts(const RollState& s) {
           q(i, -1, k) = q(ip, 0, k);
           q(i, -2, k) = q(ip, 1, k);
         } else if (options_.far_field_wall) {
-          q(i, -1, k) = far_field_state(q(i, 0, k), -Sw, -sgw, qinf);
+          q(i, -1, k) = far_field_state(q(i, 0, k), -Sw, -sgw, qinf, sinf);
           q(i, -2, k) = q(i, -1, k);
         } else {
           q(i, -1, k) = mirror(q(i, 0, k), Sw, sgw);
           q(i, -2, k) = mirror(q(i, 1, k), Sw, sgw);
         }
-        q(i, nj, k) = far_field_state(q(i, nj - 1, k), Sf, sgf, qinf);
+        q(i, nj, k) = far_field_state(q(i, nj - 1, k), Sf, sgf, qinf, sinf);
         q(i, nj + 1, k) = q(i, nj, k);
       }
     if (three_d) {
@@ -153,13 +155,14 @@ void FlowSolver::fill_ghosts(const RollState& s) {
         for (int i = 0; i < ni; ++i) {
           const Vec3& S0 = grid_.face_k(i, j, 0);
           const Vec3& S1 = grid_.face_k(i, j, nk);
-          q(i, j, -1) = S0.squaredNorm() > 0.0
-                            ? far_field_state(q(i, j, 0), -S0, -gf_.k(grid_, omega, i, j, 0), qinf)
-                            : qinf;
+          q(i, j, -1) =
+              S0.squaredNorm() > 0.0
+                  ? far_field_state(q(i, j, 0), -S0, -gf_.k(grid_, omega, i, j, 0), qinf, sinf)
+                  : qinf;
           q(i, j, -2) = q(i, j, -1);
           q(i, j, nk) =
               S1.squaredNorm() > 0.0
-                  ? far_field_state(q(i, j, nk - 1), S1, gf_.k(grid_, omega, i, j, nk), qinf)
+                  ? far_field_state(q(i, j, nk - 1), S1, gf_.k(grid_, omega, i, j, nk), qinf, sinf)
                   : q(i, j, nk - 1);
           q(i, j, nk + 1) = q(i, j, nk);
         }

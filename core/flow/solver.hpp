@@ -199,7 +199,10 @@ class FlowSolver {
   void fill_ghosts(const RollState& s);
   double assemble_pseudo_time(const RollState& s, const std::vector<State>* source);
   State mirror(const State& q, const Vec3& S, double sg) const;
-  State far_field_state(const State& qi, const Vec3& S, double sg, const State& qinf) const;
+  /// The characteristic far-field state of face S (grid flux sg) from the inner cell
+  /// qi and the free stream qinf, whose entropy p / rho^gamma is sinf.
+  State far_field_state(const State& qi, const Vec3& S, double sg, const State& qinf,
+                        double sinf) const;
   double wall_pressure(int i, int k) const { return wr::wall_pressure(field_, i, k, flow_.gamma); }
   double gfj(const Vec3& w, int i, int j, int k) const { return gf_.j(grid_, w, i, j, k); }
 
