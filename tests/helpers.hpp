@@ -34,6 +34,20 @@ inline GridOptions grid(int ni, int nj, double outer, double stretching = 3.5) {
   return o;
 }
 
+/// A 3-D grid (the hemisphere-cylinder of crossflow O-grids) of radius two chords:
+/// `upstream` cells ahead of the apex, `wake` behind the trailing edge.
+inline GridOptions grid3d(int ni, int nj, int nk, int upstream, int wake) {
+  GridOptions o;
+  o.mode = GridMode::three_d;
+  o.ni = ni;
+  o.nj = nj;
+  o.nk = nk;
+  o.outer_radius = 2.0;
+  o.upstream_cells = upstream;
+  o.wake_cells = wake;
+  return o;
+}
+
 inline FlowConditions flow(double mach, double alpha_deg) {
   FlowConditions f;
   f.mach = mach;

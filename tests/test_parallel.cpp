@@ -66,15 +66,7 @@ INSTANTIATE_TEST_SUITE_P(Methods, Threads, testing::methods(), testing::method_n
 // bits.  13 layers: three threads' shares differ in length (5, 4, 4).
 std::vector<State> run_3d(FactorizationKind form, int threads) {
   omp_set_num_threads(threads);
-  GridOptions g;
-  g.mode = GridMode::three_d;
-  g.ni = 16;
-  g.nj = 10;
-  g.nk = 13;
-  g.outer_radius = 2.0;
-  g.upstream_cells = 2;
-  g.wake_cells = 3;
-  const Grid grid = Grid::three_d(testing::delta(), g);
+  const Grid grid = Grid::three_d(testing::delta(), testing::grid3d(16, 10, 13, 2, 3));
   SolverOptions o;
   o.factorization = form;
   o.cfl = 5.0;

@@ -11,17 +11,7 @@
 namespace wr {
 namespace {
 
-GridOptions grid3d(int ni, int nj, int nk, int upstream, int wake) {
-  GridOptions o;
-  o.mode = GridMode::three_d;
-  o.ni = ni;
-  o.nj = nj;
-  o.nk = nk;
-  o.outer_radius = 2.0;
-  o.upstream_cells = upstream;
-  o.wake_cells = wake;
-  return o;
-}
+using testing::grid3d;
 
 TEST(Grid3D, CellsAreClosedAndTheBoundariesAreWhereTheyShouldBe) {
   const Grid g = Grid::three_d(testing::delta(), grid3d(24, 16, 20, 3, 4));
