@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
+#include <cmath>
 
 #include "core/flow/gas.hpp"
 
@@ -8,6 +9,14 @@ namespace wr {
 namespace {
 
 State sample_state() { return gas::conservative(1.3, Vec3(0.9, -0.4, 0.7), 0.8, 1.4); }
+
+// p / rho^gamma of the sample state, and invariant under an isentropic compression
+// (rho -> 2 rho, p -> 2^gamma p) at any velocity.
+TEST(Gas, EntropyIsPOverRhoToTheGamma) {
+  EXPECT_NEAR(gas::entropy(sample_state(), 1.4), 0.8 / std::pow(1.3, 1.4), 1e-14);
+  const State squeezed = gas::conservative(2.6, Vec3(0.1, 0.2, 0.3), 0.8 * std::pow(2.0, 1.4), 1.4);
+  EXPECT_NEAR(gas::entropy(squeezed, 1.4), gas::entropy(sample_state(), 1.4), 1e-14);
+}
 
 // Central finite differences of the flux against the analytic Jacobian.
 TEST(Gas, FluxJacobianMatchesFiniteDifferences) {

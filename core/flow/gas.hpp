@@ -20,6 +20,11 @@ inline double pressure(const State& q, double gamma) {
   return (gamma - 1.0) * (q[4] - ke);
 }
 
+/// The entropy function p / rho^gamma.
+inline double entropy(const State& q, double gamma) {
+  return pressure(q, gamma) / std::pow(q[0], gamma);
+}
+
 inline double sound_speed(const State& q, double gamma) {
   return std::sqrt(gamma * pressure(q, gamma) / q[0]);
 }

@@ -98,7 +98,7 @@ State FlowSolver::far_field_state(const State& qi, const Vec3& S, double sg, con
   const double cb = 0.25 * (g - 1.0) * (Rp - Rm);
   const bool inflow = unb < 0.0;
   const State& ref = inflow ? qinf : qi;
-  const double sref = inflow ? sinf : gas::pressure(qi, g) / std::pow(qi[0], g);
+  const double sref = inflow ? sinf : gas::entropy(qi, g);
   const double rhob = std::pow(cb * cb / (g * sref), 1.0 / (g - 1.0));
   const double pb = rhob * cb * cb / g;
   const Vec3 uref = gas::velocity(ref);
@@ -110,8 +110,8 @@ void FlowSolver::fill_ghosts(const RollState& s) {
   const int ni = grid_.ni(), nj = grid_.nj(), nk = grid_.nk();
   const Vec3 omega = s.omega();
   const State qinf = flow_.state(s.theta);
-  // The free stream's entropy p / rho^gamma, which every inflow face takes.
-  const double sinf = gas::pressure(qinf, flow_.gamma) / std::pow(qinf[0], flow_.gamma);
+  // The free stream's entropy, which every inflow face takes: formed once a fill.
+  const double sinf = gas::entropy(qinf, flow_.gamma);
   const bool three_d = field_.kpad() > 0;
   // One parallel region: the i, j and (3-D) k ghosts are different cells, each formed
   // from interior cells alone, so the three loops need no barrier between them.
