@@ -42,8 +42,8 @@ class BlockFactorization final : public Factorization {
   };
   // Per-thread line buffers of the sweeps.
   struct LineBuffers {
-    std::vector<Block> lo, di, up;
-    std::vector<State> r;
+    LineVector<Block> lo, di, up;
+    LineVector<State> r;
     BlockLineScratch periodic;
     LineVector<double> llo, ldi, lup, lr, lz;  // kLanes lines in the lane layout
     Prims prims;

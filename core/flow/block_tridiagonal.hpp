@@ -12,6 +12,7 @@
 #include <cmath>
 #include <vector>
 
+#include "core/flow/line_vector.hpp"
 #include "core/types.hpp"
 
 namespace wr {
@@ -65,9 +66,11 @@ struct BlockFactor {
   }
 };
 
+// Per-thread scratch: on lines of its own (line_vector.hpp), not sharing one with
+// another thread's buffers.
 struct BlockLineScratch {
-  std::vector<Block> z_upper, z_lower;  // periodic correction columns
-  std::vector<Block> work;
+  LineVector<Block> z_upper, z_lower;  // periodic correction columns
+  LineVector<Block> work;
   void reserve(int n) {
     z_upper.resize(n);
     z_lower.resize(n);
@@ -96,7 +99,7 @@ inline void solve_block_tridiagonal(int n, const Block* lower, Block* diag, Bloc
 inline void solve_periodic_block_tridiagonal(int n, const Block* lower, Block* diag, Block* upper,
                                              State* rhs, BlockLineScratch& scratch) {
   const int m = n - 1;
-  std::vector<Block>& Z = scratch.z_upper;  // Z[c]: 5 x 5 block column for s
+  LineVector<Block>& Z = scratch.z_upper;  // Z[c]: 5 x 5 block column for s
   for (int c = 0; c < m; ++c) Z[c].setZero();
   Z[0] = lower[0];
   Z[m - 1] += upper[m - 1];
