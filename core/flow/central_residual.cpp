@@ -311,23 +311,45 @@ void CentralResidual::evaluate(const Grid& grid_, const FlowField& f, const Grid
           if (fc > k0) add_row(cell(0, j, fc - 1), ni, 1.0, F0, F1, F2, F3, F4);
           if (fc < k1) add_row(cell(0, j, fc), ni, -1.0, F0, F1, F2, F3, F4);
         }
-#pragma omp barrier
+      // The thread's cells are done (their faces' sums are its own): the frame source
+      // -rho omega x u added as they go into the cell-ordered residual, with no barrier
+      // (the sums and the source's arithmetic of add_conical_faces_and_source, fused).
+      const double wx = omega[0], wy = omega[1], wz = omega[2];
+      for (int k = k0; k < k1; ++k)
+        for (int j = 0; j < nj; ++j) {
+          const long e0 = cell(0, j, k);
+          const double* __restrict q = f[idx(0, j, k)].data();
+          const double* __restrict vol = &grid_.volume(0, j, k);
+          double* __restrict r = R[static_cast<size_t>(e0)].data();
+          for (int i = 0; i < ni; ++i) {
+            const long e = e0 + i;
+            const double mx = q[5 * i + 1], my = q[5 * i + 2], mz = q[5 * i + 3], v = vol[i];
+            r[5 * i] = r0[e];
+            r[5 * i + 1] = r1[e] + v * (wy * mz - wz * my);
+            r[5 * i + 2] = r2[e] + v * (wz * mx - wx * mz);
+            r[5 * i + 3] = r3[e] + v * (wx * my - wy * mx);
+            r[5 * i + 4] = r4[e];
+          }
+        }
     }
 
-    // The conical faces and frame source into the planes, then the cell-ordered residual.
-    double* const planes[5] = {r0, r1, r2, r3, r4};
-    add_conical_faces_and_source(grid_, f, gf, omega, R, planes);
-    const long cells = f.cells();
+    if (!three_d) {
+      // The conical faces and frame source into the planes, then the cell-ordered
+      // residual.
+      double* const planes[5] = {r0, r1, r2, r3, r4};
+      add_conical_faces_and_source(grid_, f, gf, omega, R, planes);
+      const long cells = f.cells();
 #pragma omp for schedule(static)
-    for (long c = 0; c < cells; ++c) {
-      State& r = R[c];
-      r[0] = r0[c];
-      r[1] = r1[c];
-      r[2] = r2[c];
-      r[3] = r3[c];
-      r[4] = r4[c];
+      for (long c = 0; c < cells; ++c) {
+        State& r = R[c];
+        r[0] = r0[c];
+        r[1] = r1[c];
+        r[2] = r2[c];
+        r[3] = r3[c];
+        r[4] = r4[c];
+      }
     }
-  }
+  }  // the region's end: the barrier after the 3-D layers
 }
 
 }  // namespace wr

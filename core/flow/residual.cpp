@@ -262,43 +262,12 @@ void Residual::add_wall_face(const Grid& grid_, const FlowField& f, const GridFl
 void Residual::add_conical_faces_and_source(const Grid& grid_, const FlowField& f,
                                             const GridFluxes& gf, const Vec3& omega,
                                             std::vector<State>& R, double* const* planes) {
-  const int ni = grid_.ni(), nj = grid_.nj(), nk = grid_.nk();
+  const int ni = grid_.ni(), nj = grid_.nj();
   const double cg = gamma_;
   // k faces (conical similarity: both faces carry the cell's own state) and the
   // frame source  -rho omega x u  (moved to the residual side with + sign), from
   // the cell's velocity and pressure of cell_terms(); also the k faces' spectral
   // radius for the local time step.
-  if (f.kpad() > 0) {
-    // 3-D: the k faces are the scheme's; only the frame source here.
-    if (planes) {
-      const double wx = omega[0], wy = omega[1], wz = omega[2];
-      double *p1 = planes[1], *p2 = planes[2], *p3 = planes[3];
-      // Rows in memory order, split by layers as the faces' loops split them.
-#pragma omp for schedule(static) collapse(2)
-      for (int k = 0; k < nk; ++k)
-        for (int j = 0; j < nj; ++j) {
-          const long e0 = f.cell(0, j, k);
-          const double* __restrict q = f[f.idx(0, j, k)].data();
-          const double* vol = &grid_.volume(0, j, k);
-          for (int i = 0; i < ni; ++i) {  // as omega.cross(m) times the volume
-            const double mx = q[5 * i + 1], my = q[5 * i + 2], mz = q[5 * i + 3], v = vol[i];
-            p1[e0 + i] += v * (wy * mz - wz * my);
-            p2[e0 + i] += v * (wz * mx - wx * mz);
-            p3[e0 + i] += v * (wx * my - wy * mx);
-          }
-        }
-      return;
-    }
-#pragma omp for schedule(static) collapse(2)
-    for (int k = 0; k < nk; ++k)
-      for (int j = 0; j < nj; ++j)
-        for (int i = 0; i < ni; ++i) {
-          const State& qc = f.q(i, j, k);
-          R[f.cell(i, j, k)].segment<3>(1) +=
-              grid_.volume(i, j, k) * omega.cross(Vec3(qc.segment<3>(1)));
-        }
-    return;
-  }
   const bool stale = conical_revision_ != grid_.revision();
   const long cells = grid_.cells();
   if (stale) {

@@ -55,7 +55,8 @@ class Residual {
   void add_wall_face(const Grid& grid, const FlowField& f, const GridFluxes& gf, const Vec3& omega,
                      int i, int k, std::vector<State>& R) const;
   /// The k faces of the conical layer and the frame source, added to R (after
-  /// cell_terms()); also their spectral radius.  3-D: the frame source alone.
+  /// cell_terms()); also their spectral radius.  Conical layers only: the 3-D central
+  /// residual adds the frame source as it writes R from its planes.
   /// With `planes` (five planes of the interior cells, the central scheme's sums) they
   /// are added there instead, before R is written from them: the same sums in the same
   /// order.
