@@ -312,8 +312,8 @@ void CentralResidual::evaluate(const Grid& grid_, const FlowField& f, const Grid
           if (fc < k1) add_row(cell(0, j, fc), ni, -1.0, F0, F1, F2, F3, F4);
         }
       // The thread's cells are done (their faces' sums are its own): the frame source
-      // -rho omega x u added as they go into the cell-ordered residual, with no barrier
-      // (the sums and the source's arithmetic of add_conical_faces_and_source, fused).
+      // V omega x (rho u) added as they go into the cell-ordered residual, with no
+      // barrier (the region's end is the one before R is read).
       const double wx = omega[0], wy = omega[1], wz = omega[2];
       for (int k = k0; k < k1; ++k)
         for (int j = 0; j < nj; ++j) {
@@ -331,9 +331,7 @@ void CentralResidual::evaluate(const Grid& grid_, const FlowField& f, const Grid
             r[5 * i + 4] = r4[e];
           }
         }
-    }
-
-    if (!three_d) {
+    } else {
       // The conical faces and frame source into the planes, then the cell-ordered
       // residual.
       double* const planes[5] = {r0, r1, r2, r3, r4};
@@ -349,7 +347,7 @@ void CentralResidual::evaluate(const Grid& grid_, const FlowField& f, const Grid
         r[4] = r4[c];
       }
     }
-  }  // the region's end: the barrier after the 3-D layers
+  }
 }
 
 }  // namespace wr
