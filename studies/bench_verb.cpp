@@ -28,6 +28,7 @@ struct Config {
   int ni, nj, nk, threads;  // points; nk = 2: the conical layer
   FactorizationKind factorization;
   Part part;
+  SweepPrecision precision = SweepPrecision::double_precision;
 };
 
 // The default conical case (alpha 35, M 1.4) on an ni x nj x 2 grid, or the 3-D
@@ -50,6 +51,7 @@ void run_part(benchmark::State& state, Config c) {
   const Grid grid = Grid::make(geo, go);
   SolverOptions so;
   so.factorization = c.factorization;
+  so.sweep_precision = c.precision;
   FlowSolver solver(grid, flow, so);
   const RollState s;
   for (int it = 0; it < 20; ++it) solver.steady_iteration(s);
@@ -95,8 +97,10 @@ std::string grid_name(int ni, int nj, int nk) {
 
 std::string name_of(const Config& c) {
   return std::string(c.nk > 2 ? "3d/" : "conical/") +
-         (c.factorization == FactorizationKind::block ? "block" : "diagonal") + "/" + part_name(c.part) + "/" +
-         grid_name(c.ni, c.nj, c.nk) + "/threads:" + std::to_string(c.threads);
+         (c.factorization == FactorizationKind::block ? "block" : "diagonal") + "/" +
+         part_name(c.part) + "/" + grid_name(c.ni, c.nj, c.nk) +
+         "/threads:" + std::to_string(c.threads) +
+         (c.precision == SweepPrecision::single_precision ? "/single" : "");
 }
 
 }  // namespace
@@ -117,6 +121,14 @@ int run_bench(const BenchCommand& c) {
   if (parts.empty())
     throw InputError("bench --parts",
                      "must be all, iteration, residual or sweeps, got \"" + c.parts + "\"");
+  if (c.sweep_precision != "double" && c.sweep_precision != "single")
+    throw InputError("bench --sweep-precision",
+                     "must be double or single, got \"" + c.sweep_precision + "\"");
+  const SweepPrecision precision = c.sweep_precision == "single" ? SweepPrecision::single_precision
+                                                                 : SweepPrecision::double_precision;
+  if (precision == SweepPrecision::single_precision && c.factorization != "diagonal")
+    throw InputError("bench --sweep-precision",
+                     "single applies to the diagonal form only: give --factorization diagonal");
   if (c.mode != "conical" && c.mode != "3d")
     throw InputError("bench --mode", "must be conical or 3d, got \"" + c.mode + "\"");
   const bool three_d = c.mode == "3d";
@@ -150,7 +162,7 @@ int run_bench(const BenchCommand& c) {
   for (const auto& [ni, nj, nk] : grids)
     for (FactorizationKind f : forms)
       for (Part p : parts)
-        for (int t : counts) configs.push_back({ni, nj, nk, t, f, p});
+        for (int t : counts) configs.push_back({ni, nj, nk, t, f, p, precision});
   for (const Config& cf : configs) {
     // The same work per repetition at every size: iterations x cells ~ iters x 4096.
     const long iters = std::max(
@@ -174,7 +186,9 @@ int run_bench(const BenchCommand& c) {
   std::string table = "grid,factorization,threads";
   for (Part p : parts) table += std::string(",") + part_name(p) + "_us";
   table += ",efficiency\n";
-  std::printf("\nmicroseconds per cell per iteration (median of %d repetitions)\n", c.repetitions);
+  std::printf(
+      "\nmicroseconds per cell per iteration (median of %d repetitions%s)\n", c.repetitions,
+      precision == SweepPrecision::single_precision ? ", the sweeps in single precision" : "");
   std::printf("%-12s %-9s %7s", "grid", "form", "threads");
   for (Part p : parts) std::printf(" %10s", part_name(p));
   std::printf(" %10s\n", "efficiency");
@@ -188,15 +202,15 @@ int run_bench(const BenchCommand& c) {
         std::snprintf(buf, sizeof buf, "%s,%s,%d", grid.c_str(), form, t);
         table += buf;
         for (Part p : parts) {
-          const double r = reporter.rate[name_of({ni, nj, nk, t, f, p})];
+          const double r = reporter.rate[name_of({ni, nj, nk, t, f, p, precision})];
           std::printf(" %10.3f", r > 0.0 ? 1e6 / r : 0.0);
           std::snprintf(buf, sizeof buf, ",%.4f", r > 0.0 ? 1e6 / r : 0.0);
           table += buf;
         }
         // Efficiency of the whole iteration (or the first part measured) against one thread.
         const Part p0 = parts.front();
-        const double r1 = reporter.rate[name_of({ni, nj, nk, 1, f, p0})],
-                     rt = reporter.rate[name_of({ni, nj, nk, t, f, p0})];
+        const double r1 = reporter.rate[name_of({ni, nj, nk, 1, f, p0, precision})],
+                     rt = reporter.rate[name_of({ni, nj, nk, t, f, p0, precision})];
         const double eff = r1 > 0.0 ? rt / (r1 * t) : 0.0;
         std::printf(" %9.0f%%\n", 100.0 * eff);
         std::snprintf(buf, sizeof buf, ",%.3f\n", eff);

@@ -22,6 +22,7 @@ struct BenchCommand {
   std::string mode = "conical";        // "conical" or "3d"
   std::string factorization = "both";  // "block", "diagonal" or "both"
   std::string parts = "all";           // "all", "iteration", "residual" or "sweeps"
+  std::string sweep_precision = "double";  // the diagonal form's sweeps: "double" or "single"
   int iterations = 50;  // timed iterations per repetition at 64 x 64 (scaled by 4096 / cells)
   int threads = 0;      // second thread count; 0: all cores
   int repetitions = 3;

@@ -77,6 +77,8 @@ int run_main(int argc, char** argv) {
   bench->add_option("--mode", benchc.mode, "conical (default) or 3d (the 3-D grid, --ni/--nj/--nk points, default 48 x 32 x 32)");
   bench->add_option("--nk", benchc.nk, "3-D: axial points (default 32)");
   bench->add_option("--parts", benchc.parts, "all, iteration, residual or sweeps (default all)");
+  bench->add_option("--sweep-precision", benchc.sweep_precision,
+                    "the diagonal form's sweeps in double (default) or single precision");
   bench->add_option("--csv", benchc.csv, "also write the summary table to this CSV file");
   bench->add_option("--iters", benchc.iterations,
                     "timed iterations per repetition at 64 x 64, scaled with the grid (default 50)");

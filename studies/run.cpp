@@ -255,11 +255,14 @@ json summary_object(const Study& st, const RunSummary& r) {
         {"ixx1", m.ixx1}, {"ixx2", m.ixx2}, {"m2", m.m2}, {"l1", m.l1}, {"l2", m.l2}};
   }
   // What the flow solver did, so that runs of a sweep or a comparison can be told apart.
-  sum["solver"] = {{"scheme", st.solver.scheme == FluxScheme::upwind ? "upwind" : "central"},
-                   {"factorization",
-                    st.solver.factorization == FactorizationKind::diagonal ? "diagonal" : "block"},
-                   {"cfl", st.solver.effective_cfl()},
-                   {"subiterations", st.solver.steady ? 0 : st.solver.subiterations}};
+  sum["solver"] = {
+      {"scheme", st.solver.scheme == FluxScheme::upwind ? "upwind" : "central"},
+      {"factorization",
+       st.solver.factorization == FactorizationKind::diagonal ? "diagonal" : "block"},
+      {"sweep_precision",
+       st.solver.sweep_precision == SweepPrecision::single_precision ? "single" : "double"},
+      {"cfl", st.solver.effective_cfl()},
+      {"subiterations", st.solver.steady ? 0 : st.solver.subiterations}};
   put(sum, "march_wall_s", r.march_wall_s);
   put(sum, "harmonic_balance_drop", r.harmonic_balance_drop);
   put(sum, "harmonic_balance_iterations", r.harmonic_balance_iterations);

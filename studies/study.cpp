@@ -92,6 +92,9 @@ Study parse(TomlReader& r, const std::string& name, bool tune_allowed) {
            {{"central", FluxScheme::central}, {"jst", FluxScheme::central}, {"upwind", FluxScheme::upwind}});
   r.choice("solver.factorization", s.solver.factorization,
            {{"block", FactorizationKind::block}, {"diagonal", FactorizationKind::diagonal}});
+  r.choice(
+      "solver.sweep_precision", s.solver.sweep_precision,
+      {{"double", SweepPrecision::double_precision}, {"single", SweepPrecision::single_precision}});
   r.choice("solver.limiter", s.solver.limiter,
            {{"van-albada", Limiter::van_albada}, {"minmod", Limiter::minmod}, {"none", Limiter::none}});
   r.boolean("solver.impose_symmetry", s.solver.impose_symmetry);

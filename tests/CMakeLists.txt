@@ -34,6 +34,7 @@ wingrock_test(NAME test_allocation LINK wingrock::core LABELS unit SOURCES test_
 wingrock_test(NAME test_parallel LINK wingrock::core LABELS unit SOURCES test_parallel.cpp)
 wingrock_test(NAME test_freestream LINK wingrock::core LABELS verification SOURCES test_freestream.cpp)
 wingrock_test(NAME test_three_d LINK wingrock::core LABELS verification SOURCES test_three_d.cpp)
+wingrock_test(NAME test_sweep_precision LINK wingrock::core LABELS verification SOURCES test_sweep_precision.cpp)
 wingrock_test(NAME test_flaps LINK wingrock::core LABELS verification SOURCES test_flaps.cpp)
 wingrock_test(NAME test_stability LINK wingrock::core LABELS verification SOURCES test_stability.cpp)
 wingrock_test(NAME test_harmonic_balance LINK wingrock::core LABELS verification SOURCES test_harmonic_balance.cpp)

@@ -64,11 +64,13 @@ INSTANTIATE_TEST_SUITE_P(Methods, Threads, testing::methods(), testing::method_n
 // the i, j and k faces of its own layers with no barrier between them (the face
 // between two threads' layers formed by both): 1, 2 and 3 threads must give the same
 // bits.  13 layers: three threads' shares differ in length (5, 4, 4).
-std::vector<State> run_3d(FactorizationKind form, int threads) {
+std::vector<State> run_3d(FactorizationKind form, int threads,
+                          SweepPrecision precision = SweepPrecision::double_precision) {
   omp_set_num_threads(threads);
   const Grid grid = Grid::three_d(testing::delta(), testing::grid3d(16, 10, 13, 2, 3));
   SolverOptions o;
   o.factorization = form;
+  o.sweep_precision = precision;
   o.cfl = 5.0;
   o.subiterations = 2;
   FlowSolver s(grid, testing::flow(0.3, 20.0), o);
@@ -95,6 +97,14 @@ TEST(Threads3D, OneTwoAndThreeThreadsGiveTheSameBits) {
     for (size_t n = 0; n < a.size(); ++n) differing += (a[n] != b[n]) + (a[n] != c[n]);
     EXPECT_EQ(differing, 0u) << "form " << static_cast<int>(form);
   }
+  // The diagonal form's sweeps in single precision: each line still one thread's.
+  constexpr SweepPrecision single = SweepPrecision::single_precision;
+  const std::vector<State> a = run_3d(FactorizationKind::diagonal, 1, single),
+                           b = run_3d(FactorizationKind::diagonal, 2, single),
+                           c = run_3d(FactorizationKind::diagonal, 3, single);
+  size_t differing = 0;
+  for (size_t n = 0; n < a.size(); ++n) differing += (a[n] != b[n]) + (a[n] != c[n]);
+  EXPECT_EQ(differing, 0u) << "single precision";
   omp_set_num_threads(before);
 }
 
@@ -164,6 +174,28 @@ TEST(ThreadGovernor, FollowsTheLoadWhenItComesAndGoes) {
     best += std::min(cost(1, u), cost(2, u));
   }
   EXPECT_LT(spent, 1.10 * best);
+}
+
+TEST(ThreadGovernor, ReturnsToTheTeamThroughItsOutliers) {
+  // A VM whose other tenants take a core now and then: one team unit in four 1.9
+  // (the team still 0.89 a unit on average against one thread's 1.0), and a burst of
+  // load over units 500-600 that sends the run to one thread.  After it, three in four
+  // probes of the team hold an outlier in their three counted units; judged by its
+  // median, a probe wins the team back at the first try.
+  auto cost = [](int team, int u) {
+    if (team == 1) return 1.0;
+    if (u >= 500 && u < 600) return 3.0;
+    return u % 4 == 3 ? 1.9 : 0.55;
+  };
+  ThreadGovernor g(2, true);
+  long team_after = 0;
+  for (int u = 0; u < 3000; ++u) {
+    g.begin();
+    if (u >= 600 && g.team() == 2) ++team_after;
+    g.end(cost(g.team(), u));
+  }
+  EXPECT_GE(g.stats().switches, 2);
+  EXPECT_GT(team_after, 0.9 * 2400) << "units on the team after the burst";
 }
 
 TEST(ThreadGovernor, OffMeansTheWholeTeamAlways) {

@@ -181,6 +181,18 @@ TEST(Study, ChoicesBecomeEnumsAndNewKeysAreRead) {
   EXPECT_EQ(study::parse(kGood, "t", {"solver.factorization=diagonal"}).solver.factorization,
             FactorizationKind::diagonal);
   EXPECT_NE(error_of(kGood, {"solver.factorization=lu"}).find("solver.factorization"), std::string::npos);
+  // The sweeps in single precision: the diagonal form's alone.
+  EXPECT_EQ(s.solver.sweep_precision, SweepPrecision::double_precision);
+  EXPECT_EQ(
+      study::parse(kGood, "t", {"solver.factorization=diagonal", "solver.sweep_precision=single"})
+          .solver.sweep_precision,
+      SweepPrecision::single_precision);
+  EXPECT_NE(error_of(kGood, {"solver.sweep_precision=single"})
+                .find("solver.sweep_precision: \"single\" applies to the diagonal form only"),
+            std::string::npos);
+  EXPECT_NE(error_of(kGood, {"solver.factorization=diagonal", "solver.sweep_precision=half"})
+                .find("solver.sweep_precision"),
+            std::string::npos);
   EXPECT_EQ(study::parse(kGood, "t", {"solver.scheme=jst"}).solver.scheme, FluxScheme::central);
   EXPECT_EQ(study::parse(kGood, "t", {"solver.scheme=upwind"}).solver.scheme, FluxScheme::upwind);
   EXPECT_NE(error_of(kGood, {"solver.cfl_ramp=-3"}).find("solver.cfl_ramp"), std::string::npos);

@@ -13,10 +13,18 @@
 namespace wr {
 
 namespace {
-constexpr int W = DiagonalFactorization::kLanes;
+constexpr int W = 8;
+/// A double of the state, the residual or the geometry in the sweeps' arithmetic.
+template <class Real>
+constexpr Real narrow(double x) {
+  return static_cast<Real>(x);
+}
+static_assert(DiagonalFactorization<double>::kLanes == W &&
+              DiagonalFactorization<float>::kLanes == W);
 }
 
-void DiagonalFactorization::Bundle::resize(int n) {
+template <class Real>
+void DiagonalFactorization<Real>::Bundle::resize(int n) {
   const size_t m = static_cast<size_t>(n) * W, m1 = m + W;
   for (auto* arr : {&rho, &u,   &v,   &w,  &c,  &nx, &ny, &nz, &a,  &w0,  &w1, &w2, &w3,  &w4,
                     &cp0, &cp1, &cp2, &z0, &z1, &z2, &kx, &ky, &kz, &ksg, &ir, &ic, &kar, &kia})
@@ -24,36 +32,37 @@ void DiagonalFactorization::Bundle::resize(int n) {
   for (auto* arr : {&lm, &lam, &cs}) arr->resize(m1);
 }
 
+template <class Real>
 template <bool Primitive>
-void DiagonalFactorization::to_waves(Bundle& b, int p, const Geometry& gm) const {
+void DiagonalFactorization<Real>::to_waves(Bundle& b, int p, const Geometry& gm) const {
   // On entry: rho..c hold the conservative state, w0..w4 the rhs; gm the lanes'
   // direction S, |S|, 1 / |S| and grid flux.  On exit: the frame (velocity, c, 1 / rho
   // and 1 / c in ir and ic, the unit normal in nx..nz), U, c|S|, waves, and the
   // spectral radius sigma in lm one position up (the faces' dissipation formed from it
   // in place).
-  const double g = gamma_, g1 = g - 1.0;
+  const Real g = static_cast<Real>(gamma_), g1 = g - Real(1);
   const int o = p * W;
-  double* __restrict irb = &b.ir[o], * __restrict icb = &b.ic[o];
-  const double* __restrict gx = gm.sx;
-  const double* __restrict gy = gm.sy;
-  const double* __restrict gz = gm.sz;
-  const double* __restrict garea = gm.area;
-  const double* __restrict gia = gm.ia;
-  const double* __restrict gsg = gm.sg;
-  double* __restrict rho = &b.rho[o], * __restrict u = &b.u[o], * __restrict v = &b.v[o], * __restrict w = &b.w[o], * __restrict c = &b.c[o], * __restrict nx = &b.nx[o], * __restrict ny = &b.ny[o], * __restrict nz = &b.nz[o], * __restrict lam = &b.lam[o], * __restrict cs = &b.cs[o], * __restrict sigma = &b.lm[o + W], * __restrict w0 = &b.w0[o], * __restrict w1 = &b.w1[o], * __restrict w2 = &b.w2[o], * __restrict w3 = &b.w3[o], * __restrict w4 = &b.w4[o];
+  Real* __restrict irb = &b.ir[o], * __restrict icb = &b.ic[o];
+  const Real* __restrict gx = gm.sx;
+  const Real* __restrict gy = gm.sy;
+  const Real* __restrict gz = gm.sz;
+  const Real* __restrict garea = gm.area;
+  const Real* __restrict gia = gm.ia;
+  const Real* __restrict gsg = gm.sg;
+  Real* __restrict rho = &b.rho[o], * __restrict u = &b.u[o], * __restrict v = &b.v[o], * __restrict w = &b.w[o], * __restrict c = &b.c[o], * __restrict nx = &b.nx[o], * __restrict ny = &b.ny[o], * __restrict nz = &b.nz[o], * __restrict lam = &b.lam[o], * __restrict cs = &b.cs[o], * __restrict sigma = &b.lm[o + W], * __restrict w0 = &b.w0[o], * __restrict w1 = &b.w1[o], * __restrict w2 = &b.w2[o], * __restrict w3 = &b.w3[o], * __restrict w4 = &b.w4[o];
 #pragma omp simd
   for (int l = 0; l < W; ++l) {
-    const double r = rho[l], ir = 1.0 / r;
-    const double uu = u[l] * ir, vv = v[l] * ir, ww = w[l] * ir;
-    const double pr = g1 * (c[l] - 0.5 * r * (uu * uu + vv * vv + ww * ww));
+    const Real r = rho[l], ir = Real(1) / r;
+    const Real uu = u[l] * ir, vv = v[l] * ir, ww = w[l] * ir;
+    const Real pr = g1 * (c[l] - Real(0.5) * r * (uu * uu + vv * vv + ww * ww));
     // 1 / c = c / c^2: the root and the division side by side, not one after the other.
-    const double c2 = g * pr * ir, cc = std::sqrt(c2), ic = cc * (1.0 / c2);
-    const double Sx = gx[l], Sy = gy[l], Sz = gz[l];
-    const double area = garea[l], ia = gia[l];
+    const Real c2 = g * pr * ir, cc = std::sqrt(c2), ic = cc * (Real(1) / c2);
+    const Real Sx = gx[l], Sy = gy[l], Sz = gz[l];
+    const Real area = garea[l], ia = gia[l];
     irb[l] = ir;
     icb[l] = ic;
-    const double ex = Sx * ia, ey = Sy * ia, ez = Sz * ia;
-    const double U = uu * Sx + vv * Sy + ww * Sz - gsg[l];
+    const Real ex = Sx * ia, ey = Sy * ia, ez = Sz * ia;
+    const Real U = uu * Sx + vv * Sy + ww * Sz - gsg[l];
     u[l] = uu;
     v[l] = vv;
     w[l] = ww;
@@ -73,45 +82,48 @@ void DiagonalFactorization::to_waves(Bundle& b, int p, const Geometry& gm) const
   }
 }
 
-void DiagonalFactorization::face_dissipation(Bundle& b, int n, bool periodic, double eimp) {
+template <class Real>
+void DiagonalFactorization<Real>::face_dissipation(Bundle& b, int n, bool periodic, Real eimp) {
   // On entry lm[p + 1] holds position p's spectral radius; face p (between positions
   // p - 1 and p) takes eimp times their mean, going up so that each sigma is read
   // before it is replaced.  The ends: periodic, face 0 = face n between n - 1 and 0;
   // else each end cell's own radius.
-  double* lm = b.lm.data();
+  Real* lm = b.lm.data();
   for (int l = 0; l < W; ++l)
-    lm[l] = periodic ? eimp * 0.5 * (lm[n * W + l] + lm[W + l]) : eimp * lm[W + l];
+    lm[l] = periodic ? eimp * Real(0.5) * (lm[n * W + l] + lm[W + l]) : eimp * lm[W + l];
   for (int p = 1; p < n; ++p)
 #pragma omp simd
-    for (int l = 0; l < W; ++l) lm[p * W + l] = eimp * 0.5 * (lm[p * W + l] + lm[(p + 1) * W + l]);
+    for (int l = 0; l < W; ++l)
+      lm[p * W + l] = eimp * Real(0.5) * (lm[p * W + l] + lm[(p + 1) * W + l]);
   for (int l = 0; l < W; ++l) lm[n * W + l] = periodic ? lm[l] : eimp * lm[n * W + l];
 }
 
-void DiagonalFactorization::solve_bundle(Bundle& b, int n, bool periodic, int lanes, int mode,
-                                         const long* lc, long step, bool run,
-                                         std::vector<State>& rhs, FlowField* add_to, const long* lp,
-                                         long pstep) const {
-  const std::array<double*, 5> waves = {b.w0.data(), b.w1.data(), b.w2.data(), b.w3.data(),
-                                        b.w4.data()};
-  const std::array<double*, 3> cp = {b.cp0.data(), b.cp1.data(), b.cp2.data()},
-                               z = {b.z0.data(), b.z1.data(), b.z2.data()};
+template <class Real>
+void DiagonalFactorization<Real>::solve_bundle(Bundle& b, int n, bool periodic, int lanes, int mode,
+                                               const long* lc, long step, bool run,
+                                               std::vector<State>& rhs, FlowField* add_to,
+                                               const long* lp, long pstep) const {
+  const std::array<Real*, 5> waves = {b.w0.data(), b.w1.data(), b.w2.data(), b.w3.data(),
+                                      b.w4.data()};
+  const std::array<Real*, 3> cp = {b.cp0.data(), b.cp1.data(), b.cp2.data()},
+                             z = {b.z0.data(), b.z1.data(), b.z2.data()};
   if (periodic)
     solve_wave_lines<true, W>(n, b.lam.data(), b.cs.data(), b.lm.data(), b.a.data(), waves, cp, z);
   else
     solve_wave_lines<false, W>(n, b.lam.data(), b.cs.data(), b.lm.data(), b.a.data(), waves, cp, z);
 
-  const double ig1 = 1.0 / (gamma_ - 1.0);
+  const Real ig1 = static_cast<Real>(1.0 / (gamma_ - 1.0));
   for (int p = 0; p < n; ++p) {
     const int o = p * W;
-    double* __restrict w0 = &b.w0[o], * __restrict w1 = &b.w1[o], * __restrict w2 = &b.w2[o], * __restrict w3 = &b.w3[o], * __restrict w4 = &b.w4[o];
-    const double *rho = &b.rho[o], *u = &b.u[o], *v = &b.v[o], *w = &b.w[o], *c = &b.c[o],
-                 *nx = &b.nx[o], *ny = &b.ny[o], *nz = &b.nz[o], *ap = &b.a[o], *ir = &b.ir[o],
-                 *ic = &b.ic[o];
+    Real* __restrict w0 = &b.w0[o], * __restrict w1 = &b.w1[o], * __restrict w2 = &b.w2[o], * __restrict w3 = &b.w3[o], * __restrict w4 = &b.w4[o];
+    const Real *rho = &b.rho[o], *u = &b.u[o], *v = &b.v[o], *w = &b.w[o], *c = &b.c[o],
+               *nx = &b.nx[o], *ny = &b.ny[o], *nz = &b.nz[o], *ap = &b.a[o], *ir = &b.ir[o],
+               *ic = &b.ic[o];
     // The conical layer's dS_k: a run's read in place, else gathered.
     const long c0 = lc[0] + p * step;
-    const double *kx = run ? &dk_.sx[c0] : &b.kx[o], *ky = run ? &dk_.sy[c0] : &b.ky[o],
-                 *kz = run ? &dk_.sz[c0] : &b.kz[o], *ksg = run ? &dk_.sg[c0] : &b.ksg[o],
-                 *kar = run ? &dk_.area[c0] : &b.kar[o], *kia = run ? &dk_.ia[c0] : &b.kia[o];
+    const Real *kx = run ? &dk_.sx[c0] : &b.kx[o], *ky = run ? &dk_.sy[c0] : &b.ky[o],
+               *kz = run ? &dk_.sz[c0] : &b.kz[o], *ksg = run ? &dk_.sg[c0] : &b.ksg[o],
+               *kar = run ? &dk_.area[c0] : &b.kar[o], *kia = run ? &dk_.ia[c0] : &b.kia[o];
     // What a sweep hands on: a T w as a primitive increment (to the next sweep); the
     // conical layer's step on a T w, conservative; or (the 3-D k sweep, the last) T w
     // itself, conservative.  One lane loop each, no branch inside it (a branch kept GCC
@@ -120,20 +132,20 @@ void DiagonalFactorization::solve_bundle(Bundle& b, int n, bool periodic, int la
       constexpr int kMode = decltype(mode_tag)::value;
 #pragma omp simd
       for (int l = 0; l < W; ++l) {
-        double d0, d1, d2, d3, d4;
+        Real d0, d1, d2, d3, d4;
         characteristics::waves_to_primitive(rho[l], ir[l], c[l], ic[l], nx[l], ny[l], nz[l], w0[l],
                                             w1[l], w2[l], w3[l], w4[l], d0, d1, d2, d3, d4);
-        const double al = ap[l];
+        const Real al = ap[l];
         if constexpr (kMode == kConicalStep) {
           // (aI + dF/dQ(dS_k)) dQ = a r, diagonalised in the normal of dS_k.
-          const double area = kar[l], ia = kia[l];
-          const double ex = kx[l] * ia, ey = ky[l] * ia, ez = kz[l] * ia;
-          const double U = u[l] * kx[l] + v[l] * ky[l] + w[l] * kz[l] - ksg[l];
-          const double ck = c[l] * area;
-          double k0, k1, k2, k3, k4;
+          const Real area = kar[l], ia = kia[l];
+          const Real ex = kx[l] * ia, ey = ky[l] * ia, ez = kz[l] * ia;
+          const Real U = u[l] * kx[l] + v[l] * ky[l] + w[l] * kz[l] - ksg[l];
+          const Real ck = c[l] * area;
+          Real k0, k1, k2, k3, k4;
           characteristics::primitive_to_waves(rho[l], ir[l], ic[l], ex, ey, ez, al * d0, al * d1,
                                               al * d2, al * d3, al * d4, k0, k1, k2, k3, k4);
-          const double i0 = 1.0 / (al + U);
+          const Real i0 = Real(1) / (al + U);
           characteristics::waves_to_primitive(rho[l], ir[l], c[l], ic[l], ex, ey, ez, k0 * i0,
                                               k1 * i0, k2 * i0, k3 / (al + U + ck),
                                               k4 / (al + U - ck), d0, d1, d2, d3, d4);
@@ -178,7 +190,8 @@ void DiagonalFactorization::solve_bundle(Bundle& b, int n, bool periodic, int la
   }
 }
 
-void DiagonalFactorization::cache_geometry(const Grid& grid) {
+template <class Real>
+void DiagonalFactorization<Real>::cache_geometry(const Grid& grid) {
   const int ni = grid.ni(), nj = grid.nj(), nk = grid.nk();
   const bool conical = grid.is_conical();
   const size_t cells = static_cast<size_t>(grid.cells());
@@ -197,7 +210,8 @@ void DiagonalFactorization::cache_geometry(const Grid& grid) {
   };
   auto mean = [](Direction& d, size_t e, const Vec3& S) {
     const double area = std::sqrt(S[0] * S[0] + S[1] * S[1] + S[2] * S[2]);
-    d.sx[e] = S[0], d.sy[e] = S[1], d.sz[e] = S[2], d.area[e] = area, d.ia[e] = 1.0 / area;
+    d.sx[e] = narrow<Real>(S[0]), d.sy[e] = narrow<Real>(S[1]), d.sz[e] = narrow<Real>(S[2]),
+    d.area[e] = narrow<Real>(area), d.ia[e] = narrow<Real>(1.0 / area);
   };
   size(di_, 0, cells);
   size(ib_, laid, 0);
@@ -225,11 +239,12 @@ void DiagonalFactorization::cache_geometry(const Grid& grid) {
   geometry_revision_ = grid.revision();
 }
 
-void DiagonalFactorization::solve(const Grid& grid, const FlowField& f, const GridFluxes& gf,
-                                  const Vec3& omega, const std::vector<double>& a,
-                                  std::vector<State>& rhs, FlowField* add_to) {
+template <class Real>
+void DiagonalFactorization<Real>::solve(const Grid& grid, const FlowField& f, const GridFluxes& gf,
+                                        const Vec3& omega, const std::vector<double>& a,
+                                        std::vector<State>& rhs, FlowField* add_to) {
   const int ni = grid.ni(), nj = grid.nj(), nk = grid.nk();
-  const double eimp = 0.5 * options_.implicit_dissipation;
+  const Real eimp = static_cast<Real>(0.5 * options_.implicit_dissipation);
   const int nmax = std::max({ni, nj, nk});
   const size_t threads = static_cast<size_t>(omp_get_max_threads());
   if (bundles_.size() < threads || bundles_[0].rho.size() < static_cast<size_t>(nmax) * W) {
@@ -254,22 +269,27 @@ void DiagonalFactorization::solve(const Grid& grid, const FlowField& f, const Gr
     const int e = p * W + l;
     const State& q = f[padded];
     const State& r = rhs[c];
-    b.rho[e] = q[0];
-    b.u[e] = q[1];
-    b.v[e] = q[2];
-    b.w[e] = q[3];
-    b.c[e] = q[4];
+    b.rho[e] = narrow<Real>(q[0]);
+    b.u[e] = narrow<Real>(q[1]);
+    b.v[e] = narrow<Real>(q[2]);
+    b.w[e] = narrow<Real>(q[3]);
+    b.c[e] = narrow<Real>(q[4]);
     if (d) put(b.cp0, b.cp1, b.cp2, b.z0, b.z1, b.z2, e, c, *d);  // scratch until the solves
-    b.a[e] = a[c];
-    b.w0[e] = r[0];
-    b.w1[e] = r[1];
-    b.w2[e] = r[2];
-    b.w3[e] = r[3];
-    b.w4[e] = r[4];
+    b.a[e] = narrow<Real>(a[c]);
+    b.w0[e] = narrow<Real>(r[0]);
+    b.w1[e] = narrow<Real>(r[1]);
+    b.w2[e] = narrow<Real>(r[2]);
+    b.w3[e] = narrow<Real>(r[3]);
+    b.w4[e] = narrow<Real>(r[4]);
   };
   // The W consecutive cells c0 .. c0 + W - 1 (padded p0 ..): a by a constant-size copy
   // (moves, no library call); the direction's data is read in place.
-  auto copy = [](double* to, const double* from) { std::memcpy(to, from, W * sizeof(double)); };
+  auto copy = [](Real* to, const double* from) {
+    if constexpr (std::is_same_v<Real, double>)
+      std::memcpy(to, from, W * sizeof(double));
+    else
+      for (int l = 0; l < W; ++l) to[l] = narrow<Real>(from[l]);
+  };
   auto gather_run = [&](Bundle& b, int p, long p0, long c0) {
     const int o = p * W;
     copy(&b.a[o], &a[c0]);
@@ -277,8 +297,10 @@ void DiagonalFactorization::solve(const Grid& grid, const FlowField& f, const Gr
       const State& q = f[p0 + l];
       const State& r = rhs[c0 + l];
       const int e = o + l;
-      b.rho[e] = q[0], b.u[e] = q[1], b.v[e] = q[2], b.w[e] = q[3], b.c[e] = q[4];
-      b.w0[e] = r[0], b.w1[e] = r[1], b.w2[e] = r[2], b.w3[e] = r[3], b.w4[e] = r[4];
+      b.rho[e] = narrow<Real>(q[0]), b.u[e] = narrow<Real>(q[1]), b.v[e] = narrow<Real>(q[2]),
+      b.w[e] = narrow<Real>(q[3]), b.c[e] = narrow<Real>(q[4]);
+      b.w0[e] = narrow<Real>(r[0]), b.w1[e] = narrow<Real>(r[1]), b.w2[e] = narrow<Real>(r[2]),
+      b.w3[e] = narrow<Real>(r[3]), b.w4[e] = narrow<Real>(r[4]);
     }
   };
   // The geometry to_waves reads: a generic gather's (in the bundle's scratch), or a run's
@@ -313,18 +335,18 @@ void DiagonalFactorization::solve(const Grid& grid, const FlowField& f, const Gr
       const int j = jk % nj, k = jk / nj;
       const long c0 = static_cast<long>(ni) * jk, fj0 = ni * (j + (nj + 1L) * k);
       const double *gi = di_.g.data() + c0, *gj = dj_.g.data() + fj0, *gk = dk_.g.data() + c0;
-      double *si = di_.sg.data() + c0, *sj = dj_.sg.data() + c0, *sk = dk_.sg.data() + c0;
+      Real *si = di_.sg.data() + c0, *sj = dj_.sg.data() + c0, *sk = dk_.sg.data() + c0;
       const long up = static_cast<long>(ni) * nj;  // k face above
       for (int i = 0; i < ni; ++i) {
-        si[i] = 0.5 * (gi[i] + gi[i + 1 < ni ? i + 1 : 0]);
-        sj[i] = 0.5 * (gj[i] + gj[i + ni]);
-        sk[i] = fused_k ? gk[i + up] - gk[i] : 0.5 * (gk[i] + gk[i + up]);
+        si[i] = narrow<Real>(0.5 * (gi[i] + gi[i + 1 < ni ? i + 1 : 0]));
+        sj[i] = narrow<Real>(0.5 * (gj[i] + gj[i + ni]));
+        sk[i] = narrow<Real>(fused_k ? gk[i + up] - gk[i] : 0.5 * (gk[i] + gk[i + up]));
       }
       // The i lines' grid flux in their bundles' layout (the last line fills a short
       // last bundle's idle lanes).
       const int last_lane = jk + 1 < nj * nk ? jk % W : W - 1;
       for (int l = jk % W; l <= last_lane; ++l) {
-        double* ib = ib_.sg.data() + static_cast<size_t>(jk / W) * ni * W + l;
+        Real* ib = ib_.sg.data() + static_cast<size_t>(jk / W) * ni * W + l;
         for (int i = 0; i < ni; ++i) ib[i * W] = si[i];
       }
     }
@@ -411,5 +433,8 @@ void DiagonalFactorization::solve(const Grid& grid, const FlowField& f, const Gr
     }
   }
 }
+
+template class DiagonalFactorization<double>;
+template class DiagonalFactorization<float>;
 
 }  // namespace wr

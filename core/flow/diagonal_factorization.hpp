@@ -27,6 +27,12 @@
 // read in place (the i lines' from a copy in their bundles' layout); a sweep hands
 // a T w on as a primitive increment, so that a cell's transforms between sweeps skip
 // the conservative form.  The bundles' traffic bounds the cost: few arrays per bundle.
+//
+// Real is the sweeps' arithmetic (solver.sweep_precision): double, or float (the
+// bundles, the directions' cell means and the waves' recurrences; the state, the
+// residual and the increment's sum into the field stay double).  The operator only
+// preconditions, so a converged steady state or dual-time step is the residual's in
+// either; what single precision changes is how far 3 subiterations get.
 #pragma once
 
 #include <vector>
@@ -36,6 +42,7 @@
 
 namespace wr {
 
+template <class Real>
 class DiagonalFactorization final : public Factorization {
  public:
   static constexpr int kLanes = 8;
@@ -50,7 +57,7 @@ class DiagonalFactorization final : public Factorization {
   // Per-thread buffers of a bundle of lines: element (p, lane) at p * kLanes + lane
   // (on cache lines of their own: line_vector.hpp).
   struct Bundle {
-    using Lanes = LineVector<double>;
+    using Lanes = LineVector<Real>;
     Lanes rho, u, v, w, c, nx, ny, nz;  // the transforms' frame per cell
     Lanes lam, cs, a;                   // U, c |S| (n + 1), a
     Lanes w0, w1, w2, w3, w4;           // characteristic increments
@@ -64,7 +71,7 @@ class DiagonalFactorization final : public Factorization {
   };
   /// W lanes' direction data: S, |S|, 1 / |S| and grid flux.
   struct Geometry {
-    const double *sx, *sy, *sz, *area, *ia, *sg;
+    const Real *sx, *sy, *sz, *area, *ia, *sg;
   };
   /// Transforms the gathered rhs (in w0..w4) of position p to waves: a conservative
   /// increment, or with `Primitive` the last sweep's primitive one.
@@ -72,7 +79,7 @@ class DiagonalFactorization final : public Factorization {
   void to_waves(Bundle& b, int p, const Geometry& gm) const;
   /// The faces' implicit dissipation lm (n + 1 faces) from the positions' spectral
   /// radii, which to_waves leaves in lm one position up.
-  static void face_dissipation(Bundle& b, int n, bool periodic, double eimp);
+  static void face_dissipation(Bundle& b, int n, bool periodic, Real eimp);
   /// What solve_bundle leaves in rhs: a T w as a primitive increment (for the next
   /// sweep), the conical layer's step on a T w (conservative), or T w (the 3-D k sweep).
   enum { kPrimitiveOut = 0, kConicalStep = 1, kLastOut = 2 };
@@ -90,9 +97,9 @@ class DiagonalFactorization final : public Factorization {
   /// rotation (omega . face moment) and of the cells (per solve).  The i direction
   /// keeps S, |S| and 1 / |S| in ib_ alone (di_ has its faces and cells' grid fluxes).
   struct Direction {
-    std::vector<double> sx, sy, sz, area, ia;  // per cell
-    std::vector<double> mx, my, mz, g;         // per face: moment, grid flux
-    std::vector<double> sg;                    // per cell
+    std::vector<Real> sx, sy, sz, area, ia;  // per cell
+    std::vector<double> mx, my, mz, g;       // per face: moment, grid flux
+    std::vector<Real> sg;                    // per cell
   };
   void cache_geometry(const Grid& grid);
 

@@ -11,8 +11,11 @@
 namespace wr {
 
 std::unique_ptr<Factorization> Factorization::make(const SolverOptions& options, double gamma) {
-  if (options.factorization == FactorizationKind::diagonal)
-    return std::make_unique<DiagonalFactorization>(options, gamma);
+  if (options.factorization == FactorizationKind::diagonal) {
+    if (options.sweep_precision == SweepPrecision::single_precision)
+      return std::make_unique<DiagonalFactorization<float>>(options, gamma);
+    return std::make_unique<DiagonalFactorization<double>>(options, gamma);
+  }
   return std::make_unique<BlockFactorization>(options, gamma);
 }
 

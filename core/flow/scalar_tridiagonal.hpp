@@ -105,34 +105,36 @@ inline void solve_periodic_tridiagonal(int n, const double* __restrict lo,
 /// solve_periodic_tridiagonal: c - 1 and c + 1 wrap) three times, the same bits, without
 /// storing lo, di and up.  lam and cs hold n + 1 positions (the last one read, not used,
 /// by a plain line); lm n + 1; cp[3] and (periodic) z[3] are scratch of n * W.
-template <bool Periodic, int W>
-inline void solve_wave_lines(int n, const double* __restrict lam, const double* __restrict cs,
-                             const double* __restrict lm, const double* __restrict a,
-                             const std::array<double*, 5>& r, const std::array<double*, 3>& cp,
-                             const std::array<double*, 3>& z) {
-  constexpr double kS[3] = {0.0, 1.0, -1.0};
-  double* __restrict w0 = r[0];
-  double* __restrict w1 = r[1];
-  double* __restrict w2 = r[2];
-  double* __restrict w3 = r[3];
-  double* __restrict w4 = r[4];
-  double* __restrict c0 = cp[0];
-  double* __restrict c1 = cp[1];
-  double* __restrict c2 = cp[2];
-  double* __restrict z0 = z[0];
-  double* __restrict z1 = z[1];
-  double* __restrict z2 = z[2];
+template <bool Periodic, int W, class Real>
+inline void solve_wave_lines(int n, const Real* __restrict lam, const Real* __restrict cs,
+                             const Real* __restrict lm, const Real* __restrict a,
+                             const std::array<Real*, 5>& r, const std::array<Real*, 3>& cp,
+                             const std::array<Real*, 3>& z) {
+  constexpr Real kS[3] = {Real(0), Real(1), Real(-1)};
+  Real* __restrict w0 = r[0];
+  Real* __restrict w1 = r[1];
+  Real* __restrict w2 = r[2];
+  Real* __restrict w3 = r[3];
+  Real* __restrict w4 = r[4];
+  Real* __restrict c0 = cp[0];
+  Real* __restrict c1 = cp[1];
+  Real* __restrict c2 = cp[2];
+  Real* __restrict z0 = z[0];
+  Real* __restrict z1 = z[1];
+  Real* __restrict z2 = z[2];
   // Periodic: the interior system of rows 0 .. m-1, the last unknown eliminated.
   const int m = Periodic ? n - 1 : n;
   const int last = (n - 1) * W;
   // Row e's coefficients from the lines' data at element b (the neighbour below or above).
-  auto lo_at = [&](int b, int e, int s) { return -0.5 * (lam[b] + kS[s] * cs[b]) - lm[e]; };
-  auto up_at = [&](int b, int e, int s) { return 0.5 * (lam[b] + kS[s] * cs[b]) - lm[e + W]; };
+  auto lo_at = [&](int b, int e, int s) { return -Real(0.5) * (lam[b] + kS[s] * cs[b]) - lm[e]; };
+  auto up_at = [&](int b, int e, int s) {
+    return Real(0.5) * (lam[b] + kS[s] * cs[b]) - lm[e + W];
+  };
   // Row 0.
 #pragma omp simd
   for (int l = 0; l < W; ++l) {
-    const double d = a[l] + lm[l] + lm[l + W];
-    const double i0 = 1.0 / d;
+    const Real d = a[l] + lm[l] + lm[l + W];
+    const Real i0 = Real(1) / d;
     c0[l] = up_at(l + W, l, 0) * i0;
     c1[l] = up_at(l + W, l, 1) * i0;
     c2[l] = up_at(l + W, l, 2) * i0;
@@ -155,12 +157,12 @@ inline void solve_wave_lines(int n, const double* __restrict lam, const double* 
 #pragma omp simd
     for (int l = 0; l < W; ++l) {
       const int e = o + l;
-      const double d = a[e] + lm[e] + lm[e + W];
-      const double l0 = lo_at(e - W, e, 0), l1 = lo_at(e - W, e, 1), l2 = lo_at(e - W, e, 2);
-      const double i0 = 1.0 / (d - l0 * c0[e - W]);
-      const double i1 = 1.0 / (d - l1 * c1[e - W]);
-      const double i2 = 1.0 / (d - l2 * c2[e - W]);
-      const double u0 = up_at(e + W, e, 0), u1 = up_at(e + W, e, 1), u2 = up_at(e + W, e, 2);
+      const Real d = a[e] + lm[e] + lm[e + W];
+      const Real l0 = lo_at(e - W, e, 0), l1 = lo_at(e - W, e, 1), l2 = lo_at(e - W, e, 2);
+      const Real i0 = Real(1) / (d - l0 * c0[e - W]);
+      const Real i1 = Real(1) / (d - l1 * c1[e - W]);
+      const Real i2 = Real(1) / (d - l2 * c2[e - W]);
+      const Real u0 = up_at(e + W, e, 0), u1 = up_at(e + W, e, 1), u2 = up_at(e + W, e, 2);
       c0[e] = u0 * i0;
       c1[e] = u1 * i1;
       c2[e] = u2 * i2;
@@ -170,9 +172,9 @@ inline void solve_wave_lines(int n, const double* __restrict lam, const double* 
       w3[e] = (w3[e] - l1 * w3[e - W]) * i1;
       w4[e] = (w4[e] - l2 * w4[e - W]) * i2;
       if constexpr (Periodic) {
-        z0[e] = ((z_up ? u0 : 0.0) - l0 * z0[e - W]) * i0;
-        z1[e] = ((z_up ? u1 : 0.0) - l1 * z1[e - W]) * i1;
-        z2[e] = ((z_up ? u2 : 0.0) - l2 * z2[e - W]) * i2;
+        z0[e] = ((z_up ? u0 : Real(0)) - l0 * z0[e - W]) * i0;
+        z1[e] = ((z_up ? u1 : Real(0)) - l1 * z1[e - W]) * i1;
+        z2[e] = ((z_up ? u2 : Real(0)) - l2 * z2[e - W]) * i2;
       }
     }
   }
@@ -196,16 +198,16 @@ inline void solve_wave_lines(int n, const double* __restrict lam, const double* 
   if constexpr (Periodic) {
     // The last unknown of each wave, then x = y - z s.
     const int om = m * W, oml = (m - 1) * W;
-    double s[5][W];
+    Real s[5][W];
 #pragma omp simd
     for (int l = 0; l < W; ++l) {
       const int e = om + l;
-      const double d = a[e] + lm[e] + lm[e + W];
-      const double l0 = lo_at(e - W, e, 0), l1 = lo_at(e - W, e, 1), l2 = lo_at(e - W, e, 2);
-      const double u0 = up_at(l, e, 0), u1 = up_at(l, e, 1), u2 = up_at(l, e, 2);
-      const double m0 = d - l0 * z0[oml + l] - u0 * z0[l];
-      const double m1 = d - l1 * z1[oml + l] - u1 * z1[l];
-      const double m2 = d - l2 * z2[oml + l] - u2 * z2[l];
+      const Real d = a[e] + lm[e] + lm[e + W];
+      const Real l0 = lo_at(e - W, e, 0), l1 = lo_at(e - W, e, 1), l2 = lo_at(e - W, e, 2);
+      const Real u0 = up_at(l, e, 0), u1 = up_at(l, e, 1), u2 = up_at(l, e, 2);
+      const Real m0 = d - l0 * z0[oml + l] - u0 * z0[l];
+      const Real m1 = d - l1 * z1[oml + l] - u1 * z1[l];
+      const Real m2 = d - l2 * z2[oml + l] - u2 * z2[l];
       s[0][l] = (w0[e] - l0 * w0[oml + l] - u0 * w0[l]) / m0;
       s[1][l] = (w1[e] - l0 * w1[oml + l] - u0 * w1[l]) / m0;
       s[2][l] = (w2[e] - l0 * w2[oml + l] - u0 * w2[l]) / m0;

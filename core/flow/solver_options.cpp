@@ -20,6 +20,11 @@ void SolverOptions::validate() const {
     throw InputError("solver.martinelli_exponent", "must lie in [0, 1], got " + std::to_string(martinelli_exponent));
   if (cfl_ramp < 0 || cfl_ramp > 100000)
     throw InputError("solver.cfl_ramp", "must lie in [0, 100000] iterations, got " + std::to_string(cfl_ramp));
+  if (sweep_precision == SweepPrecision::single_precision &&
+      factorization != FactorizationKind::diagonal)
+    throw InputError(
+        "solver.sweep_precision",
+        "\"single\" applies to the diagonal form only: set solver.factorization = \"diagonal\"");
 }
 
 }  // namespace wr

@@ -8,11 +8,14 @@ namespace wr {
 enum class FluxScheme { central, upwind };
 enum class FactorizationKind { block, diagonal };  // the implicit operator (factorization.hpp)
 enum class Limiter { van_albada, minmod, none };  // MUSCL slope limiter of the upwind scheme
+/// The diagonal form's sweeps in double or in single precision (diagonal_factorization.hpp).
+enum class SweepPrecision { double_precision, single_precision };
 
 struct SolverOptions {
   FluxScheme scheme = FluxScheme::central;
   FactorizationKind factorization = FactorizationKind::block;
   Limiter limiter = Limiter::van_albada;
+  SweepPrecision sweep_precision = SweepPrecision::double_precision;
   bool steady = true;
   int max_iters = 3000;            // steady iterations
   double cfl = 0.0;                // local pseudo-time CFL; 0: the scheme's default (below)

@@ -81,11 +81,12 @@ void ThreadGovernor::decide() {
   stats_.median_team_s = median[1];
   if (filled_[0] == 0 || filled_[1] == 0) return;
   const int pref = preferred_ == 1 ? 0 : 1, other = 1 - pref;
-  // Against noise (on a loaded machine a team's units vary by several times): every
-  // unit of the probe must beat the preferred team's median by 3 %.
-  double slowest = 0.0;
-  for (int n = 0; n < filled_[other]; ++n) slowest = std::max(slowest, recent_[static_cast<size_t>(other)][static_cast<size_t>(n)]);
-  if (slowest < 0.97 * median[pref]) {
+  // The probe's median must beat the preferred team's by 3 %.  A median, not every
+  // unit: on a VM whose other tenants take a core now and then, one unit of a team's
+  // probe in three is held up often enough that a rule on the slowest kept runs on one
+  // thread at half the speed (docs/performance.md "Threads on a busy machine"); on a
+  // loaded machine the team's units are slow in the median as well.
+  if (median[other] < 0.97 * median[pref]) {
     preferred_ = other == 0 ? 1 : stats_.max_threads;
     ++stats_.switches;
     // The samples of the team left behind age from now on: start its window afresh.

@@ -8,7 +8,8 @@
 // "Threads on a busy machine").  The governor times each unit of work (a physical
 // step, or a steady iteration) and runs the next ones on the team that has been
 // faster lately: it keeps to its choice and, every so often, tries the other team for
-// a few units (the first of them not counted: caches and the wake-up of the team).
+// a few units (the first of them not counted: caches and the wake-up of the team),
+// switching when the probe's median unit beats the preferred team's by 3 %.
 // Each probe that confirms the choice doubles the interval to the next (to 1536 units
 // on the team, to 192 on one thread, whose units do not show the load going away);
 // a switch, or the preferred team's median unit growing 30 % slower than at the last probe
