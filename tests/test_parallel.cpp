@@ -90,21 +90,21 @@ std::vector<State> run_3d(FactorizationKind form, int threads,
 
 TEST(Threads3D, OneTwoAndThreeThreadsGiveTheSameBits) {
   const int before = omp_get_max_threads();
-  for (const FactorizationKind form : {FactorizationKind::diagonal, FactorizationKind::block}) {
-    const std::vector<State> a = run_3d(form, 1), b = run_3d(form, 2), c = run_3d(form, 3);
+  // Both forms, and the diagonal form's sweeps in single precision (each line still
+  // one thread's).
+  const std::pair<FactorizationKind, SweepPrecision> methods[] = {
+      {FactorizationKind::diagonal, SweepPrecision::double_precision},
+      {FactorizationKind::block, SweepPrecision::double_precision},
+      {FactorizationKind::diagonal, SweepPrecision::single_precision}};
+  for (const auto& [form, precision] : methods) {
+    const std::vector<State> a = run_3d(form, 1, precision), b = run_3d(form, 2, precision),
+                             c = run_3d(form, 3, precision);
     ASSERT_EQ(a.size(), b.size());
     size_t differing = 0;
     for (size_t n = 0; n < a.size(); ++n) differing += (a[n] != b[n]) + (a[n] != c[n]);
-    EXPECT_EQ(differing, 0u) << "form " << static_cast<int>(form);
+    EXPECT_EQ(differing, 0u) << "form " << static_cast<int>(form) << ", precision "
+                             << static_cast<int>(precision);
   }
-  // The diagonal form's sweeps in single precision: each line still one thread's.
-  constexpr SweepPrecision single = SweepPrecision::single_precision;
-  const std::vector<State> a = run_3d(FactorizationKind::diagonal, 1, single),
-                           b = run_3d(FactorizationKind::diagonal, 2, single),
-                           c = run_3d(FactorizationKind::diagonal, 3, single);
-  size_t differing = 0;
-  for (size_t n = 0; n < a.size(); ++n) differing += (a[n] != b[n]) + (a[n] != c[n]);
-  EXPECT_EQ(differing, 0u) << "single precision";
   omp_set_num_threads(before);
 }
 

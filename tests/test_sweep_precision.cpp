@@ -33,7 +33,7 @@ std::vector<State> increment(const Grid& g, const FlowConditions& flow, SweepPre
   return r;
 }
 
-// The largest difference of the two increments over the largest increment.
+// The largest difference of two fields over the largest value of the first.
 double relative_gap(const std::vector<State>& a, const std::vector<State>& b) {
   double gap = 0.0, scale = 0.0;
   for (size_t n = 0; n < a.size(); ++n) {
@@ -85,15 +85,11 @@ TEST(SweepPrecision, ConvergedSteadyStateIsTheSameInEitherPrecision) {
     iterations[m] = rep.iterations;
     s.interior_state(q[m]);
   }
-  double gap = 0.0, scale = 0.0;
-  for (size_t n = 0; n < q[0].size(); ++n) {
-    gap = std::max(gap, (q[0][n] - q[1][n]).cwiseAbs().maxCoeff());
-    scale = std::max(scale, q[0][n].cwiseAbs().maxCoeff());
-  }
+  const double gap = relative_gap(q[0], q[1]);
   std::printf(
       "iterations: double %d, single %d; largest state difference %.2e of the largest state\n",
-      iterations[0], iterations[1], gap / scale);
-  EXPECT_LT(gap / scale, 1e-10);
+      iterations[0], iterations[1], gap);
+  EXPECT_LT(gap, 1e-10);
 }
 
 }  // namespace

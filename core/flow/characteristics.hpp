@@ -12,8 +12,8 @@
 // transforms of one cell can stay in primitive increments.  The eigenvectors depend on
 // the unit normal n = S / |S| only; the grid flux sg and |S| enter lambda alone.
 // Scalar code on numbers passed one by one (double; float for the sweeps in single
-// precision, solver.sweep_precision), so that a loop over lines of cells vectorises (GCC does not
-// vectorise through the struct and the arrays).
+// precision, solver.sweep_precision), so that a loop over lines of cells vectorises
+// (GCC does not vectorise through the struct and the arrays).
 #pragma once
 
 namespace wr::characteristics {

@@ -13,15 +13,14 @@
 namespace wr {
 
 namespace {
-constexpr int W = 8;
+constexpr int W = DiagonalFactorization<double>::kLanes;
+static_assert(DiagonalFactorization<float>::kLanes == W);
 /// A double of the state, the residual or the geometry in the sweeps' arithmetic.
 template <class Real>
 constexpr Real narrow(double x) {
   return static_cast<Real>(x);
 }
-static_assert(DiagonalFactorization<double>::kLanes == W &&
-              DiagonalFactorization<float>::kLanes == W);
-}
+}  // namespace
 
 template <class Real>
 void DiagonalFactorization<Real>::Bundle::resize(int n) {
