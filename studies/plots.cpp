@@ -1,12 +1,14 @@
 #include "studies/plots.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <sstream>
+#include <thread>
 
 namespace wr::study {
 
-bool gnuplot(const std::filesystem::path& dir, const std::string& script) {
-  const std::string cmd = "cd '" + dir.string() + "' && gnuplot 2>gnuplot.log";
+bool gnuplot(const std::filesystem::path& dir, const std::string& script, const std::string& log) {
+  const std::string cmd = "cd '" + dir.string() + "' && gnuplot 2>" + log;
   FILE* p = ::popen(cmd.c_str(), "w");
   if (!p) {
     std::fprintf(stderr, "wingrock: warning: cannot start gnuplot; no PNG plots\n");
@@ -16,14 +18,47 @@ bool gnuplot(const std::filesystem::path& dir, const std::string& script) {
   const int rc = ::pclose(p);
   std::error_code ec;
   if (rc != 0) {
-    // Kept apart: the next plot's gnuplot.log would replace it.
-    std::filesystem::rename(dir / "gnuplot.log", dir / "gnuplot_error.log", ec);
+    // Kept apart: the next plot's log would replace it.
+    std::filesystem::rename(dir / log, dir / "gnuplot_error.log", ec);
     std::fprintf(stderr, "wingrock: warning: gnuplot failed in %s (see gnuplot_error.log there); PNG plots may be missing\n",
                  dir.string().c_str());
     return false;
   }
-  std::filesystem::remove(dir / "gnuplot.log", ec);
+  std::filesystem::remove(dir / log, ec);
   return true;
+}
+
+bool gnuplot(const std::filesystem::path& dir, const std::string& script) {
+  return gnuplot(dir, script, "gnuplot.log");
+}
+
+void PlotBatch::add(std::string script) {
+  if (!script.empty()) scripts_.push_back(std::move(script));
+}
+
+bool PlotBatch::draw(int processes) {
+  const int n = static_cast<int>(scripts_.size());
+  const int p = std::clamp(processes, 1, std::max(n, 1));
+  // Gnuplot w draws scripts w, w + p, ...: a periodic flow's instances (one script each)
+  // are dealt out evenly.
+  std::vector<std::string> shares(static_cast<size_t>(p));
+  for (int s = 0; s < n; ++s)
+    shares[static_cast<size_t>(s % p)].append("reset\n").append(scripts_[static_cast<size_t>(s)]);
+  scripts_.clear();
+  std::vector<char> ok(static_cast<size_t>(p), 1);
+  std::vector<std::thread> team;
+  for (int w = 1; w < p; ++w)
+    team.emplace_back([&, w] {
+      ok[static_cast<size_t>(w)] =
+          gnuplot(dir_, shares[static_cast<size_t>(w)], "gnuplot" + std::to_string(w) + ".log");
+    });
+  if (n > 0) ok[0] = gnuplot(dir_, shares[0], "gnuplot.log");
+  for (auto& t : team) t.join();
+  return std::all_of(ok.begin(), ok.end(), [](char c) { return c != 0; });
+}
+
+int PlotBatch::processes() {
+  return static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
 }
 
 namespace {

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace wr::study {
@@ -11,6 +12,28 @@ namespace wr::study {
 /// Runs a gnuplot script with `dir` as the working folder.  Returns false
 /// (and prints one warning line) when gnuplot is missing or fails.
 bool gnuplot(const std::filesystem::path& dir, const std::string& script);
+/// The same, gnuplot's messages kept in `log` there until it succeeds.
+bool gnuplot(const std::filesystem::path& dir, const std::string& script, const std::string& log);
+
+/// Plots of one folder gathered while a run writes its outputs and drawn together at
+/// the end, shared among several gnuplots running at once (one a core): a periodic
+/// flow's instances have a dozen plots, and their rendering, not the flow, is most of a
+/// short harmonic-balance run.  `draw` returns false if any gnuplot failed (each warned).
+class PlotBatch {
+ public:
+  explicit PlotBatch(std::filesystem::path dir) : dir_(std::move(dir)) {}
+  /// One script (several plots in it are drawn by the same gnuplot, in order).
+  void add(std::string script);
+  bool empty() const { return scripts_.empty(); }
+  /// Draws what was added with up to `processes` gnuplots at once, and forgets it.
+  bool draw(int processes = PlotBatch::processes());
+  /// The machine's cores.
+  static int processes();
+
+ private:
+  std::filesystem::path dir_;
+  std::vector<std::string> scripts_;
+};
 
 /// `prefix` names the input files and the PNG (snapshots: "snapshot_t13.0200_").
 /// Fig. 11: theta, C_r and C_n over one cycle [t0, t1] of a limit cycle, its quarters marked.

@@ -88,17 +88,13 @@ std::string station_tag(double x) {
   return os.str();
 }
 
-// A field's outputs in `dir`; its plots drawn now, or with `plots` given appended to that
-// script (several fields drawn by one gnuplot: the instances of a periodic flow).
+// A field's outputs in `dir`; its plots drawn now, or with `plots` given added to that
+// batch as one script (the instances of a periodic flow, drawn together at the end).
 void write_field_outputs(const Study& st, const FlowSolver& solver, const RollState& rs,
                          const fs::path& dir, const std::string& prefix,
-                         std::string* plots = nullptr) {
-  auto draw = [&](const std::string& script) {
-    if (plots)
-      plots->append("reset\n").append(script);
-    else
-      gnuplot(dir, script);
-  };
+                         PlotBatch* plots = nullptr) {
+  std::string scripts;
+  auto draw = [&](const std::string& script) { scripts.append("reset\n").append(script); };
   const double w = 1.6 * st.geometry.semi_span() + 0.02;
   const double vs = 0.15 * w / st.flow.mach;
   std::string title = st.name;
@@ -113,27 +109,32 @@ void write_field_outputs(const Study& st, const FlowSolver& solver, const RollSt
       draw(surface_cp_script(title, prefix));
       draw(crossflow_script(title, w, vs, prefix));
     }
-    return;
-  }
-  // 3-D: the whole field, and surface Cp and the crossflow plane at each station
-  // (the wall layer spanning it; coordinates y / x, z / x there).
-  if (st.output.vtk) io::write_atomic(dir / (prefix + "field.vtk"), io::vtk_field(solver, rs));
-  for (double x : st.output.stations) {
-    const int k = solver.grid().layer_at(x);
-    const std::string px = prefix + station_tag(x);
-    std::ostringstream where;
-    where << "x = " << std::setprecision(3)
-          << 0.5 * (solver.grid().point(0, 0, k).x() + solver.grid().point(0, 0, k + 1).x());
-    io::write_atomic(dir / (px + "surface_cp.csv"), io::surface_cp_csv(solver.surface_cp(k)));
-    io::write_atomic(dir / (px + "crossflow.dat"), io::crossflow_table(solver, rs, k));
-    if (st.output.vtk)
-      io::write_atomic(dir / (px + "crossflow.vtk"), io::vtk_crossflow(solver, rs, k));
-    if (st.output.plots) {
-      draw(surface_cp_script(title, px, where.str()));
-      // The crossflow speeds scale with the section: the vectors with 1 / x.
-      draw(crossflow_script(title, w, vs, px, where.str()));
+  } else {
+    // 3-D: the whole field, and surface Cp and the crossflow plane at each station
+    // (the wall layer spanning it; coordinates y / x, z / x there).
+    if (st.output.vtk) io::write_atomic(dir / (prefix + "field.vtk"), io::vtk_field(solver, rs));
+    for (double x : st.output.stations) {
+      const int k = solver.grid().layer_at(x);
+      const std::string px = prefix + station_tag(x);
+      std::ostringstream where;
+      where << "x = " << std::setprecision(3)
+            << 0.5 * (solver.grid().point(0, 0, k).x() + solver.grid().point(0, 0, k + 1).x());
+      io::write_atomic(dir / (px + "surface_cp.csv"), io::surface_cp_csv(solver.surface_cp(k)));
+      io::write_atomic(dir / (px + "crossflow.dat"), io::crossflow_table(solver, rs, k));
+      if (st.output.vtk)
+        io::write_atomic(dir / (px + "crossflow.vtk"), io::vtk_crossflow(solver, rs, k));
+      if (st.output.plots) {
+        draw(surface_cp_script(title, px, where.str()));
+        // The crossflow speeds scale with the section: the vectors with 1 / x.
+        draw(crossflow_script(title, w, vs, px, where.str()));
+      }
     }
   }
+  if (scripts.empty()) return;
+  if (plots)
+    plots->add(std::move(scripts));
+  else
+    gnuplot(dir, scripts);
 }
 
 // The stability analysis's modes: mode<N>_crossflow.dat (and .png) at the wing's
@@ -605,18 +606,17 @@ std::string run(const Study& st, const RunOptions& ro) {
         convergence_csv(sim->steady_report().history, sim->steady_cn(), sim->steady_cr()));
   else
     io::write_atomic(stage.dir() / "history.csv", history_csv(sim->history()));
-  write_field_outputs(st, sim->solver(), sim->frame(), stage.dir(), "");
+  // The run's plots are drawn together at the end, by a gnuplot a core.
+  PlotBatch plots(stage.dir());
+  write_field_outputs(st, sim->solver(), sim->frame(), stage.dir(), "", &plots);
   // Harmonic balance: each instance's field (instanceN_crossflow.vtk, ..._surface_cp.csv,
   // and their plots), at t_n = n T / N; the plain files are the steady start's.
-  // Their plots are drawn by one gnuplot (a process a plot cost about half the run of a
-  // 2-degree forced roll's harmonic balance).
-  if (const HarmonicBalance* hb = sim->harmonic_balance()) {
-    std::string plots;
+  // Their plots are most of a short run's outputs: a gnuplot a plot cost about half the
+  // run of a 2-degree forced roll's harmonic balance, one gnuplot for all of them a third.
+  if (const HarmonicBalance* hb = sim->harmonic_balance())
     for (int n = 0; n < hb->instances(); ++n)
       write_field_outputs(st, hb->solver(n), hb->frame(n), stage.dir(),
                           "instance" + std::to_string(n) + "_", &plots);
-    if (!plots.empty()) gnuplot(stage.dir(), plots);
-  }
   if (r.stability) write_mode_outputs(st, sim->solver(), *r.stability, stage.dir());
   if (track_vortices) {
     io::write_atomic(stage.dir() / "vortex.csv", vortex_rows.str());
@@ -627,15 +627,15 @@ std::string run(const Study& st, const RunOptions& ro) {
                               : 4.0;
       std::vector<std::string> tags;
       for (double x : st.output.stations) tags.push_back(station_tag(x));
-      gnuplot(stage.dir(), vortex_script(st.name, tags, sim->time() - span));
+      plots.add(vortex_script(st.name, tags, sim->time() - span));
     }
   }
   if (st.output.plots) {
     if (st.solver.steady) {
-      gnuplot(stage.dir(), residual_script(st.name));
+      plots.add(residual_script(st.name));
     } else {
-      gnuplot(stage.dir(), time_history_script(st.name, sim->history().has_flaps()));
-      gnuplot(stage.dir(), phase_plane_script(st.name));
+      plots.add(time_history_script(st.name, sim->history().has_flaps()));
+      plots.add(phase_plane_script(st.name));
       if (r.limit_cycle && r.limit_cycle->limit_cycle && r.limit_cycle->period > 0.0) {
         // The last whole cycle, from a downward zero crossing of theta (the paper's point 1).
         const RollHistory& h = sim->history();
@@ -646,14 +646,15 @@ std::string run(const Study& st, const RunOptions& ro) {
             break;
           }
         if (t1 > h.t.front() + r.limit_cycle->period)
-          gnuplot(stage.dir(), cycle_script(st.name, t1 - r.limit_cycle->period, t1));
+          plots.add(cycle_script(st.name, t1 - r.limit_cycle->period, t1));
       }
       if (r.forced_roll && r.forced_roll->ok)
-        gnuplot(stage.dir(), cr_loop_script(st.name, r.forced_roll->t_start, r.forced_roll->t_end,
-                                            r.forced_roll->Cr_theta, r.forced_roll->Cr_thetadot,
-                                            r.forced_roll->Cr_mean, st.motion.theta_deg));
+        plots.add(cr_loop_script(st.name, r.forced_roll->t_start, r.forced_roll->t_end,
+                                 r.forced_roll->Cr_theta, r.forced_roll->Cr_thetadot,
+                                 r.forced_roll->Cr_mean, st.motion.theta_deg));
     }
   }
+  plots.draw();
   json sum = summary_object(st, r);
   if (!sim->continuation().empty()) {
     json stages = json::array();

@@ -12,6 +12,15 @@ for f in summary.json history.csv study.toml instance0_crossflow.vtk instance2_s
   [ -s "$work/hb/$f" ] || { echo "FAIL: missing $f"; exit 1; }
 done
 [ -e "$work/hb/instance3_crossflow.vtk" ] && { echo "FAIL: K = 1 has three instances"; exit 1; }
+# The plots, drawn together by a gnuplot a core: every one of them, and no log left behind.
+if command -v gnuplot > /dev/null; then
+  "$bin" run "$src/studies/conical_forced_hb.toml" "${small[@]}" --set output.plots=true --out "$work/plots" > /dev/null
+  for f in surface_cp crossflow history phase loop instance0_surface_cp instance0_crossflow \
+           instance1_crossflow instance2_surface_cp instance2_crossflow; do
+    [ -s "$work/plots/$f.png" ] || { echo "FAIL: missing $f.png"; exit 1; }
+  done
+  ls "$work/plots" | grep -q "^gnuplot" && { echo "FAIL: a gnuplot log was left"; exit 1; }
+fi
 python3 - "$work/hb" <<'PY'
 import csv, json, math, os, sys
 d = sys.argv[1]
