@@ -17,6 +17,7 @@ wingrock_library(core
   flow/analysis.cpp
   flow/stability.cpp
   flow/harmonic_balance.cpp
+  flow/chunked_nvector.cpp
   dynamics/limit_cycle.cpp
   dynamics/flap_law.cpp
   dynamics/flap_feedback.cpp
@@ -29,4 +30,4 @@ wingrock_library(core
   io/output.cpp
   io/history.cpp)
 target_link_libraries(wingrock_core PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX Spectra::Spectra
-  PRIVATE SUNDIALS::kinsol SUNDIALS::nvecopenmp)
+  PRIVATE SUNDIALS::kinsol SUNDIALS::nvecserial)

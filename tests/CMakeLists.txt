@@ -38,6 +38,8 @@ wingrock_test(NAME test_sweep_precision LINK wingrock::core LABELS verification 
 wingrock_test(NAME test_flaps LINK wingrock::core LABELS verification SOURCES test_flaps.cpp)
 wingrock_test(NAME test_stability LINK wingrock::core LABELS verification SOURCES test_stability.cpp)
 wingrock_test(NAME test_harmonic_balance LINK wingrock::core LABELS verification SOURCES test_harmonic_balance.cpp)
+wingrock_test(NAME test_chunked_nvector LINK "wingrock::core;SUNDIALS::nvecserial" LABELS unit
+  SOURCES test_chunked_nvector.cpp)
 foreach(t cone delta_theory far_field time_accuracy)
   wingrock_test(NAME test_${t} LINK wingrock::core LABELS verification-slow SOURCES test_${t}.cpp)
 endforeach()

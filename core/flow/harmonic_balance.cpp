@@ -1,8 +1,6 @@
 #include "core/flow/harmonic_balance.hpp"
 
 #include <kinsol/kinsol.h>
-#include <nvector/nvector_openmp.h>
-#include <omp.h>
 
 #include <algorithm>
 #include <cmath>
@@ -11,6 +9,7 @@
 #include <sstream>
 #include <utility>
 
+#include "core/flow/chunked_nvector.hpp"
 #include "core/types.hpp"
 
 namespace wr {
@@ -306,15 +305,15 @@ struct AndersonData {
 int anderson_map(N_Vector u, N_Vector g, void* user) {
   auto* d = static_cast<AndersonData*>(user);
   try {
-    const double* in = N_VGetArrayPointer_OpenMP(u);
-    const long size = N_VGetLength_OpenMP(u);
+    const double* in = N_VGetArrayPointer(u);
+    const long size = N_VGetLength(u);
     d->load(in);
     if (d->it == d->fault_at || !d->physical()) {  // not finite, or rho or p not positive somewhere
       d->breakdown = true;
       return -1;
     }
     const bool done = d->step(d->it++) <= 0.0;
-    double* out = N_VGetArrayPointer_OpenMP(g);
+    double* out = N_VGetArrayPointer(g);
     d->store(out);
     d->last.assign(out, out + size);
     if (done) {
@@ -381,8 +380,8 @@ HarmonicBalanceReport HarmonicBalance::solve(const std::function<void(int, doubl
     const long cells = grid.cells(), size = static_cast<long>(n) * cells * 5;
     SUNContext ctx = nullptr;
     if (SUNContext_Create(nullptr, &ctx) != 0) throw std::runtime_error("SUNDIALS context");
-    const int threads = omp_get_max_threads();
-    N_Vector u = N_VNew_OpenMP(size, threads, ctx), scale = N_VNew_OpenMP(size, threads, ctx);
+    N_Vector u = new_chunked_vector(size, ctx), scale = new_chunked_vector(size, ctx);
+    if (!u || !scale) throw std::runtime_error("SUNDIALS vectors for the Anderson acceleration");
     N_VConst(1.0, scale);
     AndersonData data;
     data.it = it;
@@ -402,7 +401,7 @@ HarmonicBalanceReport HarmonicBalance::solve(const std::function<void(int, doubl
         if (!solvers_[static_cast<size_t>(m)]->non_physical_cell().empty()) return false;
       return true;
     };
-    data.store(N_VGetArrayPointer_OpenMP(u));
+    data.store(N_VGetArrayPointer(u));
     // A combination that comes back not finite or not physical (an extrapolation past
     // zero pressure somewhere, or the least-squares problem of nearly dependent
     // increments) ends the acceleration: the plain iteration finishes from the last
