@@ -122,12 +122,12 @@ PY
 for n in 1 2 4; do compare_tune coupled $n --set tune.fidelity=coupled --set tune.max_evaluations=5; done
 compare_tune multi 2
 # A harmonic-balance tuning study (each law scored on its limit cycle): no start
-# checkpoint to share, the same evaluations on two ranks as threaded, to round-off (the
-# Anderson acceleration's dot products sum in an order that depends on the threads: a
-# rank runs one, the threaded study two).  At Kd -0.3 this grid's wing has no cycle
-# (scored 0, the wing at rest).
+# checkpoint to share, the same evaluations on two ranks (one thread each) as threaded
+# (two), bit for bit: the Anderson acceleration's sums are formed in fixed chunks in the
+# same order on any team.  At Kd -0.3 this grid's wing has no cycle (scored 0, the wing
+# at rest).
 study="$src/studies/tune_rock_feedback_hb.toml"
-tune_tol=1e-9 compare_tune hb 2 --set grid.ni=32 --set grid.nj=32 --set solver.harmonics=1 --set solver.impose_symmetry=false \
+compare_tune hb 2 --set grid.ni=32 --set grid.nj=32 --set solver.harmonics=1 --set solver.impose_symmetry=false \
   --set solver.harmonic_balance_drop=5 --set 'tune.bounds={kp = [0.0, 0.0], kd = [-0.3, 0.0]}' --set tune.max_evaluations=2
 
 # 5. The verbs that do not use ranks refuse mpirun, with one line from rank 0.
