@@ -76,8 +76,8 @@ double max_norm(N_Vector x) {
 int linear_combination(int n, double* c, N_Vector* x, N_Vector z) {
   Map Z = view(z);
   each_chunk(Z.size(), [&](long o, long l) {
-    // Z may be one of the x: the chunk is formed apart, then stored.
-    Eigen::VectorXd acc = c[0] * view(x[0]).segment(o, l);
+    // Z may be one of the x: the chunk is formed apart (on the stack), then stored.
+    Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kChunk, 1> acc = c[0] * view(x[0]).segment(o, l);
     for (int k = 1; k < n; ++k) acc += c[k] * view(x[k]).segment(o, l);
     Z.segment(o, l) = acc;
   });
