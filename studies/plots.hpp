@@ -24,7 +24,6 @@ class PlotBatch {
   explicit PlotBatch(std::filesystem::path dir) : dir_(std::move(dir)) {}
   /// One script (several plots in it are drawn by the same gnuplot, in order).
   void add(std::string script);
-  bool empty() const { return scripts_.empty(); }
   /// Draws what was added with up to `processes` gnuplots at once, and forgets it.
   bool draw(int processes = PlotBatch::processes());
   /// The machine's cores.

@@ -65,16 +65,12 @@ TEST_P(ChunkedVector, EachOperationAgreesWithTheSerialVectorsToRounding) {
   // apart, then stored), against the same sums term by term.
   N_VScale(1.0, y, z);
   const double *xa = N_VGetArrayPointer(x), *ya = N_VGetArrayPointer(y);
-  std::vector<double> expect(static_cast<size_t>(n));
-  for (long i = 0; i < n; ++i) expect[static_cast<size_t>(i)] = (xa[i] - 0.3 * ya[i]) + 0.2 * ya[i];
+  double* ea = N_VGetArrayPointer(zs);
+  for (long i = 0; i < n; ++i) ea[i] = (xa[i] - 0.3 * ya[i]) + 0.2 * ya[i];
   double cv[3] = {1.0, -0.3, 0.2};
   N_Vector terms[3] = {x, y, z};
   N_VLinearCombination(3, cv, terms, z);
-  double gap = 0.0;
-  for (long i = 0; i < n; ++i)
-    gap = std::max(gap, std::abs(N_VGetArrayPointer(z)[i] - expect[static_cast<size_t>(i)]) /
-                            std::max(1.0, std::abs(expect[static_cast<size_t>(i)])));
-  EXPECT_LT(gap, 1e-15);
+  EXPECT_LT(largest_gap(z, zs), 1e-15);
 
   double d[2], ds[2];
   N_Vector ys2[2] = {y, x}, ys2s[2] = {ys, xs};
